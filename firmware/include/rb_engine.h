@@ -1,0 +1,80 @@
+/*
+ * rb_engine.h - the fuzzy inference engine: one control step from an
+ * environment snapshot to crisp outputs (paper sections II, IV and V).
+ *
+ *   snapshot -> fuzzify -> object maps -> triggering -> rules -> blending
+ *            -> defuzzify -> rb_output_t
+ *
+ * No heap, no floating point, no recursion; every loop is bounded by a
+ * generated count. All state is in the caller-owned rb_engine_t, so the
+ * engine is reentrant. Time is not needed by inference.
+ */
+#ifndef RB_ENGINE_H
+#define RB_ENGINE_H
+
+#include <stdint.h>
+#include "rb_config.h"
+#include "rb_fixed.h"
+#include "rb_kb_format.h"
+#include "rb_status.h"
+#include "robutt_kb.h" /* generated: RB_KB_* counts and the rb_kb tables */
+
+#if RB_KB_GEN_FORMAT != RB_KB_FORMAT_VERSION
+#error "robutt_kb.h was generated for another table format: rebuild it with this robutt-gen"
+#endif
+
+/* One object seen by perception, robot-centred. Q4 fixed point. */
+typedef struct {
+    uint8_t cls;        /* object class index (RB_KB_CLASS_*) */
+    uint8_t reserved[3];
+    int32_t distance;   /* centre distance [mm * 16], >= 0 */
+    int32_t heading;    /* [deg * 16], clockwise from the robot's front */
+    int32_t radius;     /* [mm * 16], >= 0 */
+} rb_object_t;
+
+typedef struct {
+    uint16_t count;     /* objects used in obj[]; <= RB_KB_MAX_OBJECTS */
+    uint16_t reserved;
+    uint32_t seq;       /* producer's sequence number, for logs */
+    rb_object_t obj[RB_KB_MAX_OBJECTS];
+} rb_snapshot_t;
+
+/* Per-output status in rb_output_t.out_status. */
+#define RB_OUT_FIRED 0u    /* computed from fired rules */
+#define RB_OUT_DEFAULT 1u  /* no rule fired: KB default taken */
+
+typedef struct {
+    int32_t value[RB_KB_N_OUTPUTS];          /* crisp outputs, Q4, index RB_KB_OUT_* */
+    uint8_t out_status[RB_KB_N_OUTPUTS];     /* RB_OUT_FIRED / RB_OUT_DEFAULT */
+    rb_q15_t activation[RB_KB_N_BEHAVIOURS]; /* trigger degree of each behaviour */
+    uint8_t active[RB_KB_N_BEHAVIOURS];      /* 1: above threshold, rules ran */
+    uint16_t rules_evaluated;
+#if RB_CFG_TRACE
+    rb_q15_t rule_strength[RB_KB_N_RULES];   /* 0 for rules not evaluated */
+#endif
+} rb_output_t;
+
+typedef struct {
+    const rb_kb_t *kb;
+    uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
+    rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
+    rb_q15_t cell[RB_KB_N_CELLS];            /* object-map cells */
+    rb_q15_t alpha[RB_KB_N_OUTSETS];         /* aggregated output-set activation */
+} rb_engine_t;
+
+/* Bind the engine to a table set and clear its state. RB_ERR_KB if the
+ * tables do not match the counts this runtime was compiled with. */
+rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb);
+
+/* Forget hysteresis state (all behaviours off). */
+rb_status_t rb_engine_reset(rb_engine_t *eng);
+
+/*
+ * One inference step. On RB_OK or RB_DEFAULTED, `out` holds valid outputs.
+ * On any error (bad snapshot), `out` holds every output's KB default (the
+ * safe stop), all behaviours are reported inactive, and the hysteresis
+ * state is left untouched.
+ */
+rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_output_t *out);
+
+#endif /* RB_ENGINE_H */

@@ -1,0 +1,98 @@
+"""Stage 1 and 2: safe XML parsing with line numbers, then XSD validation.
+
+The parser never resolves entities, never loads a DTD and never touches the
+network. Any DOCTYPE is refused outright, which stops billion-laughs and XXE
+files before a single entity is expanded.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+from lxml import etree
+
+from .diag import Diagnostics
+
+SCHEMA_DIR = Path(__file__).resolve().parent.parent.parent / "knowledge" / "schema"
+MAX_FILE_BYTES = 4 * 1024 * 1024  # a knowledge file larger than this is a mistake
+
+
+def _parser() -> etree.XMLParser:
+    return etree.XMLParser(
+        resolve_entities=False,
+        no_network=True,
+        load_dtd=False,
+        dtd_validation=False,
+        huge_tree=False,
+        remove_comments=True,
+        remove_pis=True,
+    )
+
+
+def parse(path: Path, diags: Diagnostics, display: str | None = None):
+    """Parse one file; returns the root element or None (errors recorded)."""
+    name = display or str(path)
+    try:
+        size = os.path.getsize(path)
+    except OSError as exc:
+        diags.error(name, 0, f"cannot read file: {exc.strerror}")
+        return None
+    if size > MAX_FILE_BYTES:
+        diags.error(name, 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")
+        return None
+    data = Path(path).read_bytes()
+    try:
+        tree = etree.fromstring(data, _parser(), base_url=None)
+    except etree.XMLSyntaxError as exc:
+        line = exc.lineno or 0
+        msg = exc.msg or "malformed XML"
+        if "Entity" in msg or "entity" in msg:
+            msg = f"entities are not allowed ({msg})"
+        diags.error(name, line, f"malformed XML: {msg}")
+        return None
+    docinfo = tree.getroottree().docinfo
+    if docinfo.doctype or docinfo.internalDTD is not None:
+        diags.error(name, 1, "DOCTYPE is not allowed: knowledge files never use DTDs or entities")
+        return None
+    return tree
+
+
+_schemas: dict[str, etree.XMLSchema] = {}
+
+
+def schema(name: str) -> etree.XMLSchema:
+    if name not in _schemas:
+        path = SCHEMA_DIR / name
+        doc = etree.parse(str(path), _parser())
+        _schemas[name] = etree.XMLSchema(doc)
+    return _schemas[name]
+
+
+def validate(root, schema_name: str, diags: Diagnostics, display: str) -> bool:
+    """Validate a parsed root against knowledge/schema/<schema_name>."""
+    sch = schema(schema_name)
+    if sch.validate(root.getroottree()):
+        return True
+    for err in sch.error_log:
+        msg = err.message
+        # lxml prefixes messages with "Element 'x': " - keep it, it names the element.
+        diags.error(display, err.line, f"schema: {msg}")
+    return False
+
+
+def number(text: str | None, diags: Diagnostics, display: str, line: int, what: str) -> float | None:
+    """A finite decimal number, or None with an error recorded."""
+    if text is None or not text.strip():
+        diags.error(display, line, f"{what}: expected a number, found nothing")
+        return None
+    t = text.strip()
+    try:
+        v = float(t)
+    except ValueError:
+        diags.error(display, line, f"{what}: '{t}' is not a number")
+        return None
+    if not math.isfinite(v) or t.lower() in ("inf", "nan", "+inf", "-inf", "infinity"):
+        diags.error(display, line, f"{what}: '{t}' is not a finite number")
+        return None
+    return v
