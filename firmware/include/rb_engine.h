@@ -60,6 +60,8 @@ typedef struct {
     rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
     rb_q15_t cell[RB_KB_N_CELLS];            /* object-map cells */
     rb_q15_t alpha[RB_KB_N_OUTSETS];         /* aggregated output-set activation */
+    rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
+    uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the

@@ -128,11 +128,13 @@ typedef struct {
  * On a circular output the trapezoid may reach outside [min, max); the
  * runtime unwraps it. `centre` is the set's own centroid (height method).
  * c3 = (f^2 - r^2) / 6 with r = b - a, f = d - c, precomputed so that the
- * runtime needs no 64-bit division.
+ * runtime needs no 64-bit division. On a circular output, cos/sin (Q15) of
+ * the centre let the runtime find the mean direction without trigonometry.
  */
 typedef struct {
     int32_t a, b, c, d;
     int32_t centre;
+    int16_t cos_q15, sin_q15;
     int64_t c3;
 } rb_outset_t;
 
@@ -155,6 +157,8 @@ typedef struct {
     uint8_t tconorm;          /* KB-level t-conorm: map cells, blending */
     uint8_t desirability;     /* rb_desirability_t */
     uint8_t arbitration;      /* rb_arbitration_t */
+    rb_q15_t min_activation;  /* an output whose strongest set is below this
+                                 counts as "no rule fired": the engine is unsure */
     uint16_t n_classes, n_invars, n_mfs, n_mf_uses, n_cells;
     uint16_t n_rules, n_behaviours, n_outvars, n_outsets;
     uint16_t max_objects;

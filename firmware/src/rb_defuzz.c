@@ -1,0 +1,168 @@
+/*
+ * rb_defuzz.c - defuzzification, exact for piecewise-linear sets.
+ *
+ * Centroid: the centroid of the sum of the output sets, each clipped at its
+ * aggregated activation h. For a trapezoid (a, b, c, d), r = b - a,
+ * f = d - c, L = d - a, the clipped set min(h, mu) has, in closed form,
+ *   area   A(h) = h L - h^2 (r + f) / 2
+ *   moment M(h) = h L^2 / 2 - h^2 L f / 2 + h^3 (f^2 - r^2) / 6   (about a)
+ * so no sampling is needed: integer arithmetic in 64 bits, then a single
+ * 32-bit division. Height: the activation-weighted mean of set centres.
+ *
+ * Circular outputs (phy): every set is unwrapped into the half turn around
+ * the mean direction before the mean is taken, so NE + NW gives N, never S.
+ * The mean direction is the weighted vector sum of the set centres; the
+ * unwrap window is centred on the set whose centre is closest to it, found
+ * with dot products of precomputed cos/sin (no trigonometry at run time).
+ * Unlike "the heaviest set", this choice does not jump when two distant
+ * sets swap places by a rounding error.
+ */
+#include "rb_engine_internal.h"
+#include "rb_q15.h"
+
+#define HALF ((uint64_t)1 << 14)
+
+/* Shift num and den right together until den < 2^bits (bounded: at most 8
+ * coarse and 8 fine steps), then divide with rounding. den > 0. */
+static uint32_t div_norm(uint64_t num, uint64_t den, uint8_t bits)
+{
+    for (uint8_t k = 0; k < 8u && (den >> bits) >= 256u; k++) {
+        num >>= 8;
+        den >>= 8;
+    }
+    for (uint8_t k = 0; k < 9u && (den >> bits) != 0u; k++) {
+        num >>= 1;
+        den >>= 1;
+    }
+    uint32_t d = (uint32_t)den;
+    if (d == 0u) {
+        return 0u;
+    }
+    return ((uint32_t)num + d / 2u) / d;
+}
+
+/* The set whose centre is closest to the weighted mean direction. */
+static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *weight, uint64_t heaviest)
+{
+    uint8_t sh = 0;
+    for (uint8_t k = 0; k < 64u && (heaviest >> sh) >= ((uint64_t)1 << 20); k++) {
+        sh++;
+    }
+    int64_t vc = 0;
+    int64_t vs = 0;
+    for (uint8_t j = 0; j < n; j++) {
+        int64_t w = (int64_t)(weight[j] >> sh);
+        vc += w * set[j].cos_q15;
+        vs += w * set[j].sin_q15;
+    }
+    uint8_t best = 0;
+    int64_t best_dot = INT64_MIN;
+    for (uint8_t j = 0; j < n; j++) {
+        int64_t dot = vc * set[j].cos_q15 + vs * set[j].sin_q15;
+        if (dot > best_dot) {
+            best_dot = dot;
+            best = j;
+        }
+    }
+    return best;
+}
+
+uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
+{
+    const rb_kb_t *kb = eng->kb;
+    const rb_outvar_t *ov = &kb->outvars[o];
+    const rb_outset_t *set = &kb->outsets[ov->first_set];
+    const rb_q15_t *alpha = &eng->alpha[ov->first_set];
+    const int32_t turn = ov->max - ov->min;
+    const uint8_t centroid = ov->defuzz == (uint8_t)RB_DEFUZZ_CENTROID;
+    uint64_t weight[RB_KB_N_OUTSETS];
+    rb_q15_t top = 0u;
+    uint8_t heavy = 0u;
+
+    /* pass 1: the weight of every set, and the heaviest one */
+    for (uint8_t j = 0; j < ov->n_sets; j++) {
+        uint64_t h = alpha[j];
+        weight[j] = 0u;
+        if (h == 0u) {
+            continue;
+        }
+        if (alpha[j] > top) {
+            top = alpha[j];
+        }
+        if (centroid) {
+            uint64_t hh = (h * h + HALF) >> 15;
+            uint64_t L = (uint64_t)((int64_t)set[j].d - set[j].a);
+            uint64_t rf = (uint64_t)((int64_t)set[j].b - set[j].a + set[j].d - set[j].c);
+            uint64_t a2 = 2u * h * L; /* twice the area: exact, no halving */
+            uint64_t cut = hh * rf;
+            weight[j] = a2 > cut ? a2 - cut : 0u;
+        } else {
+            weight[j] = h;
+        }
+        if (weight[j] > weight[heavy]) {
+            heavy = j;
+        }
+    }
+    if (top < kb->min_activation || weight[heavy] == 0u) {
+        *value = ov->default_value;
+        return RB_OUT_DEFAULT;
+    }
+
+    int32_t ref = set[heavy].centre;
+    if (ov->circular) {
+        ref = set[window_set(set, ov->n_sets, weight, weight[heavy])].centre;
+    }
+
+    /* pass 2: moments about `base`, a point left of every contribution */
+    const int64_t base = ov->circular ? (int64_t)ref - turn : (int64_t)ov->min;
+    uint64_t sum_w = 0u;
+    uint64_t sum_m = 0u;
+    for (uint8_t j = 0; j < ov->n_sets; j++) {
+        if (weight[j] == 0u) {
+            continue;
+        }
+        int64_t shift = 0;
+        if (ov->circular) {
+            int32_t delta = set[j].centre - ref;
+            if (delta > turn / 2) {
+                shift = -turn;
+            } else if (delta <= -(turn / 2)) {
+                shift = turn;
+            }
+        }
+        uint64_t m;
+        if (centroid) {
+            uint64_t h = alpha[j];
+            uint64_t hh = (h * h + HALF) >> 15;
+            uint64_t hhh = (hh * h + HALF) >> 15;
+            int64_t L = (int64_t)set[j].d - set[j].a;
+            int64_t f = (int64_t)set[j].d - set[j].c;
+            /* twice the moment about a, then moved to base */
+            int64_t m2 = (int64_t)h * L * L - (int64_t)hh * L * f + 2 * (int64_t)hhh * set[j].c3;
+            int64_t off = (int64_t)set[j].a + shift - base;
+            m2 += off * (int64_t)weight[j];
+            m = m2 > 0 ? (uint64_t)m2 : 0u;
+        } else {
+            int64_t off = (int64_t)set[j].centre + shift - base;
+            m = off > 0 ? (uint64_t)off * weight[j] : 0u;
+        }
+        sum_w += weight[j];
+        sum_m += m;
+    }
+    /* base + quotient lies within two turns or the span: int32 is enough,
+     * and 32-bit modulo keeps 64-bit division helpers out of the image */
+    int32_t v = (int32_t)(base + (int64_t)div_norm(sum_m, sum_w, eng->div_bits[o]));
+    if (ov->circular) {
+        v = (v - ov->min) % turn;
+        if (v < 0) {
+            v += turn;
+        }
+        v += ov->min;
+    } else if (v < ov->min) {
+        v = ov->min;
+    } else if (v > ov->max) {
+        v = ov->max;
+    }
+    *value = v;
+    return RB_OUT_FIRED;
+}

@@ -1,0 +1,32 @@
+/*
+ * rb_engine_internal.h - the engine's stages, private to firmware/src.
+ * Split by job: fuzzify + object maps (rb_fuzzify.c), antecedent programs
+ * (rb_program.c), defuzzification (rb_defuzz.c), orchestration (rb_engine.c).
+ */
+#ifndef RB_ENGINE_INTERNAL_H
+#define RB_ENGINE_INTERNAL_H
+
+#include "rb_engine.h"
+
+/* Degree of one membership function at crisp x (Q4, already normalised). */
+rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
+
+/* The crisp value an input variable reads from an object (clearance,
+ * distance, heading normalised to [0, 360), radius), clamped to the domain. */
+int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj);
+
+/* Fill eng->cell from a validated snapshot. */
+void rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
+
+/* Run one antecedent program on eng->cell with the given operators. The
+ * program was verified by rb_program_verify at init. */
+rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm);
+
+/* Check once, at init, that a program only reads existing cells and never
+ * over- or underflows the RB_KB_MAX_STACK stack. */
+rb_status_t rb_program_verify(const rb_kb_t *kb, const rb_program_t *prog);
+
+/* Defuzzify output o from eng->alpha. Returns RB_OUT_FIRED or RB_OUT_DEFAULT. */
+uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value);
+
+#endif /* RB_ENGINE_INTERNAL_H */

@@ -1,0 +1,79 @@
+/*
+ * rb_trig.c - Q15 sine / cosine from a quarter-wave table (see rb_trig.h).
+ */
+#include "rb_trig.h"
+
+#include <stddef.h>
+
+#define QUARTER ((int32_t)(90 * 16))
+
+/* sin(i deg) * 32768, rounded to nearest, i = 0..90 (computed with
+ * round(math.sin(math.radians(i)) * 32768); checked by tests/motion). */
+static const int32_t k_sin_deg[91] = {
+    0, 572, 1144, 1715, 2286, 2856, 3425, 3993,
+    4560, 5126, 5690, 6252, 6813, 7371, 7927, 8481,
+    9032, 9580, 10126, 10668, 11207, 11743, 12275, 12803,
+    13328, 13848, 14365, 14876, 15384, 15886, 16384, 16877,
+    17364, 17847, 18324, 18795, 19261, 19720, 20174, 20622,
+    21063, 21498, 21926, 22348, 22763, 23170, 23571, 23965,
+    24351, 24730, 25102, 25466, 25822, 26170, 26510, 26842,
+    27166, 27482, 27789, 28088, 28378, 28660, 28932, 29197,
+    29452, 29698, 29935, 30163, 30382, 30592, 30792, 30983,
+    31164, 31336, 31499, 31651, 31795, 31928, 32052, 32166,
+    32270, 32365, 32449, 32524, 32588, 32643, 32688, 32723,
+    32748, 32763, 32768,
+};
+
+int32_t rb_trig_wrap(int32_t deg_q4)
+{
+    int32_t a = deg_q4 % RB_TRIG_TURN; /* C11: sign of the dividend */
+    if (a < 0) {
+        a += RB_TRIG_TURN;
+    }
+    return a;
+}
+
+/* sin over the first quadrant, a in [0, QUARTER]. */
+static int32_t sin_quarter(int32_t a)
+{
+    int32_t i = a >> 4;
+    int32_t f = a & 15;
+    if (i >= 90) {
+        return k_sin_deg[90];
+    }
+    /* table is increasing, so the difference is >= 0 and the rounding exact */
+    return k_sin_deg[i] + (((k_sin_deg[i + 1] - k_sin_deg[i]) * f + 8) >> 4);
+}
+
+int32_t rb_trig_sin(int32_t deg_q4)
+{
+    int32_t a = rb_trig_wrap(deg_q4);
+    int32_t q = a / QUARTER;
+    int32_t r = a - q * QUARTER;
+    switch (q) {
+    case 0:
+        return sin_quarter(r);
+    case 1:
+        return sin_quarter(QUARTER - r);
+    case 2:
+        return -sin_quarter(r);
+    default:
+        return -sin_quarter(QUARTER - r);
+    }
+}
+
+int32_t rb_trig_cos(int32_t deg_q4)
+{
+    /* cos(x) = sin(x + 90); wrap first so that the addition cannot overflow */
+    return rb_trig_sin(rb_trig_wrap(deg_q4) + QUARTER);
+}
+
+rb_status_t rb_trig_sincos(int32_t deg_q4, int32_t *sin_q15, int32_t *cos_q15)
+{
+    if (sin_q15 == NULL || cos_q15 == NULL) {
+        return RB_ERR_NULL;
+    }
+    *sin_q15 = rb_trig_sin(deg_q4);
+    *cos_q15 = rb_trig_cos(deg_q4);
+    return RB_OK;
+}

@@ -1,0 +1,124 @@
+"""Stage 4: semantic checks over the whole model.
+
+Errors make the build fail (exit 2, nothing written); warnings are printed
+and the build goes on. Everything is gathered before anything is reported.
+"""
+from __future__ import annotations
+
+from .diag import Diagnostics
+from .model import ROLES, KnowledgeBase, Op, Pred
+
+MAX_RULES = 4095
+MAX_OUT_SETS = 64
+
+
+def _support(fs, var):
+    """Intervals (lo, hi, closed) where the set is above zero."""
+    a, b, c, d = fs.pts
+    if fs.kind == "singleton":
+        return [(a, a)]
+    if fs.kind == "untrapeze":
+        out = []
+        if b > var.lo:
+            out.append((var.lo, b))
+        if c < var.hi:
+            out.append((c, var.hi))
+        return out
+    return [(a, d)]
+
+
+def _gaps(var):
+    iv = sorted(x for s in var.sets for x in _support(s, var))
+    gaps, reach = [], var.lo
+    for lo, hi in iv:
+        if lo > reach:
+            gaps.append((reach, lo))
+        reach = max(reach, hi)
+    if reach < var.hi:
+        gaps.append((reach, var.hi))
+    return gaps
+
+
+def _walk(node, fn):
+    fn(node)
+    if isinstance(node, Op):
+        for c in node.children:
+            _walk(c, fn)
+
+
+def check(kb: KnowledgeBase, d: Diagnostics) -> None:
+    # Predicates name a set only (paper Table III), so input set names must be
+    # unique across input variables.
+    owner = {}
+    for v in kb.inputs:
+        for s in v.sets:
+            if s.name in owner:
+                first = owner[s.name]
+                d.error(s.loc.file, s.loc.line, f"set name '{s.name}' is used by input variables '{first[0]}' and '{v.name}'; predicates name sets only, so input set names must be unique (first at line {first[1]})")
+            else:
+                owner[s.name] = (v.name, s.loc.line)
+    for v in kb.inputs:
+        for s in v.sets:
+            if s.kind == "untrapeze" and not v.circular:
+                pass  # on a linear input an untrapeze is two shoulders: fine
+    roles = {}
+    for v in kb.outputs:
+        if v.role:
+            if v.role in roles:
+                d.error(v.loc.file, v.loc.line, f"role '{v.role}' given to '{v.name}' and '{roles[v.role]}'")
+            roles[v.role] = v.name
+        if len(v.sets) > MAX_OUT_SETS:
+            d.error(v.loc.file, v.loc.line, f"output '{v.name}' has {len(v.sets)} sets; the limit is {MAX_OUT_SETS}")
+        for s in v.sets:
+            if s.kind == "untrapeze" and not v.circular:
+                d.error(s.loc.file, s.loc.line, f"output set '{s.name}': an untrapeze needs a circular output; '{v.name}' is linear")
+            if v.circular and s.kind != "untrapeze" and s.pts[3] - s.pts[0] >= (v.hi - v.lo) / 2:
+                d.error(s.loc.file, s.loc.line, f"output set '{s.name}' spans half a turn or more; a circular output's sets must be narrower than {(v.hi - v.lo) / 2:g}")
+            if v.circular and s.kind == "untrapeze" and (s.pts[1] - v.lo) + (v.hi - s.pts[2]) >= (v.hi - v.lo) / 2:
+                d.error(s.loc.file, s.loc.line, f"output set '{s.name}' spans half a turn or more; a circular output's sets must be narrower than {(v.hi - v.lo) / 2:g}")
+            if s.kind == "singleton" and v.defuzz == "centroid":
+                d.error(s.loc.file, s.loc.line, f"output set '{s.name}' is a singleton, which has no area: use defuzzifier=\"height\" for '{v.name}'")
+    if kb.robot_file is not None:
+        for r in ROLES:
+            if r not in roles:
+                d.error(kb.loc.file, kb.loc.line, f"no output has role=\"{r}\"; the robot's kinematics needs speed, direction and rotation")
+    nrules = sum(len(b.rules) for b in kb.behaviours)
+    if nrules > MAX_RULES:
+        d.error(kb.loc.file, kb.loc.line, f"{nrules} rules; the limit is {MAX_RULES}")
+
+    used_in, used_out = set(), set()
+
+    def visit(node):
+        if isinstance(node, Pred):
+            used_in.add(node.set)
+        elif isinstance(node, Op) and node.kind == "and":
+            seen = {}
+            for c in node.children:
+                if isinstance(c, Pred):
+                    key = (c.cls, c.var)
+                    if key in seen:
+                        d.error(c.loc.file, c.loc.line, f"<and> names {c.cls} {c.var} twice ('{seen[key]}' and '{c.set}'): one map cell holds one set of each variable of the same object")
+                    else:
+                        seen[key] = c.set
+
+    for b in kb.behaviours:
+        if b.trigger is not None:
+            _walk(b.trigger, visit)
+        for r in b.rules:
+            _walk(r.ante, visit)
+            for (o, s, _loc) in r.cons:
+                used_out.add((o, s))
+        if not b.rules:
+            d.error(b.loc.file, b.loc.line, f"behaviour '{b.name}' has no rules")
+
+    for v in kb.inputs + kb.outputs:
+        for lo, hi in _gaps(v):
+            d.warning(v.loc.file, v.loc.line, f"variable '{v.name}': no set is above 0 in [{lo:g}, {hi:g}]")
+    for v in kb.inputs:
+        for s in v.sets:
+            if s.name not in used_in:
+                d.warning(s.loc.file, s.loc.line, f"input set '{s.name}' of '{v.name}' is not used by any rule or trigger")
+    for v in kb.outputs:
+        for s in v.sets:
+            if (v.name, s.name) not in used_out:
+                d.warning(s.loc.file, s.loc.line, f"output set '{s.name}' of '{v.name}' is not used by any rule")

@@ -1,0 +1,140 @@
+"""robutt-gen: the knowledge compiler's command line.
+
+Exit codes: 0 ok, 1 usage or I/O trouble, 2 errors in the knowledge base
+(all of them printed, nothing written).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import FORMAT_VERSION, bounds, compile as lower_mod, pipeline
+from .diag import Diagnostics, KbError
+
+
+def _fail(diags: Diagnostics, err: KbError) -> int:
+    for d in sorted(diags.items):
+        print(d, file=sys.stderr)
+    n = len(err.diags)
+    print(f"robutt-gen: {n} error{'s' if n != 1 else ''}; nothing written", file=sys.stderr)
+    return 2
+
+
+def cmd_check(args) -> int:
+    diags = Diagnostics()
+    try:
+        kb, _robot, fp = pipeline.load(Path(args.kb), diags)
+    except KbError as e:
+        return _fail(diags, e)
+    diags.print_warnings()
+    nrules = sum(len(b.rules) for b in kb.behaviours)
+    print(f"{args.kb}: ok: {len(kb.inputs)} inputs, {len(kb.outputs)} outputs, "
+          f"{len(kb.behaviours)} behaviours, {nrules} rules; fingerprint {fp[:16]}")
+    return 0
+
+
+def report(kb, tables, fp, elapsed) -> str:
+    lines = [f"knowledge base '{kb.name}', fingerprint {fp}", f"table format {FORMAT_VERSION}",
+             f"compile time: {elapsed * 1000:.1f} ms", "", "table bytes:"]
+    tb = lower_mod.table_bytes(tables)
+    for k in sorted(tb):
+        lines.append(f"  {k:<12} {tb[k]:>7}")
+    lines.append(f"  {'total':<12} {sum(tb.values()):>7}")
+    lines.append("")
+    lines.append("membership tables (entries, step, worst |table - exact|):")
+    for m, iv in zip(tables.mfs, [tables.invars[m['var']] for m in tables.mfs]):
+        step = (1 << iv["shift"]) / 16.0
+        lines.append(f"  {m['name']:<24} {m['n']:>5}  {step:>8g}  {tables.mf_error[m['name']]:.3e}")
+    lines.append("")
+    lines.append(f"degree error bound: {bounds.degree_error(tables):.3e}")
+    lines.append("output error bound (fixed point vs. float reference):")
+    for v in kb.outputs:
+        b = bounds.output_bounds(kb, tables)[v.name]
+        span = v.hi - v.lo
+        lines.append(f"  {v.name:<10} {b:.4f} {v.unit}  ({100 * b / span:.3f} % of range)")
+    return "\n".join(lines)
+
+
+def cmd_build(args) -> int:
+    diags = Diagnostics()
+    t0 = time.perf_counter()
+    try:
+        kb, tables, fp, files = pipeline.build(Path(args.kb), Path(args.output), diags)
+    except KbError as e:
+        return _fail(diags, e)
+    elapsed = time.perf_counter() - t0
+    diags.print_warnings()
+    if args.report:
+        print(report(kb, tables, fp, elapsed))
+    else:
+        print(f"robutt-gen: wrote {', '.join(sorted(files))} to {args.output}")
+    return 0
+
+
+def cmd_eval(args) -> int:
+    from . import envfile, outxml, reference
+    diags = Diagnostics()
+    try:
+        kb, _robot, _fp = pipeline.load(Path(args.kb), diags)
+    except KbError as e:
+        return _fail(diags, e)
+    ediags = Diagnostics()
+    objs = envfile.read_env(Path(args.env), kb.classes, ediags, kb.max_objects)
+    if ediags.errors:
+        for d in sorted(ediags.items):
+            print(d, file=sys.stderr)
+        return 2
+    res = reference.Evaluator(kb).evaluate(objs)
+    sys.stdout.write(outxml.to_xml(kb, res))
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from . import plot
+    diags = Diagnostics()
+    try:
+        kb, _robot, _fp = pipeline.load(Path(args.kb), diags)
+    except KbError as e:
+        return _fail(diags, e)
+    for p in plot.plot_kb(kb, Path(args.output)):
+        print(p)
+    return 0
+
+
+COMMANDS = {}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="robutt-gen", description="Robutt knowledge compiler")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("check", help="validate a knowledge base")
+    p.add_argument("kb")
+    p.set_defaults(fn=cmd_check)
+    p = sub.add_parser("build", help="compile a knowledge base to C tables")
+    p.add_argument("kb")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--report", action="store_true", help="table bytes and error bounds")
+    p.set_defaults(fn=cmd_build)
+    p = sub.add_parser("eval", help="float reference evaluation of one environment file")
+    p.add_argument("kb")
+    p.add_argument("env")
+    p.set_defaults(fn=cmd_eval)
+    p = sub.add_parser("plot", help="draw every variable's membership functions (PNG)")
+    p.add_argument("kb")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(fn=cmd_plot)
+    for name, (help_text, setup) in sorted(COMMANDS.items()):
+        setup(sub.add_parser(name, help=help_text))
+    args = ap.parse_args(argv)
+    try:
+        return args.fn(args)
+    except OSError as exc:
+        print(f"robutt-gen: {exc}", file=sys.stderr)
+        return 1
+
+
+def register(name, help_text, setup):
+    """Other modules add subcommands here (export-fll, export-dbc)."""
+    COMMANDS[name] = (help_text, setup)

@@ -1,0 +1,476 @@
+"""Stage 3: the typed model of a knowledge base, built from validated trees.
+
+Every problem found while building is recorded in the Diagnostics with its
+file and line; building goes on so that all errors are reported at once.
+Semantic checks that need the whole model live in checks.py.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import xmlio
+from .diag import Diagnostics, suggest
+
+SET_TYPES = ("trapeze", "untrapeze", "triangle", "singleton")
+POINTS = {"trapeze": "abcd", "untrapeze": "abcd", "triangle": "abc", "singleton": "a"}
+TNORMS = ("min", "product", "lukasiewicz")
+TCONORMS = ("max", "probsum", "bounded")
+ROLES = ("speed", "direction", "rotation")
+MAX_DEPTH = 16
+
+
+@dataclass(frozen=True)
+class Loc:
+    file: str
+    line: int
+
+
+@dataclass
+class FuzzySet:
+    name: str
+    kind: str
+    pts: tuple  # 4 points a <= b <= c <= d (triangle: b = c; singleton: all equal)
+    loc: Loc
+
+    def mu(self, x: float) -> float:
+        """Exact membership on a linear axis."""
+        a, b, c, d = self.pts
+        if self.kind == "singleton":
+            return 1.0 if x == a else 0.0
+        t = _trap(x, a, b, c, d)
+        return 1.0 - t if self.kind == "untrapeze" else t
+
+
+def _trap(x, a, b, c, d):
+    if x < a or x > d:
+        return 0.0
+    if b <= x <= c:
+        return 1.0
+    if x < b:
+        return (x - a) / (b - a)
+    return (d - x) / (d - c)
+
+
+@dataclass
+class Variable:
+    name: str
+    lo: float
+    hi: float
+    circular: bool
+    unit: str
+    sets: list
+    loc: Loc
+    source: str = ""      # inputs only
+    role: str = ""        # outputs only
+    default: float = 0.0  # outputs only
+    defuzz: str = "centroid"
+
+    def set_named(self, name):
+        for s in self.sets:
+            if s.name == name:
+                return s
+        return None
+
+
+# ---- antecedent AST --------------------------------------------------------
+@dataclass
+class Pred:
+    cls: str
+    var: str
+    set: str
+    loc: Loc
+
+
+@dataclass
+class Op:
+    kind: str  # "and" | "or" | "not"
+    children: list
+    loc: Loc
+
+
+@dataclass
+class Rule:
+    ante: object
+    cons: list  # [(outvar name, set name, Loc)]
+    loc: Loc
+
+
+@dataclass
+class Behaviour:
+    name: str
+    weight: float
+    threshold: float
+    hysteresis: float
+    tnorm: str
+    tconorm: str
+    trigger: object  # AST or None (always fully active)
+    rules: list
+    loc: Loc
+
+
+@dataclass
+class KnowledgeBase:
+    name: str
+    dir: Path
+    tnorm: str
+    tconorm: str
+    desirability: str
+    arbitration: str
+    max_objects: int
+    resolution: int
+    min_activation: float
+    classes: list
+    class_locs: dict
+    inputs: list
+    outputs: list
+    behaviours: list
+    files: list  # (display name, root element) for the fingerprint
+    loc: Loc
+    robot_file: str | None = None
+
+    def input_of_set(self, set_name):
+        for v in self.inputs:
+            if v.set_named(set_name):
+                return v
+        return None
+
+    def output(self, name):
+        for v in self.outputs:
+            if v.name == name:
+                return v
+        return None
+
+
+def _line(el) -> int:
+    return el.sourceline or 0
+
+
+class _Builder:
+    def __init__(self, kb_dir: Path, diags: Diagnostics):
+        self.dir = kb_dir
+        self.d = diags
+
+    def disp(self, path: Path) -> str:
+        return str(path)
+
+    def num(self, text, file, line, what):
+        return xmlio.number(text, self.d, file, line, what)
+
+    def attr_num(self, el, name, file, default=None, what=None):
+        raw = el.get(name)
+        if raw is None:
+            return default
+        return self.num(raw, file, _line(el), what or f"attribute '{name}'")
+
+    def unit_interval(self, el, name, file, default):
+        v = self.attr_num(el, name, file, default, f"{el.tag} {name}")
+        if v is not None and not (0.0 <= v <= 1.0):
+            self.d.error(file, _line(el), f"{el.tag} {name} {v:g} is outside [0, 1]")
+        return v
+
+    def load(self, path: Path, schema: str):
+        disp = self.disp(path)
+        root = xmlio.parse(path, self.d, disp)
+        if root is None:
+            return None, disp
+        if not xmlio.validate(root, schema, self.d, disp):
+            return None, disp
+        return root, disp
+
+    # -- manifest ------------------------------------------------------------
+    def build(self):
+        manifest = self.dir / "kb.xml"
+        root, disp = self.load(manifest, "kb.xsd")
+        if root is None:
+            return None
+        files = [(disp, root)]
+        ops = root.find("operators")
+        tnorm = ops.get("tnorm", "min") if ops is not None else "min"
+        tconorm = ops.get("tconorm", "max") if ops is not None else "max"
+        limits = root.find("limits")
+        max_objects, resolution, min_act = 64, 1024, 0.0625
+        if limits is not None:
+            mo = self.attr_num(limits, "max_objects", disp, 64, "limits max_objects")
+            if mo is not None:
+                if mo != int(mo) or not 1 <= mo <= 255:
+                    self.d.error(disp, _line(limits), f"limits max_objects {mo:g} must be a whole number in 1..255")
+                max_objects = int(mo)
+            rs = self.attr_num(limits, "resolution", disp, 1024, "limits resolution")
+            if rs is not None:
+                if rs != int(rs) or not 16 <= rs <= 4096:
+                    self.d.error(disp, _line(limits), f"limits resolution {rs:g} must be a whole number in 16..4096")
+                resolution = int(rs)
+            ma = self.unit_interval(limits, "min_activation", disp, 0.0625)
+            min_act = ma if ma is not None else min_act
+        classes, class_locs = [], {}
+        for c in root.find("classes"):
+            n = c.get("name")
+            if n in class_locs:
+                self.d.error(disp, _line(c), f"duplicate class '{n}' (first defined at line {class_locs[n].line})")
+                continue
+            classes.append(n)
+            class_locs[n] = Loc(disp, _line(c))
+        inputs_el, outputs_el = root.find("inputs"), root.find("outputs")
+        inputs = self.variables(inputs_el, disp, "input")
+        outputs = self.variables(outputs_el, disp, "output")
+        if set(classes) & {v.name for v in inputs + outputs}:
+            for n in sorted(set(classes) & {v.name for v in inputs + outputs}):
+                self.d.error(disp, class_locs[n].line, f"class '{n}' has the name of a variable")
+        in_root, in_disp = self.load(self.dir / inputs_el.get("file"), "sets.xsd")
+        if in_root is not None:
+            files.append((in_disp, in_root))
+            self.sets_file(in_root, in_disp, "robot_input", inputs, disp)
+        out_root, out_disp = self.load(self.dir / outputs_el.get("file"), "sets.xsd")
+        if out_root is not None:
+            files.append((out_disp, out_root))
+            self.sets_file(out_root, out_disp, "robot_output", outputs, disp)
+        kb = KnowledgeBase(
+            name=root.get("name"), dir=self.dir, tnorm=tnorm, tconorm=tconorm,
+            desirability="scale", arbitration="cooperative", max_objects=max_objects,
+            resolution=resolution, min_activation=min_act, classes=classes,
+            class_locs=class_locs, inputs=inputs, outputs=outputs, behaviours=[],
+            files=files, loc=Loc(disp, _line(root)))
+        robot = root.find("robot")
+        if robot is not None:
+            kb.robot_file = robot.get("file")
+        rules_el = root.find("rules")
+        r_root, r_disp = self.load(self.dir / rules_el.get("file"), "rules.xsd")
+        if r_root is not None:
+            files.append((r_disp, r_root))
+            self.rules_file(r_root, r_disp, kb)
+        return kb
+
+    def variables(self, parent, disp, what):
+        out, seen = [], {}
+        for v in parent.findall("variable"):
+            name = v.get("name")
+            line = _line(v)
+            if name in seen:
+                self.d.error(disp, line, f"duplicate {what} variable '{name}' (first defined at line {seen[name]})")
+                continue
+            seen[name] = line
+            lo = self.attr_num(v, "min", disp, None, f"variable '{name}' min")
+            hi = self.attr_num(v, "max", disp, None, f"variable '{name}' max")
+            if lo is not None and hi is not None and not lo < hi:
+                self.d.error(disp, line, f"variable '{name}': min {lo:g} must be below max {hi:g}")
+            circ = v.get("circular", "false") in ("true", "1")
+            var = Variable(name=name, lo=lo if lo is not None else 0.0, hi=hi if hi is not None else 1.0,
+                           circular=circ, unit=v.get("unit", ""), sets=[], loc=Loc(disp, line),
+                           source=v.get("source", ""), role=v.get("role", ""),
+                           defuzz=v.get("defuzzifier", "centroid"))
+            if what == "input" and circ and var.source != "heading":
+                self.d.error(disp, line, f"variable '{name}': only a heading can be circular")
+            if what == "input" and var.source == "heading" and not circ:
+                self.d.error(disp, line, f"variable '{name}' reads the heading and must be circular=\"true\"")
+            if circ and lo is not None and hi is not None and (lo, hi) != (0.0, 360.0) and what == "input":
+                self.d.error(disp, line, f"variable '{name}': a circular input spans 0..360 degrees")
+            if what == "output":
+                dv = self.attr_num(v, "default", disp, None, f"variable '{name}' default")
+                if dv is not None:
+                    var.default = dv
+                    if lo is not None and hi is not None and not lo <= dv <= hi:
+                        self.d.error(disp, line, f"variable '{name}': default {dv:g} is outside its domain [{lo:g}, {hi:g}]")
+            out.append(var)
+        return out
+
+    def sets_file(self, root, disp, root_tag, variables, manifest):
+        byname = {v.name: v for v in variables}
+        seen_vars = {}
+        for vel in root:
+            name, line = vel.tag, _line(vel)
+            var = byname.get(name)
+            if var is None:
+                self.d.error(disp, line, f"variable '{name}' is not declared in {manifest}" + suggest(name, byname))
+                continue
+            if name in seen_vars:
+                self.d.error(disp, line, f"duplicate variable '{name}' (first at line {seen_vars[name]})")
+                continue
+            seen_vars[name] = line
+            for sel in vel:
+                fs = self.fuzzy_set(sel, disp, var)
+                if fs is None:
+                    continue
+                prev = var.set_named(fs.name)
+                if prev is not None:
+                    self.d.error(disp, fs.loc.line, f"duplicate set '{fs.name}' in variable '{name}' (first defined at line {prev.loc.line})")
+                    continue
+                var.sets.append(fs)
+            if not var.sets:
+                self.d.error(disp, line, f"variable '{name}' has no fuzzy sets")
+        for v in variables:
+            if v.name not in seen_vars:
+                self.d.error(disp, _line(root), f"variable '{v.name}' declared in {manifest} has no sets in <{root_tag}>")
+
+    def fuzzy_set(self, sel, disp, var):
+        name, line = sel.tag, _line(sel)
+        fields = {}
+        for child in sel:
+            if child.tag in fields:
+                self.d.error(disp, _line(child), f"set '{name}': <{child.tag}> given twice")
+                return None
+            fields[child.tag] = child
+        t = fields.get("type")
+        if t is None or not (t.text or "").strip():
+            self.d.error(disp, line, f"set '{name}' has no <type> (one of {', '.join(SET_TYPES)})")
+            return None
+        kind = t.text.strip()
+        if kind not in SET_TYPES:
+            self.d.error(disp, _line(t), f"set '{name}': unknown type '{kind}'" + suggest(kind, SET_TYPES))
+            return None
+        want = POINTS[kind]
+        for tag in fields:
+            if tag != "type" and tag not in want:
+                self.d.error(disp, _line(fields[tag]), f"set '{name}': <{tag}> is not a point of a {kind} (it takes {', '.join(want)})")
+                return None
+        vals = []
+        for p in want:
+            el = fields.get(p)
+            if el is None:
+                self.d.error(disp, line, f"set '{name}': missing point <{p}> of a {kind}")
+                return None
+            v = self.num(el.text, disp, _line(el), f"set '{name}' point {p}")
+            if v is None:
+                return None
+            vals.append(v)
+        if any(vals[i] > vals[i + 1] for i in range(len(vals) - 1)):
+            self.d.error(disp, line, f"set '{name}': points {', '.join(f'{v:g}' for v in vals)} are not in ascending order")
+            return None
+        if kind == "triangle":
+            pts = (vals[0], vals[1], vals[1], vals[2])
+        elif kind == "singleton":
+            pts = (vals[0],) * 4
+        else:
+            pts = tuple(vals)
+        if pts[0] < var.lo or pts[3] > var.hi:
+            self.d.error(disp, line, f"set '{name}' [{pts[0]:g}, {pts[3]:g}] lies outside the domain of '{var.name}' [{var.lo:g}, {var.hi:g}]")
+            return None
+        if kind != "singleton" and pts[0] == pts[3]:
+            self.d.error(disp, line, f"set '{name}' has zero width; use a singleton")
+            return None
+        return FuzzySet(name=name, kind=kind, pts=pts, loc=Loc(disp, line))
+
+    # -- rules ---------------------------------------------------------------
+    def rules_file(self, root, disp, kb: KnowledgeBase):
+        bl = root.find("blending")
+        if bl is not None:
+            kb.desirability = bl.get("desirability", "scale")
+            kb.arbitration = bl.get("arbitration", "cooperative")
+        seen = {}
+        for bel in root.findall("behaviour"):
+            name, line = bel.get("name"), _line(bel)
+            if name in seen:
+                self.d.error(disp, line, f"duplicate behaviour '{name}' (first defined at line {seen[name]})")
+                continue
+            seen[name] = line
+            weight = self.unit_interval(bel, "weight", disp, 1.0)
+            trig = bel.find("trigger")
+            threshold, hyst, trig_ast = 0.0, 0.0, None
+            if trig is not None:
+                threshold = self.unit_interval(trig, "threshold", disp, 0.0)
+                hyst = self.unit_interval(trig, "hysteresis", disp, 0.0)
+                kids = list(trig)
+                if len(kids) != 1:
+                    self.d.error(disp, _line(trig), f"behaviour '{name}': <trigger> holds {len(kids)} conditions; it takes exactly one (combine them with <and> or <or>)")
+                else:
+                    trig_ast = self.ante(kids[0], disp, kb, 1)
+                if threshold is not None and hyst is not None and hyst > threshold:
+                    self.d.error(disp, _line(trig), f"behaviour '{name}': hysteresis {hyst:g} is larger than the threshold {threshold:g}")
+            b = Behaviour(name=name, weight=weight if weight is not None else 1.0,
+                          threshold=threshold or 0.0, hysteresis=hyst or 0.0,
+                          tnorm=bel.get("tnorm", kb.tnorm), tconorm=bel.get("tconorm", kb.tconorm),
+                          trigger=trig_ast, rules=[], loc=Loc(disp, line))
+            for rel in bel.findall("rule"):
+                r = self.rule(rel, disp, kb)
+                if r is not None:
+                    b.rules.append(r)
+            kb.behaviours.append(b)
+
+    def rule(self, rel, disp, kb):
+        line = _line(rel)
+        cons, antes = [], []
+        kids = list(rel)
+        if len(kids) == 2 and [k.tag for k in kids] == ["if", "then"]:
+            ifs, then = kids
+            antes = list(ifs)
+            for c in then:
+                cons.extend(self.consequent(c, disp, kb))
+        else:
+            for k in kids:
+                if kb.output(k.tag) is not None:
+                    cons.extend(self.consequent(k, disp, kb))
+                else:
+                    antes.append(k)
+        names = {}
+        for (o, s, loc) in cons:
+            if o in names:
+                self.d.error(disp, loc.line, f"rule names output '{o}' twice (also at line {names[o]})")
+            names[o] = loc.line
+        if not cons:
+            self.d.error(disp, line, "rule has no consequent (name at least one output: " + ", ".join(v.name for v in kb.outputs) + ")")
+        if len(antes) != 1:
+            self.d.error(disp, line, f"rule holds {len(antes)} antecedents; it takes exactly one (combine them with <and> or <or>)")
+            return None
+        ast = self.ante(antes[0], disp, kb, 1)
+        if ast is None or not cons:
+            return None
+        return Rule(ante=ast, cons=cons, loc=Loc(disp, line))
+
+    def consequent(self, el, disp, kb):
+        line = _line(el)
+        if el.tag == "and":
+            out = []
+            for c in el:
+                out.extend(self.consequent(c, disp, kb))
+            return out
+        if el.tag in ("or", "not"):
+            self.d.error(disp, line, f"consequent with <{el.tag}>: consequents are combined with AND only")
+            return []
+        var = kb.output(el.tag)
+        if var is None:
+            self.d.error(disp, line, f"'{el.tag}' is not an output variable" + suggest(el.tag, [v.name for v in kb.outputs]))
+            return []
+        s = (el.text or "").strip()
+        if var.set_named(s) is None:
+            self.d.error(disp, line, f"output '{var.name}' has no set '{s}'" + suggest(s, [x.name for x in var.sets]))
+            return []
+        return [(var.name, s, Loc(disp, line))]
+
+    def ante(self, el, disp, kb, depth):
+        line = _line(el)
+        if depth > MAX_DEPTH:
+            self.d.error(disp, line, f"antecedent nests deeper than {MAX_DEPTH} levels")
+            return None
+        tag = el.tag
+        if tag in ("and", "or", "not"):
+            kids = list(el)
+            if tag == "not" and len(kids) != 1:
+                self.d.error(disp, line, f"<not> takes exactly one operand, found {len(kids)}")
+                return None
+            if tag != "not" and len(kids) < 2:
+                self.d.error(disp, line, f"<{tag}> takes at least two operands, found {len(kids)}")
+                return None
+            ch = [self.ante(k, disp, kb, depth + 1) for k in kids]
+            if any(c is None for c in ch):
+                return None
+            return Op(kind=tag, children=ch, loc=Loc(disp, line))
+        if kb.output(tag) is not None:
+            self.d.error(disp, line, f"output '{tag}' inside an antecedent: a consequent stands directly in <rule> and is combined with AND only")
+            return None
+        if tag not in kb.classes:
+            self.d.error(disp, line, f"'{tag}' is not an object class or operator" + suggest(tag, kb.classes + ["and", "or", "not"]))
+            return None
+        s = (el.text or "").strip()
+        var = kb.input_of_set(s)
+        if var is None:
+            allsets = [x.name for v in kb.inputs for x in v.sets]
+            self.d.error(disp, line, f"input set '{s}' is not defined" + suggest(s, allsets))
+            return None
+        if len(el):
+            self.d.error(disp, line, f"predicate <{tag}> holds elements; it takes a set name")
+            return None
+        return Pred(cls=tag, var=var.name, set=s, loc=Loc(disp, line))
+
+
+def build(kb_dir: Path, diags: Diagnostics) -> KnowledgeBase | None:
+    return _Builder(Path(kb_dir), diags).build()
