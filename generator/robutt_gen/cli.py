@@ -106,7 +106,25 @@ def cmd_plot(args) -> int:
 COMMANDS = {}
 
 
+# Modules that add subcommands through register(); each is optional so the
+# compiler keeps working while one of them is being written.
+PLUGINS = ("fll", "dbc")
+
+
+def _load_plugins():
+    import importlib
+    for name in PLUGINS:
+        try:
+            mod = importlib.import_module(f"robutt_gen.{name}")
+        except ImportError:
+            continue
+        hook = getattr(mod, "register_cli", None)
+        if hook is not None:
+            hook(register)
+
+
 def main(argv=None) -> int:
+    _load_plugins()
     ap = argparse.ArgumentParser(prog="robutt-gen", description="Robutt knowledge compiler")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("check", help="validate a knowledge base")

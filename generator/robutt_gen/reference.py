@@ -51,7 +51,8 @@ class Result:
     values: dict            # output name -> crisp value (units)
     fired: dict             # output name -> True if rules fired
     activation: dict        # behaviour -> trigger degree
-    active: dict            # behaviour -> ran?
+    active: dict            # behaviour -> its rules ran
+    above: dict             # behaviour -> trigger at or above threshold (hysteresis state)
     rules_evaluated: int
     near_decision: bool = False   # a threshold/ref choice within NEAR: fixed point may differ
     rule_strength: list = field(default_factory=list)
@@ -176,7 +177,8 @@ class Evaluator:
             val, amb = defuzzify(v, hs)
             near = near or amb
             values[v.name], fired[v.name] = val, True
-        return Result(values=values, fired=fired, activation=act, active=active,
+        ran = {b.name: b in runs for b in kb.behaviours}
+        return Result(values=values, fired=fired, activation=act, active=ran, above=active,
                       rules_evaluated=evaluated, near_decision=near, rule_strength=strengths)
 
 

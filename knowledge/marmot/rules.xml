@@ -143,18 +143,20 @@
       <and><target>very_far</target><target>NW</target></and>
     </rule>
   </behaviour>
-  <!-- avoid_obstacles: an obstacle on the way to the target (in the target's
-       sector or one beside it) pushes the robot sideways, away from it. -->
+  <!-- avoid_obstacles: an obstacle in the target's sector slows the robot
+       down (it cannot tell left from right, so it does not steer); one in
+       a sector beside it pushes the robot to the other side, at right
+       angles to the obstacle. The rules are mirror-symmetric. -->
   <behaviour name="avoid_obstacles" weight="1.0">
     <trigger threshold="0.1" hysteresis="0.05">
       <or><obstacle>close</obstacle><obstacle>near</obstacle></or>
     </trigger>
     <rule>
-      <speed>slow</speed><phy>E</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>N</target><obstacle>close</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>E</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>N</target><obstacle>near</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
@@ -174,11 +176,11 @@
       <and><target>N</target><obstacle>near</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SE</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>NE</target><obstacle>close</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SE</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>NE</target><obstacle>near</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
@@ -198,11 +200,11 @@
       <and><target>NE</target><obstacle>near</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>S</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>E</target><obstacle>close</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>S</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>E</target><obstacle>near</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
@@ -222,11 +224,11 @@
       <and><target>E</target><obstacle>near</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SW</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>SE</target><obstacle>close</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SW</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>SE</target><obstacle>near</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
@@ -246,11 +248,11 @@
       <and><target>SE</target><obstacle>near</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>W</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>S</target><obstacle>close</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>W</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>S</target><obstacle>near</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
@@ -270,11 +272,11 @@
       <and><target>S</target><obstacle>near</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NW</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>SW</target><obstacle>close</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NW</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>SW</target><obstacle>near</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
@@ -294,11 +296,11 @@
       <and><target>SW</target><obstacle>near</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>W</target><obstacle>close</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>N</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>W</target><obstacle>near</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
@@ -318,11 +320,11 @@
       <and><target>W</target><obstacle>near</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NE</phy><jog>zero</jog>
+      <speed>stop</speed><jog>zero</jog>
       <and><target>NW</target><obstacle>close</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NE</phy><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>NW</target><obstacle>near</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>

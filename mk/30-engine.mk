@@ -1,0 +1,33 @@
+# The inference engine: CMocka stage tests and behaviour sanity tests
+# (plain, then under ASan + UBSan, then once under valgrind memcheck), and
+# the agreement test against the float reference (pytest).
+
+CORE_INC := -Ifirmware/include -I$(GEN)
+CORE_SRCS := $(sort $(wildcard firmware/src/*.c))
+ENGINE_SRCS := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src/rb_program.c firmware/src/rb_defuzz.c
+WARN := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic
+SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
+ENGINE_TESTS := test_engine_stages test_behaviour_sanity
+ENGINE_BIN := $(BUILD)/engine
+
+DEB_PACKAGES += libcmocka-dev valgrind
+TEST_TARGETS += test-engine
+
+$(ENGINE_BIN)/%: tests/engine/%.c $(ENGINE_SRCS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -O2 -g $(CORE_INC) -Ifirmware/src $(ENGINE_SRCS) $(GEN)/robutt_kb.c $< -lcmocka -o $@
+
+$(ENGINE_BIN)/%.asan: tests/engine/%.c $(ENGINE_SRCS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -O1 -g $(SAN) $(CORE_INC) -Ifirmware/src $(ENGINE_SRCS) $(GEN)/robutt_kb.c $< -lcmocka -o $@
+
+.PHONY: test-engine test-engine-c test-agreement
+test-engine: test-engine-c test-agreement ## engine: stage tests, sanity, sanitizers, float agreement
+
+test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asan,$(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)))
+	@set -e; for t in $(ENGINE_TESTS); do \
+	  $(ENGINE_BIN)/$$t; $(ENGINE_BIN)/$$t.asan; done
+	valgrind -q --error-exitcode=1 --leak-check=full $(ENGINE_BIN)/test_engine_stages
+
+test-agreement: venv
+	$(PY) -m pytest -q -s -p no:cacheprovider tests/engine
