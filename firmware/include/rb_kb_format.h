@@ -41,17 +41,31 @@ typedef struct {
     uint16_t n;       /* number of entries, >= 2 */
     rb_q15_t below;
     rb_q15_t above;
-    uint16_t var;     /* index into rb_kb_t.invars */
-    uint32_t offset;  /* first entry in rb_kb_t.mf_points */
+    uint8_t var;      /* index into rb_kb_t.invars */
+    uint8_t shift;    /* the variable's table step, copied here for speed */
+    uint16_t offset;  /* first entry in rb_kb_t.mf_points */
+    uint16_t reserved;
 } rb_mf_t;
 
+/*
+ * Regions: the sorted, distinct breakpoints ("knots") of all of a
+ * variable's sets cut its domain into regions where the set of non-zero
+ * sets does not change: region 2i is strictly between knot i-1 and knot i,
+ * region 2i+1 is knot i itself. masks[first_mask + region] has bit m set
+ * for every membership function m (a global rb_kb_t.mfs index) above 0
+ * there, so the runtime looks up only the sets that can matter (usually two
+ * per variable). Hence the limit of 64 input sets per knowledge base.
+ */
+#define RB_KB_MAX_MFS 64
 typedef struct {
     uint8_t source;   /* rb_source_t */
     uint8_t circular; /* 1: values are taken modulo the domain (heading) */
     uint8_t shift;    /* table step is (1 << shift) raw units */
-    uint8_t reserved;
+    uint8_t n_knots;
     int32_t min;      /* domain, Q4 */
     int32_t max;
+    uint16_t first_knot; /* into rb_kb_t.knots */
+    uint16_t first_mask; /* into rb_kb_t.masks: 2 * n_knots + 1 entries */
 } rb_invar_t;
 
 /*
@@ -63,11 +77,17 @@ typedef struct {
 typedef struct {
     uint8_t cls;
     uint8_t n_terms;
-    uint16_t mf[RB_KB_MAX_CELL_TERMS]; /* indices into rb_kb_t.mfs */
+    uint16_t mf[RB_KB_MAX_CELL_TERMS]; /* indices into rb_kb_t.mfs, by variable */
+    /* Cells of a class are sorted by their first term (the "lead"); run_end
+     * is the index of the first later cell with another lead. When an
+     * object's lead degree is 0 every cell of the run is 0 for it (x AND 0
+     * is 0 for every T-norm), so the runtime jumps to run_end. */
+    uint16_t run_end;
 } rb_cell_t;
 
 /* Per object class: which membership functions and which cells to compute. */
 typedef struct {
+    uint64_t uses;         /* bit m: the class's cells read membership function m */
     uint16_t first_mf_use; /* into rb_kb_t.mf_uses: mf indices the class needs */
     uint16_t n_mf_uses;
     uint16_t first_cell;   /* cells of one class are contiguous */
@@ -98,10 +118,17 @@ typedef struct {
     uint16_t len;
 } rb_program_t;
 
+/* No guard cell: the rule's program always runs. */
+#define RB_NO_GUARD 0xFFFFu
+
 typedef struct {
     rb_program_t ante;
     uint16_t first_cons; /* into rb_kb_t.cons: output-set indices */
     uint16_t n_cons;
+    /* A cell that bounds the rule from above (a direct operand of its top
+     * AND, or the rule's only cell): when it is 0 the rule is 0 and its
+     * program is not run. Most rules of a behaviour are 0 at any step. */
+    uint16_t guard;
 } rb_rule_t;
 
 /* Blending forms of paper section V.B (docs/knowledge-format.md). */
@@ -163,6 +190,9 @@ typedef struct {
     uint16_t n_rules, n_behaviours, n_outvars, n_outsets;
     uint16_t max_objects;
     const rb_invar_t *invars;
+    const int32_t *knots;
+    const uint64_t *masks;
+    uint16_t n_knots, n_masks;
     const rb_mf_t *mfs;
     const rb_q15_t *mf_points;
     const uint16_t *mf_uses;

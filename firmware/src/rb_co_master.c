@@ -449,7 +449,7 @@ rb_status_t rb_co_master_init(rb_co_master_t *m, const rb_robot_t *robot, const 
         return st;
     }
     {
-        /* clear every byte (no memset: the core links without libc) */
+        /* clear every byte (a plain loop: the core includes no libc header) */
         uint8_t *p = (uint8_t *)m;
         size_t k;
         for (k = 0u; k < sizeof *m; k++) {

@@ -28,8 +28,11 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         return RB_ERR_NULL;
     }
     /* The tables must be the ones this runtime was compiled against. */
+#if RB_KB_N_MFS > RB_KB_MAX_MFS
+#error "more input sets than the runtime's 64-bit region masks hold"
+#endif
     if (kb->format != RB_KB_FORMAT_VERSION || kb->n_classes != RB_KB_N_CLASSES ||
-        kb->n_mfs != RB_KB_N_MFS || kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES ||
+        kb->n_mfs != RB_KB_N_MFS || kb->n_invars != RB_KB_N_INVARS || kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES ||
         kb->n_behaviours != RB_KB_N_BEHAVIOURS || kb->n_outvars != RB_KB_N_OUTPUTS ||
         kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS) {
         return RB_ERR_KB;
@@ -44,7 +47,8 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
         const rb_rule_t *rule = &kb->rules[r];
         if (rb_program_verify(kb, &rule->ante) != RB_OK ||
-            (uint32_t)rule->first_cons + rule->n_cons > kb->n_cons) {
+            (uint32_t)rule->first_cons + rule->n_cons > kb->n_cons ||
+            (rule->guard != RB_NO_GUARD && rule->guard >= RB_KB_N_CELLS)) {
             return RB_ERR_KB;
         }
         for (uint16_t c = 0; c < rule->n_cons; c++) {
@@ -53,9 +57,29 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             }
         }
     }
+    for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
+        const rb_cell_t *cell = &kb->cells[c];
+        if (cell->cls >= RB_KB_N_CLASSES || cell->n_terms == 0u || cell->n_terms > RB_KB_MAX_CELL_TERMS ||
+            cell->run_end > RB_KB_N_CELLS) {
+            return RB_ERR_KB;
+        }
+        for (uint8_t t = 0; t < cell->n_terms; t++) {
+            if (cell->mf[t] >= RB_KB_N_MFS) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    for (uint16_t v = 0; v < RB_KB_N_INVARS; v++) {
+        const rb_invar_t *iv = &kb->invars[v];
+        if ((uint32_t)iv->first_knot + iv->n_knots > kb->n_knots ||
+            (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks) {
+            return RB_ERR_KB;
+        }
+    }
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
-        if (mf->n == 0u || mf->var >= kb->n_invars || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
+
+        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
             return RB_ERR_KB;
         }
     }
@@ -130,6 +154,9 @@ static uint16_t run_behaviour(rb_engine_t *eng, uint16_t b, rb_q15_t des, rb_out
     for (uint16_t r = 0; r < beh->n_rules; r++) {
         uint16_t ri = (uint16_t)(beh->first_rule + r);
         const rb_rule_t *rule = &kb->rules[ri];
+        if (rule->guard != RB_NO_GUARD && eng->cell[rule->guard] == 0u) {
+            continue; /* its guard bounds it: the rule is 0 (trace stays 0) */
+        }
         rb_q15_t w = rb_program_run(eng, &rule->ante, beh->tnorm, beh->tconorm);
 #if RB_CFG_TRACE
         out->rule_strength[ri] = w;

@@ -4,7 +4,7 @@
  * The generator folds geometry, gear, polarity and drive unit into Q16
  * (inverse) and Q24 (forward) coefficients, so a wheel velocity is three
  * 64-bit multiply-adds and one rounding shift. Scaling by a ratio uses a
- * Q15 factor computed with one 32-bit division (no 64-bit division: it
+ * Q30 factor computed with two 32-bit divisions (no 64-bit division: it
  * is a library call costing hundreds of cycles on Cortex-M).
  */
 #include "rb_kin.h"
@@ -30,12 +30,14 @@ static int64_t abs64(int64_t x)
 }
 
 /*
- * num / den in Q15 for 0 <= num <= den, den > 0, rounded down, using only a
- * 32-bit division: both are shifted down together until den < 2^16 (the
- * relative error this adds is below 2^-15).
+ * num / den in Q30 for 0 <= num <= den, den > 0, rounded down, with two
+ * 32-bit divisions (long division in base 2^15): both are first shifted
+ * down together until den < 2^16, which adds a relative error below 2^-15
+ * only when den was that large.
  */
-static uint32_t ratio_q15(uint64_t num, uint64_t den)
+static uint32_t ratio_q30(uint64_t num, uint64_t den)
 {
+    uint32_t n, d, hi, lo;
     unsigned i;
     for (i = 0u; i < 64u && den >= 65536u; i++) {
         num >>= 1;
@@ -44,16 +46,26 @@ static uint32_t ratio_q15(uint64_t num, uint64_t den)
     if (den == 0u) {
         return 0u;
     }
-    return (uint32_t)(((uint32_t)num << 15) / (uint32_t)den);
+    n = (uint32_t)num;
+    d = (uint32_t)den;
+    hi = (n << 15) / d;             /* n <= d < 2^16: no overflow */
+    lo = (((n << 15) % d) << 15) / d; /* remainder < 2^16 */
+    return (hi << 15) | lo;
 }
 
-/* x * q / 2^15 rounded towards zero (so a scaled value never grows). */
-static int64_t scale_q15(int64_t x, uint32_t q)
+/* x * q / 2^30, rounded towards zero (a scaled value never grows). */
+static int64_t scale_trunc(int64_t x, uint32_t q)
 {
     if (x < 0) {
-        return -((-x * (int64_t)q) >> 15);
+        return -((-x * (int64_t)q) >> 30);
     }
-    return (x * (int64_t)q) >> 15;
+    return (x * (int64_t)q) >> 30;
+}
+
+/* x * q / 2^30, rounded to nearest. */
+static int64_t scale_round(int64_t x, uint32_t q)
+{
+    return round_shift(x * (int64_t)q, 30u);
 }
 
 /* floor(sqrt(x)), bit by bit: 32 bounded iterations. */
@@ -126,10 +138,10 @@ static uint8_t saturate64(int64_t v[RB_ROBOT_N_WHEELS], int64_t limit)
     if (maxabs <= limit) {
         return 0u;
     }
-    q = ratio_q15((uint64_t)limit, (uint64_t)maxabs);
+    q = ratio_q30((uint64_t)limit, (uint64_t)maxabs);
     for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
-        v[i] = scale_q15(v[i], q);
-        /* the shift in ratio_q15 may leave one unit over: clamp (it moves
+        v[i] = scale_trunc(v[i], q);
+        /* the shift in ratio_q30 may leave one unit over: clamp (it moves
          * the direction by less than one drive unit) */
         if (v[i] > limit) {
             v[i] = limit;
@@ -241,10 +253,10 @@ rb_status_t rb_kin_limit(const rb_robot_t *robot, rb_twist_t *twist, uint8_t *sc
     if (maxabs <= limit) {
         return RB_OK;
     }
-    q = ratio_q15((uint64_t)limit, (uint64_t)maxabs);
-    twist->fwd = (int32_t)scale_q15(twist->fwd, q);
-    twist->right = (int32_t)scale_q15(twist->right, q);
-    twist->jog = (int32_t)scale_q15(twist->jog, q);
+    q = ratio_q30((uint64_t)limit, (uint64_t)maxabs);
+    twist->fwd = (int32_t)scale_trunc(twist->fwd, q);
+    twist->right = (int32_t)scale_trunc(twist->right, q);
+    twist->jog = (int32_t)scale_trunc(twist->jog, q);
     if (scaled != NULL) {
         *scaled = 1u;
     }
@@ -352,7 +364,10 @@ rb_status_t rb_ramp_reset(rb_ramp_t *r, const rb_twist_t *cur)
 /* Largest change allowed in dt_ms at `rate` units per second. */
 static int64_t ramp_budget(int32_t rate, uint32_t dt_ms)
 {
-    return ((int64_t)rate * (int64_t)dt_ms) / 1000; /* rate, dt bounded: 32-bit range */
+    /* floor(rate * dt / 1000) exactly, in 32-bit operations: rate < 2^24
+     * (generator check) and dt <= 2 periods <= 2000 ms */
+    uint32_t r = (uint32_t)rate;
+    return (int64_t)((r / 1000u) * dt_ms + ((r % 1000u) * dt_ms) / 1000u);
 }
 
 rb_status_t rb_ramp_step(rb_ramp_t *r, const rb_twist_t *target, uint32_t now_ms, rb_twist_t *out)
@@ -384,9 +399,9 @@ rb_status_t rb_ramp_step(rb_ramp_t *r, const rb_twist_t *target, uint32_t now_ms
     step = ramp_budget(tgt_sq < cur_sq ? robot->lin_decel : robot->lin_accel, dt);
     dist = isqrt64((uint64_t)(dx * dx + dy * dy));
     if ((int64_t)dist > step) {
-        uint32_t q = ratio_q15((uint64_t)step, dist);
-        dx = scale_q15(dx, q);
-        dy = scale_q15(dy, q);
+        uint32_t q = ratio_q30((uint64_t)step, dist);
+        dx = scale_round(dx, q);
+        dy = scale_round(dy, q);
     }
     dj = (int64_t)target->jog - r->cur.jog;
     stepj = ramp_budget(robot->ang_accel, dt);

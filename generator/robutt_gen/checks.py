@@ -61,6 +61,9 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
         for s in v.sets:
             if s.kind == "untrapeze" and not v.circular:
                 pass  # on a linear input an untrapeze is two shoulders: fine
+    n_in = sum(len(v.sets) for v in kb.inputs)
+    if n_in > 64:
+        d.error(kb.loc.file, kb.loc.line, f"{n_in} input sets; the limit is 64 (the runtime keeps one bit per set)")
     roles = {}
     for v in kb.outputs:
         if v.role:
@@ -108,17 +111,23 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
             _walk(r.ante, visit)
             for (o, s, _loc) in r.cons:
                 used_out.add((o, s))
-        if not b.rules:
+        if not b.rules and not b.dropped:
             d.error(b.loc.file, b.loc.line, f"behaviour '{b.name}' has no rules")
 
+    # Warnings only where the facts are complete: a variable whose sets file
+    # failed or whose sets were rejected has gaps because of that error, and
+    # usage is unknown when rules were left out.
+    usage_known = not kb.rules_failed and not any(b.dropped for b in kb.behaviours)
     for v in kb.inputs + kb.outputs:
+        if v.sets_failed or v.rejected:
+            continue
         for lo, hi in _gaps(v):
             d.warning(v.loc.file, v.loc.line, f"variable '{v.name}': no set is above 0 in [{lo:g}, {hi:g}]")
-    for v in kb.inputs:
+    for v in kb.inputs if usage_known else []:
         for s in v.sets:
             if s.name not in used_in:
                 d.warning(s.loc.file, s.loc.line, f"input set '{s.name}' of '{v.name}' is not used by any rule or trigger")
-    for v in kb.outputs:
+    for v in kb.outputs if usage_known else []:
         for s in v.sets:
             if (v.name, s.name) not in used_out:
                 d.warning(s.loc.file, s.loc.line, f"output set '{s.name}' of '{v.name}' is not used by any rule")

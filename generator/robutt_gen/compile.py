@@ -50,6 +50,8 @@ class Tables:
     kb_name: str
     fingerprint: str
     invars: list = field(default_factory=list)
+    knots: list = field(default_factory=list)
+    masks: list = field(default_factory=list)
     mfs: list = field(default_factory=list)
     points: list = field(default_factory=list)
     mf_uses: list = field(default_factory=list)
@@ -64,6 +66,36 @@ class Tables:
     max_stack: int = 0
     mf_error: dict = field(default_factory=dict)  # mf name -> worst |LUT - exact|
     notes: list = field(default_factory=list)
+
+
+GUARD_NONE = 0xFFFF
+
+
+def guard_of(code):
+    """A cell bounding the program from above: its only instruction, or a
+    direct operand of a top-level AND (every T-norm is <= min). The operands
+    of the final AND n are the n outermost subexpressions; a CELL that starts
+    one of them and is a complete subexpression on its own qualifies."""
+    if len(code) == 1 and code[0] >> 12 == OP_CELL:
+        return code[0] & 0xFFF
+    if not code or code[-1] >> 12 != OP_AND:
+        return GUARD_NONE
+    # split the body into the top AND's operands by stack depth
+    depth, start, operands = 0, 0, []
+    for i, insn in enumerate(code[:-1]):
+        op, arg = insn >> 12, insn & 0xFFF
+        if op in (OP_CELL, OP_CONST):
+            depth += 1
+        elif op in (OP_AND, OP_OR):
+            depth -= arg - 1
+        if depth == len(operands) + 1:
+            operands.append((start, i + 1))
+            start = i + 1
+        depth = len(operands)
+    for a, b in operands:
+        if b - a == 1 and code[a] >> 12 == OP_CELL:
+            return code[a] & 0xFFF
+    return GUARD_NONE
 
 
 def _lut_for_var(var, resolution):
@@ -87,14 +119,39 @@ def _mu_raw(s, x_raw):
     return s.mu(x_raw / 16.0)
 
 
+def _mask(var, probes):
+    """Bits of the sets above 0 at any of the raw probe points."""
+    m = 0
+    for bit, s in enumerate(var.sets):
+        if any(_mu_raw(s, x) > 0.0 for x in probes):
+            m |= 1 << bit
+    return m
+
+
 def lower(kb: KnowledgeBase, fp: str) -> Tables:
     t = Tables(kb_name=kb.name, fingerprint=fp)
     # ---- inputs and their lookup tables ----------------------------------
     mf_index = {}
     for vi, var in enumerate(kb.inputs):
         shift, spans = _lut_for_var(var, kb.resolution)
+        knots = sorted({q4(p) for s in var.sets for p in s.pts})
+        first_mf = len(t.mfs)
+        masks = []
+        for i, k in enumerate(knots + [None]):
+            # between knot i-1 and knot i (or the domain edge), then knot i
+            left = knots[i - 1] if i > 0 else q4(var.lo) - 1
+            right = k if k is not None else q4(var.hi) + 1
+            probe = [(left + right) / 2.0]
+            if right - left > 1:
+                probe += [left + 1, right - 1]
+            masks.append(_mask(var, probe) << first_mf)
+            if k is not None:
+                masks.append(_mask(var, [k]) << first_mf)
         t.invars.append(dict(name=var.name, source=SOURCE[var.source], circular=int(var.circular),
-                             shift=shift, min=q4(var.lo), max=q4(var.hi)))
+                             shift=shift, min=q4(var.lo), max=q4(var.hi), n_knots=len(knots),
+                             first_knot=len(t.knots), first_mask=len(t.masks)))
+        t.knots.extend(knots)
+        t.masks.extend(masks)
         step = 1 << shift
         for s, (h0, n) in zip(var.sets, spans):
             if s.kind == "singleton":
@@ -155,13 +212,16 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             collect(r.ante)
     cells = sorted(cellset)
     cell_id = {k: i for i, k in enumerate(cells)}
-    for (ci, mfs) in cells:
-        t.cells.append(dict(cls=ci, mf=list(mfs),
+    for k, (ci, mfs) in enumerate(cells):
+        end = k + 1
+        while end < len(cells) and cells[end][0] == ci and cells[end][1][0] == mfs[0]:
+            end += 1
+        t.cells.append(dict(cls=ci, mf=list(mfs), run_end=end,
                             name=kb.classes[ci] + ":" + "&".join(t.mfs[m]["name"].split(".", 1)[1] for m in mfs)))
     for ci, cname in enumerate(kb.classes):
         mine = [i for i, (c, _) in enumerate(cells) if c == ci]
         uses = sorted({m for i in mine for m in cells[i][1]})
-        t.classes.append(dict(name=cname, first_mf_use=len(t.mf_uses), n_mf_uses=len(uses),
+        t.classes.append(dict(name=cname, uses=sum(1 << m for m in uses), first_mf_use=len(t.mf_uses), n_mf_uses=len(uses),
                               first_cell=mine[0] if mine else 0, n_cells=len(mine)))
         t.mf_uses.extend(uses)
 
@@ -242,7 +302,8 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
         for r in b.rules:
             ante = program(r.ante)
             cons = [outset_index[(o, s)] for (o, s, _l) in r.cons]
-            t.rules.append(dict(ante=ante, first_cons=len(t.cons), n_cons=len(cons), line=r.loc.line))
+            t.rules.append(dict(ante=ante, first_cons=len(t.cons), n_cons=len(cons), line=r.loc.line,
+                                guard=guard_of(t.code[ante["code"]:ante["code"] + ante["len"]])))
             t.cons.extend(cons)
         t.behaviours.append(dict(name=b.name, trigger=trig, threshold=q15(b.threshold),
                                  hysteresis=q15(b.hysteresis), weight=q15(b.weight),
@@ -251,8 +312,8 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     return t
 
 
-SIZES = {"invars": 12, "mfs": 16, "points": 2, "mf_uses": 2, "classes": 8, "cells": 10,
-         "code": 2, "rules": 8, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 32}
+SIZES = {"invars": 16, "knots": 4, "masks": 8, "mfs": 16, "points": 2, "mf_uses": 2, "classes": 16, "cells": 12,
+         "code": 2, "rules": 10, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 32}
 
 
 def table_bytes(t: Tables) -> dict:

@@ -65,6 +65,10 @@ class Variable:
     role: str = ""        # outputs only
     default: float = 0.0  # outputs only
     defuzz: str = "centroid"
+    # Names of sets rejected with an error, and whether the sets file failed
+    # to load: references to them are not reported again (no cascades).
+    rejected: set = field(default_factory=set)
+    sets_failed: bool = False
 
     def set_named(self, name):
         for s in self.sets:
@@ -107,6 +111,7 @@ class Behaviour:
     trigger: object  # AST or None (always fully active)
     rules: list
     loc: Loc
+    dropped: int = 0  # rules left out because of an error already reported
 
 
 @dataclass
@@ -128,6 +133,7 @@ class KnowledgeBase:
     files: list  # (display name, root element) for the fingerprint
     loc: Loc
     robot_file: str | None = None
+    rules_failed: bool = False  # rules file missing or invalid: usage unknown
 
     def input_of_set(self, set_name):
         for v in self.inputs:
@@ -150,6 +156,7 @@ class _Builder:
     def __init__(self, kb_dir: Path, diags: Diagnostics):
         self.dir = kb_dir
         self.d = diags
+        self.orphans = set()  # set names under an undeclared variable (already reported)
 
     def disp(self, path: Path) -> str:
         return str(path)
@@ -169,8 +176,12 @@ class _Builder:
             self.d.error(file, _line(el), f"{el.tag} {name} {v:g} is outside [0, 1]")
         return v
 
-    def load(self, path: Path, schema: str):
+    def load(self, path: Path, schema: str, ref=None):
         disp = self.disp(path)
+        if ref is not None and not path.is_file():
+            el, manifest = ref
+            self.d.error(manifest, _line(el), f"<{el.tag} file=\"{el.get('file')}\">: no such file in the knowledge base folder")
+            return None, disp
         root = xmlio.parse(path, self.d, disp)
         if root is None:
             return None, disp
@@ -217,14 +228,20 @@ class _Builder:
         if set(classes) & {v.name for v in inputs + outputs}:
             for n in sorted(set(classes) & {v.name for v in inputs + outputs}):
                 self.d.error(disp, class_locs[n].line, f"class '{n}' has the name of a variable")
-        in_root, in_disp = self.load(self.dir / inputs_el.get("file"), "sets.xsd")
+        in_root, in_disp = self.load(self.dir / inputs_el.get("file"), "sets.xsd", (inputs_el, disp))
         if in_root is not None:
             files.append((in_disp, in_root))
             self.sets_file(in_root, in_disp, "robot_input", inputs, disp)
-        out_root, out_disp = self.load(self.dir / outputs_el.get("file"), "sets.xsd")
+        else:
+            for v in inputs:
+                v.sets_failed = True
+        out_root, out_disp = self.load(self.dir / outputs_el.get("file"), "sets.xsd", (outputs_el, disp))
         if out_root is not None:
             files.append((out_disp, out_root))
             self.sets_file(out_root, out_disp, "robot_output", outputs, disp)
+        else:
+            for v in outputs:
+                v.sets_failed = True
         kb = KnowledgeBase(
             name=root.get("name"), dir=self.dir, tnorm=tnorm, tconorm=tconorm,
             desirability="scale", arbitration="cooperative", max_objects=max_objects,
@@ -235,10 +252,12 @@ class _Builder:
         if robot is not None:
             kb.robot_file = robot.get("file")
         rules_el = root.find("rules")
-        r_root, r_disp = self.load(self.dir / rules_el.get("file"), "rules.xsd")
+        r_root, r_disp = self.load(self.dir / rules_el.get("file"), "rules.xsd", (rules_el, disp))
         if r_root is not None:
             files.append((r_disp, r_root))
             self.rules_file(r_root, r_disp, kb)
+        else:
+            kb.rules_failed = True
         return kb
 
     def variables(self, parent, disp, what):
@@ -282,6 +301,7 @@ class _Builder:
             var = byname.get(name)
             if var is None:
                 self.d.error(disp, line, f"variable '{name}' is not declared in {manifest}" + suggest(name, byname))
+                self.orphans.update(sel.tag for sel in vel)
                 continue
             if name in seen_vars:
                 self.d.error(disp, line, f"duplicate variable '{name}' (first at line {seen_vars[name]})")
@@ -290,17 +310,19 @@ class _Builder:
             for sel in vel:
                 fs = self.fuzzy_set(sel, disp, var)
                 if fs is None:
+                    var.rejected.add(sel.tag)
                     continue
                 prev = var.set_named(fs.name)
                 if prev is not None:
                     self.d.error(disp, fs.loc.line, f"duplicate set '{fs.name}' in variable '{name}' (first defined at line {prev.loc.line})")
                     continue
                 var.sets.append(fs)
-            if not var.sets:
+            if not len(vel):
                 self.d.error(disp, line, f"variable '{name}' has no fuzzy sets")
         for v in variables:
             if v.name not in seen_vars:
                 self.d.error(disp, _line(root), f"variable '{v.name}' declared in {manifest} has no sets in <{root_tag}>")
+                v.sets_failed = True
 
     def fuzzy_set(self, sel, disp, var):
         name, line = sel.tag, _line(sel)
@@ -342,7 +364,7 @@ class _Builder:
             pts = (vals[0],) * 4
         else:
             pts = tuple(vals)
-        if pts[0] < var.lo or pts[3] > var.hi:
+        if var.lo < var.hi and (pts[0] < var.lo or pts[3] > var.hi):
             self.d.error(disp, line, f"set '{name}' [{pts[0]:g}, {pts[3]:g}] lies outside the domain of '{var.name}' [{var.lo:g}, {var.hi:g}]")
             return None
         if kind != "singleton" and pts[0] == pts[3]:
@@ -374,45 +396,72 @@ class _Builder:
                     self.d.error(disp, _line(trig), f"behaviour '{name}': <trigger> holds {len(kids)} conditions; it takes exactly one (combine them with <and> or <or>)")
                 else:
                     trig_ast = self.ante(kids[0], disp, kb, 1)
+                trig_failed = trig_ast is None
                 if threshold is not None and hyst is not None and hyst > threshold:
                     self.d.error(disp, _line(trig), f"behaviour '{name}': hysteresis {hyst:g} is larger than the threshold {threshold:g}")
             b = Behaviour(name=name, weight=weight if weight is not None else 1.0,
                           threshold=threshold or 0.0, hysteresis=hyst or 0.0,
                           tnorm=bel.get("tnorm", kb.tnorm), tconorm=bel.get("tconorm", kb.tconorm),
                           trigger=trig_ast, rules=[], loc=Loc(disp, line))
+            if trig is not None and trig_failed:
+                b.dropped += 1
             for rel in bel.findall("rule"):
                 r = self.rule(rel, disp, kb)
                 if r is not None:
                     b.rules.append(r)
+                else:
+                    b.dropped += 1
             kb.behaviours.append(b)
+
+    def is_consequent(self, el, kb):
+        """An output element, or an operator whose leaves are all outputs
+        (so that <or><speed>..</speed></or> is reported as a consequent with
+        OR, not as a second antecedent)."""
+        if kb.output(el.tag) is not None:
+            return True
+        if el.tag in ("and", "or", "not") and len(el):
+            return all(self.is_consequent(k, kb) for k in el)
+        return False
 
     def rule(self, rel, disp, kb):
         line = _line(rel)
         cons, antes = [], []
+        n_cons, unknown, before = 0, 0, len(self.d.errors)
         kids = list(rel)
         if len(kids) == 2 and [k.tag for k in kids] == ["if", "then"]:
             ifs, then = kids
             antes = list(ifs)
             for c in then:
+                n_cons += 1
                 cons.extend(self.consequent(c, disp, kb))
         else:
             for k in kids:
-                if kb.output(k.tag) is not None:
+                if self.is_consequent(k, kb):
+                    n_cons += 1
                     cons.extend(self.consequent(k, disp, kb))
+                elif not len(k) and k.tag not in kb.classes and k.tag not in ("and", "or", "not"):
+                    # a misspelt output or class: say so, not "2 antecedents"
+                    unknown += 1
+                    self.d.error(disp, _line(k), f"'{k.tag}' is neither an output variable nor an object class"
+                                 + suggest(k.tag, [v.name for v in kb.outputs] + kb.classes))
                 else:
                     antes.append(k)
         names = {}
         for (o, s, loc) in cons:
             if o in names:
-                self.d.error(disp, loc.line, f"rule names output '{o}' twice (also at line {names[o]})")
-            names[o] = loc.line
-        if not cons:
+                first_set, first_line = names[o]
+                where = f" (first at line {first_line})" if first_line != loc.line else ""
+                self.d.error(disp, loc.line, f"rule names output '{o}' twice ('{first_set}' and '{s}'){where}: a rule gives each output at most one set")
+            else:
+                names[o] = (s, loc.line)
+        if not n_cons and not unknown:
             self.d.error(disp, line, "rule has no consequent (name at least one output: " + ", ".join(v.name for v in kb.outputs) + ")")
         if len(antes) != 1:
-            self.d.error(disp, line, f"rule holds {len(antes)} antecedents; it takes exactly one (combine them with <and> or <or>)")
+            if antes or not unknown:
+                self.d.error(disp, line, f"rule holds {len(antes)} antecedents; it takes exactly one (combine them with <and> or <or>)")
             return None
         ast = self.ante(antes[0], disp, kb, 1)
-        if ast is None or not cons:
+        if ast is None or not cons or len(self.d.errors) > before:
             return None
         return Rule(ante=ast, cons=cons, loc=Loc(disp, line))
 
@@ -432,6 +481,8 @@ class _Builder:
             return []
         s = (el.text or "").strip()
         if var.set_named(s) is None:
+            if var.sets_failed or s in var.rejected:
+                return [(var.name, s, Loc(disp, line))]  # its defect is reported already
             self.d.error(disp, line, f"output '{var.name}' has no set '{s}'" + suggest(s, [x.name for x in var.sets]))
             return []
         return [(var.name, s, Loc(disp, line))]
@@ -462,6 +513,9 @@ class _Builder:
             return None
         s = (el.text or "").strip()
         var = kb.input_of_set(s)
+        if var is None and (s in self.orphans or any(v.sets_failed or s in v.rejected for v in kb.inputs)):
+            # the set's own defect (or its file's) is reported already
+            return Pred(cls=tag, var="?" + s, set=s, loc=Loc(disp, line))
         if var is None:
             allsets = [x.name for v in kb.inputs for x in v.sets]
             self.d.error(disp, line, f"input set '{s}' is not defined" + suggest(s, allsets))

@@ -47,6 +47,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
     roles = sorted((o["role"], i) for i, o in enumerate(t.outvars) if o["role"])
     counts = [
         ("N_CLASSES", len(t.classes)), ("N_INVARS", len(t.invars)), ("N_MFS", len(t.mfs)),
+        ("N_KNOTS", len(t.knots)), ("N_MASKS", len(t.masks)),
         ("N_MF_POINTS", len(t.points)), ("N_MF_USES", max(1, len(t.mf_uses))),
         ("N_CELLS", len(t.cells)), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
         ("N_CONS", len(t.cons)), ("N_BEHAVIOURS", len(t.behaviours)),
@@ -55,7 +56,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
     ]
     ctx = dict(
         t=t, counts=counts, roles=roles, units=[v.unit for v in kb.outputs],
-        points=_rows(t.points, 12), code=_rows(t.code, 12), cons=_rows(t.cons, 16),
+        points=_rows(t.points, 12), masks=[[f"UINT64_C(0x{m:016x})" for m in t.masks[i:i + 6]] for i in range(0, len(t.masks), 6)], code=_rows(t.code, 12), cons=_rows(t.cons, 16),
         tnorm={"min": 0, "product": 1, "lukasiewicz": 2}[kb.tnorm],
         tconorm={"max": 0, "probsum": 1, "bounded": 2}[kb.tconorm],
         desirability={"scale": 0, "clip": 1}[kb.desirability],

@@ -405,9 +405,17 @@ def _check(rb: Robot, diags: Diagnostics) -> None:
                     f"the runtime holds {MAX_SDO}")
     if not diags.errors:
         try:
-            lower(rb)
+            low = lower(rb)
         except (ValueError, ZeroDivisionError) as exc:
             diags.error(f, L["wheels"], f"the geometry does not fit the fixed-point tables: {exc}")
+        else:
+            # rb_kin.c scales wheel values by a Q30 factor in 64 bits: the
+            # largest wheel value any accepted command can give must stay < 2^31
+            for w in low["wheels"]:
+                worst = (abs(w["inv"][0]) + abs(w["inv"][1])) * low["max_speed"] + abs(w["inv"][2]) * low["max_jog"]
+                if worst >= 2 ** (31 + INV_SHIFT):
+                    diags.error(f, L["limits/speed"], f"wheel '{w['name']}': speed and jog limits allow "
+                                f"{worst >> INV_SHIFT} drive units, beyond 2^31; lower <speed> or <jog>")
 
 
 def _det(m) -> float:

@@ -30,6 +30,31 @@ def _parser() -> etree.XMLParser:
     )
 
 
+def _doctype_line(data: bytes) -> int:
+    """Line of a DOCTYPE in the prolog (before the root element), else 0.
+
+    Checked on the bytes before libxml2 sees them, so that not even the
+    internal subset of a billion-laughs file is parsed."""
+    i, n = 0, len(data)
+    if data.startswith(b"\xef\xbb\xbf"):
+        i = 3
+    for _ in range(n):  # every pass consumes at least one byte
+        while i < n and data[i:i + 1] in (b" ", b"\t", b"\r", b"\n"):
+            i += 1
+        if data.startswith(b"<?", i):
+            j = data.find(b"?>", i)
+        elif data.startswith(b"<!--", i):
+            j = data.find(b"-->", i)
+        elif data.startswith(b"<!DOCTYPE", i):
+            return data.count(b"\n", 0, i) + 1
+        else:
+            return 0
+        if j < 0:
+            return 0
+        i = j + 2
+    return 0
+
+
 def parse(path: Path, diags: Diagnostics, display: str | None = None):
     """Parse one file; returns the root element or None (errors recorded)."""
     name = display or str(path)
@@ -42,6 +67,10 @@ def parse(path: Path, diags: Diagnostics, display: str | None = None):
         diags.error(name, 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")
         return None
     data = Path(path).read_bytes()
+    dt = _doctype_line(data)
+    if dt:
+        diags.error(name, dt, "DOCTYPE is not allowed: knowledge files never use DTDs or entities")
+        return None
     try:
         tree = etree.fromstring(data, _parser(), base_url=None)
     except etree.XMLSyntaxError as exc:
@@ -53,7 +82,9 @@ def parse(path: Path, diags: Diagnostics, display: str | None = None):
         return None
     docinfo = tree.getroottree().docinfo
     if docinfo.doctype or docinfo.internalDTD is not None:
-        diags.error(name, 1, "DOCTYPE is not allowed: knowledge files never use DTDs or entities")
+        at = data.find(b"<!DOCTYPE")
+        line = data.count(b"\n", 0, at) + 1 if at >= 0 else 1
+        diags.error(name, line, "DOCTYPE is not allowed: knowledge files never use DTDs or entities")
         return None
     return tree
 

@@ -1,0 +1,215 @@
+/*
+ * rb_app.c - the portable main loop of the onboard controller (rb_app.h).
+ */
+#include "rb_app.h"
+
+#include <stddef.h>
+
+#if !defined(RB_KB_ROLE_SPEED) || !defined(RB_KB_ROLE_DIRECTION) || !defined(RB_KB_ROLE_ROTATION)
+#error "robutt_kb.h must name the motion roles RB_KB_ROLE_SPEED / _DIRECTION / _ROTATION"
+#endif
+
+/* ---- The tap: perception frames to the decoder, the rest to the master - */
+
+static rb_status_t tap_recv(void *ctx, rb_can_frame_t *frame)
+{
+    rb_app_t *app = (rb_app_t *)ctx;
+    if (app == NULL || frame == NULL) {
+        return RB_ERR_NULL;
+    }
+    for (uint16_t i = 0; i < RB_APP_TAP_SCAN; i++) {
+        rb_status_t st = app->bus->recv(app->bus->ctx, frame);
+        if (st != RB_OK) {
+            return st; /* RB_NO_DATA or a port error: the master handles it */
+        }
+        st = rb_envlink_rx_frame(&app->link, frame, app->now_ms);
+        if (st == RB_NO_DATA) {
+            return RB_OK; /* not a perception frame: the master's */
+        }
+        if (st != RB_OK) {
+            app->cnt.link_errors++;
+        }
+    }
+    return RB_NO_DATA; /* scan bound reached; the rest waits for the next call */
+}
+
+static rb_status_t tap_send(void *ctx, const rb_can_frame_t *frame)
+{
+    rb_app_t *app = (rb_app_t *)ctx;
+    if (app == NULL) {
+        return RB_ERR_NULL;
+    }
+    return app->bus->send(app->bus->ctx, frame);
+}
+
+static rb_status_t tap_bus_state(void *ctx, rb_bus_state_t *state)
+{
+    rb_app_t *app = (rb_app_t *)ctx;
+    if (app == NULL) {
+        return RB_ERR_NULL;
+    }
+    return app->bus->bus_state(app->bus->ctx, state);
+}
+
+static rb_status_t tap_recover(void *ctx)
+{
+    rb_app_t *app = (rb_app_t *)ctx;
+    if (app == NULL) {
+        return RB_ERR_NULL;
+    }
+    if (app->bus->recover == NULL) {
+        return RB_OK; /* the controller recovers by itself */
+    }
+    return app->bus->recover(app->bus->ctx);
+}
+
+/* ---- Init ----------------------------------------------------------------- */
+
+rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robot,
+                        const rb_can_port_t *bus, uint8_t after_watchdog, uint32_t now_ms)
+{
+    if (app == NULL || kb == NULL || robot == NULL || bus == NULL || bus->send == NULL ||
+        bus->recv == NULL || bus->bus_state == NULL) {
+        return RB_ERR_NULL;
+    }
+    app->fatal = 1; /* until everything below succeeded */
+    app->robot = robot;
+    app->bus = bus;
+    app->tap.ctx = app;
+    app->tap.send = tap_send;
+    app->tap.recv = tap_recv;
+    app->tap.bus_state = tap_bus_state;
+    app->tap.recover = tap_recover;
+    app->now_ms = now_ms;
+    app->started = 0;
+    app->last_snapshot_ok = 0;
+    app->reserved = 0;
+    app->last_status = RB_OK;
+    app->cnt = (rb_app_counters_t){0};
+    for (uint16_t i = 0; i < RB_ROBOT_N_WHEELS; i++) {
+        app->wheel_vel[i] = 0;
+    }
+    if (robot->control_period_ms == 0u || robot->env_timeout_ms == 0u) {
+        return RB_ERR_ARG;
+    }
+    rb_status_t st = rb_envlink_rx_init(&app->link, robot->env_timeout_ms);
+    if (st == RB_OK) {
+        st = rb_engine_init(&app->eng, kb);
+    }
+    if (st == RB_OK) {
+        st = rb_ramp_init(&app->ramp, robot);
+    }
+    if (st == RB_OK) {
+        st = rb_co_master_init(&app->master, robot, &app->tap);
+    }
+    if (st != RB_OK) {
+        return st;
+    }
+    if (after_watchdog != 0u) {
+        (void)rb_co_master_stop(&app->master, RB_APP_STOP_WATCHDOG, now_ms);
+    }
+    app->next_step_ms = now_ms;
+    app->last_step_ms = now_ms;
+    app->fatal = 0;
+    return RB_OK;
+}
+
+/* ---- One control step ----------------------------------------------------- */
+
+static void zero_wheels(rb_app_t *app)
+{
+    for (uint16_t i = 0; i < RB_ROBOT_N_WHEELS; i++) {
+        app->wheel_vel[i] = 0;
+    }
+    (void)rb_ramp_reset(&app->ramp, NULL); /* the next start ramps up from rest */
+}
+
+static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
+{
+    /* 1. newest snapshot */
+    const rb_snapshot_t *snap = NULL;
+    rb_status_t st = rb_envlink_rx_peek(&app->link, now_ms, &snap);
+    app->cnt.steps++;
+    if (st != RB_OK) {
+        app->cnt.stale++;
+        app->last_snapshot_ok = 0;
+        zero_wheels(app);
+        return st;
+    }
+    /* 2. inference */
+    st = rb_engine_step(&app->eng, snap, &app->out);
+    if (st != RB_OK && st != RB_DEFAULTED) {
+        if (st == RB_ERR_NULL || st == RB_ERR_KB) {
+            app->fatal = 1; /* our own state is broken, not the world */
+        }
+        app->cnt.engine_errors++;
+        app->last_snapshot_ok = 0;
+        zero_wheels(app);
+        return st;
+    }
+    /* 3. kinematics: polar command -> reachable twist -> ramp -> wheels */
+    rb_twist_t tw;
+    st = rb_kin_body(app->out.value[RB_KB_ROLE_SPEED], app->out.value[RB_KB_ROLE_DIRECTION],
+                     app->out.value[RB_KB_ROLE_ROTATION], &tw);
+    if (st == RB_OK) {
+        st = rb_kin_limit(app->robot, &tw, NULL);
+    }
+    if (st == RB_OK) {
+        st = rb_ramp_step(&app->ramp, &tw, now_ms, &tw);
+    }
+    if (st == RB_OK) {
+        st = rb_kin_wheels(app->robot, &tw, app->wheel_vel, NULL);
+    }
+    if (st != RB_OK) {
+        app->cnt.kin_errors++;
+        app->last_snapshot_ok = 0;
+        zero_wheels(app);
+        return st;
+    }
+    /* 4. the master sends them with the next RPDOs */
+    app->cnt.fresh++;
+    app->last_snapshot_ok = 1;
+    (void)rb_co_master_env_fresh(&app->master, now_ms);
+    return RB_OK;
+}
+
+rb_status_t rb_app_run(rb_app_t *app, uint32_t now_ms)
+{
+    if (app == NULL) {
+        return RB_ERR_NULL;
+    }
+    if (app->fatal != 0u) {
+        return RB_ERR_STATE;
+    }
+    app->now_ms = now_ms;
+    /* wrap-safe "now >= next_step" */
+    if ((int32_t)(now_ms - app->next_step_ms) >= 0) {
+        uint32_t period = app->robot->control_period_ms;
+        if (app->started != 0u && (uint32_t)(now_ms - app->next_step_ms) >= period) {
+            app->cnt.late++;
+            app->next_step_ms = now_ms; /* skip the missed periods, do not catch up */
+        }
+        app->last_status = control_step(app, now_ms);
+        app->started = 1;
+        app->last_step_ms = now_ms;
+        app->next_step_ms += period;
+        /* RB_ERR_STATE before RUN (zero is sent anyway), RB_ERR_FAULT after a
+         * fault, RB_ERR_ARG if over the limit (zero stored): all safe. */
+        (void)rb_co_master_set_velocity(&app->master, app->wheel_vel);
+    }
+    rb_status_t st = rb_co_master_process(&app->master, now_ms);
+    if (st == RB_ERR_NULL) {
+        app->fatal = 1;
+        return RB_ERR_STATE;
+    }
+    return st;
+}
+
+uint8_t rb_app_healthy(const rb_app_t *app, uint32_t now_ms)
+{
+    if (app == NULL || app->fatal != 0u || app->started == 0u) {
+        return 0;
+    }
+    uint32_t since = now_ms - app->last_step_ms;
+    return (uint8_t)(since <= 2u * (uint32_t)app->robot->control_period_ms);
+}

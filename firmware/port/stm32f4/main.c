@@ -1,0 +1,78 @@
+/*
+ * main.c - the Robutt image for STM32F4: board bring-up, then the main
+ * loop. All decisions are in the portable firmware/app/rb_app.c; this file
+ * only wires the board to it.
+ */
+#include <stdint.h>
+
+#include "bxcan.h"
+#include "board.h"
+#include "rb_app.h"
+#include "robutt_kb.h"
+#include "robutt_robot.h"
+
+static rb_bxcan_t can1;
+static rb_can_port_t can1_port;
+static rb_app_t app;
+
+void rb_systick_handler(void);
+void rb_can1_rx0_handler(void);
+void rb_can1_rx1_handler(void);
+
+void rb_systick_handler(void)
+{
+    rb_board_systick_tick();
+}
+
+void rb_can1_rx0_handler(void)
+{
+    (void)rb_bxcan_isr(&can1, 0u);
+}
+
+void rb_can1_rx1_handler(void)
+{
+    (void)rb_bxcan_isr(&can1, 1u);
+}
+
+/* Watchdog timeout: RB_BOARD_WDG_MS, but never less than 3 control periods
+ * with the slowest LSI (0.68 x nominal), so a healthy loop is never reset. */
+static uint32_t watchdog_ms(uint32_t period_ms)
+{
+    uint32_t need = (3u * period_ms * 100u) / 68u + 1u;
+    uint32_t ms = need > RB_BOARD_WDG_MS ? need : RB_BOARD_WDG_MS;
+    return ms > 4095u ? 4095u : ms;
+}
+
+int main(void)
+{
+    rb_clock_t clk;
+    uint8_t after_wdg = rb_board_reset_was_watchdog();
+    /* HSE failure leaves the board on HSI: slower, but still correct. */
+    (void)rb_board_clock_init(&clk);
+    (void)rb_board_systick_start(clk.sysclk_hz);
+    (void)rb_board_can_pins();
+    rb_status_t st = rb_bxcan_init(&can1, CAN1, clk.apb1_hz, RB_BOARD_CAN_BITRATE,
+                                   RB_ENVLINK_FILTER_ID, RB_ENVLINK_FILTER_MASK);
+    if (st == RB_OK) {
+        st = rb_bxcan_port(&can1, &can1_port);
+    }
+    if (st == RB_OK) {
+        (void)rb_board_can_irq_enable();
+        st = rb_app_init(&app, &rb_kb, &rb_robot, &can1_port, after_wdg, rb_board_now_ms());
+    }
+    /* The watchdog starts even when init failed: then it is never fed and
+     * resets the board, which retries (with the drives never enabled). */
+    (void)rb_iwdg_start(watchdog_ms(rb_robot.control_period_ms));
+
+    /* The one unbounded loop of the firmware: the control loop itself. */
+    for (;;) {
+        uint32_t now = rb_board_now_ms();
+        if (st == RB_OK) {
+            (void)rb_app_run(&app, now);
+            if (rb_app_healthy(&app, now) != 0u) {
+                (void)rb_iwdg_feed();
+            }
+        }
+        rb_board_wait(); /* until the next SysTick or CAN interrupt */
+    }
+}

@@ -1,0 +1,594 @@
+/*
+ * hs_app.c - replay and closed-loop run (see hs_app.h). Timing is split like
+ * the paper's Tables IV and V:
+ *   parse   input parsing (replay) or snapshot building (run; with
+ *           --via-xml also writing and parsing the Table I text)
+ *   lists   the engine's object list (hs_kb_snapshot)
+ *   infer   rb_engine_step
+ *   kincan  kinematics, ramp, CANopen master and the CAN port
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "hs_app.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "hs_diag.h"
+#include "hs_env.h"
+#include "hs_env_write.h"
+#include "hs_kb.h"
+#include "hs_motion.h"
+#include "hs_output.h"
+#include "hs_scenario.h"
+#include "hs_world.h"
+#include "rb_envlink.h"
+#include "robutt_robot.h"
+
+#define STARTUP_LIMIT_MS 20000u
+
+/* ---- timing ------------------------------------------------------------ */
+
+enum { TM_PARSE = 0, TM_LISTS, TM_INFER, TM_KINCAN, TM_COUNT };
+static const char *const k_tm_names[TM_COUNT] = { "parse", "lists", "inference", "kin_can" };
+
+typedef struct {
+    double sum[TM_COUNT + 1], max[TM_COUNT + 1]; /* [ns]; last = total */
+    double cur[TM_COUNT];
+    uint32_t n;
+} timing_t;
+
+static double now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+static void tm_close_step(timing_t *t)
+{
+    double total = 0.0;
+    for (int i = 0; i < TM_COUNT; i++) {
+        t->sum[i] += t->cur[i];
+        if (t->cur[i] > t->max[i])
+            t->max[i] = t->cur[i];
+        total += t->cur[i];
+        t->cur[i] = 0.0;
+    }
+    t->sum[TM_COUNT] += total;
+    if (total > t->max[TM_COUNT])
+        t->max[TM_COUNT] = total;
+    t->n++;
+}
+
+static void tm_print(FILE *f, const timing_t *t, const char *parse_label)
+{
+    static const char *const label[TM_COUNT + 1] = { NULL, "list creation", "inference",
+                                                     "kinematics + CAN", "total" };
+    double n = t->n ? (double)t->n : 1.0;
+    fprintf(f, "time per step [us]         mean       max\n");
+    for (int i = 0; i <= TM_COUNT; i++)
+        fprintf(f, "  %-22s %8.3f  %8.3f\n", i == 0 ? parse_label : label[i], t->sum[i] / n / 1e3,
+                t->max[i] / 1e3);
+}
+
+static void tm_json(FILE *f, const timing_t *t)
+{
+    double n = t->n ? (double)t->n : 1.0;
+    fprintf(f, "  \"time_us\": {");
+    for (int i = 0; i <= TM_COUNT; i++)
+        fprintf(f, "%s\"%s\": {\"mean\": %.3f, \"max\": %.3f, \"sum\": %.3f}", i ? ", " : "",
+                i < TM_COUNT ? k_tm_names[i] : "total", t->sum[i] / n / 1e3, t->max[i] / 1e3, t->sum[i] / 1e3);
+    fprintf(f, "}");
+}
+
+/* ---- helpers ---------------------------------------------------------- */
+
+static int ensure_dir(const char *path)
+{
+    if (mkdir(path, 0777) == 0 || errno == EEXIST)
+        return 0;
+    hs_diag_error(path, 0, "cannot create folder: %s", strerror(errno));
+    return -1;
+}
+
+static FILE *open_out(const char *path)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL)
+        hs_diag_error(path, 0, "cannot write: %s", strerror(errno));
+    return f;
+}
+
+static uint8_t g_node_ids[RB_ROBOT_N_WHEELS];
+
+static rb_status_t write_step(const hs_opts_t *o, const hs_step_out_t *s)
+{
+    if (o->out == NULL)
+        return RB_OK;
+    if (strcmp(o->out, "-") == 0)
+        return hs_output_write(stdout, s);
+    char path[4096];
+    (void)snprintf(path, sizeof path, "%s/step-%06u.xml", o->out, (unsigned)s->step);
+    FILE *f = open_out(path);
+    if (f == NULL)
+        return RB_ERR_IO;
+    rb_status_t st = hs_output_write(f, s);
+    if (fclose(f) != 0)
+        st = RB_ERR_IO;
+    return st;
+}
+
+static int setup_motion(const hs_opts_t *o, hs_motion_t *m, FILE **can_log)
+{
+    hs_motion_cfg_t cfg;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.kind = HS_BUS_SIM;
+    if (o->can_iface != NULL) {
+        cfg.kind = HS_BUS_SOCKETCAN;
+        cfg.iface = o->can_iface;
+    } else if (o->can_in != NULL) {
+        cfg.kind = HS_BUS_REPLAY;
+        cfg.can_in = o->can_in;
+    }
+    *can_log = NULL;
+    if (o->can_log != NULL) {
+        *can_log = open_out(o->can_log);
+        if (*can_log == NULL)
+            return -1;
+    }
+    cfg.can_log = *can_log;
+    cfg.log_rx = o->can_log_rx;
+    for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
+        g_node_ids[i] = rb_robot.wheel[i].node_id;
+    if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
+        hs_diag_error("robutt-sim", 0, "cannot set up the motion chain (robot table or CAN port)");
+        return -1;
+    }
+    if (hs_motion_startup(m, STARTUP_LIMIT_MS) != RB_OK)
+        return -1;
+    return 0;
+}
+
+/* Run the motion chain until the clock reaches target_ms. */
+static void motion_until(hs_motion_t *m, uint32_t target_ms, timing_t *tm)
+{
+    for (uint32_t guard = 0; m->now_ms < target_ms && guard < 100000000u; guard++) {
+        uint32_t chunk = hs_motion_chunk_ms(m, target_ms - m->now_ms);
+        double t0 = now_ns();
+        (void)hs_motion_advance(m, chunk);
+        tm->cur[TM_KINCAN] += now_ns() - t0;
+    }
+}
+
+/* ---- replay ----------------------------------------------------------- */
+
+typedef struct {
+    const hs_opts_t *o;
+    hs_motion_t *m;
+    rb_engine_t eng;
+    timing_t tm;
+    uint32_t step, n_bad, n_defaulted;
+    uint32_t t0_ms;          /* clock at the end of start-up */
+    uint32_t last_ms;
+    double parse_start;
+    int io_error;
+    /* --emit-env */
+    rb_can_port_t env_port;
+    hs_canlog_writer_t env_log;
+    hs_socketcan_t env_sc;
+    FILE *env_file;
+    uint64_t env_us;
+    uint8_t emit;
+} replay_t;
+
+static rb_snapshot_t g_snap;
+static replay_t g_rp;
+
+static void emit_env(replay_t *r, const rb_snapshot_t *snap, uint32_t at_ms)
+{
+    rb_can_frame_t frames[RB_ENVLINK_MAX_FRAMES];
+    uint16_t n = 0;
+    r->env_us = (uint64_t)at_ms * 1000u;
+    rb_status_t st = rb_envlink_encode(snap, NULL, frames, RB_ENVLINK_MAX_FRAMES, &n);
+    if (st != RB_OK) {
+        hs_diag_error("emit-env", 0, "step %u: snapshot cannot be encoded (status %d)", (unsigned)r->step, (int)st);
+        return;
+    }
+    for (uint16_t i = 0; i < n; i++) {
+        for (int tries = 0; tries < 1000; tries++) {
+            st = r->env_port.send(r->env_port.ctx, &frames[i]);
+            if (st != RB_ERR_BUSY)
+                break;
+            struct timespec ts = { 0, 100000L };
+            (void)nanosleep(&ts, NULL);
+        }
+        if (st != RB_OK) {
+            hs_diag_error("emit-env", 0, "step %u: send failed (status %d)", (unsigned)r->step, (int)st);
+            return;
+        }
+    }
+}
+
+static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
+{
+    replay_t *r = ctx;
+    hs_motion_t *m = r->m;
+    rb_output_t out;
+    double t1 = now_ns();
+    r->tm.cur[TM_PARSE] += t1 - r->parse_start;
+    /* time of this step: the recording's t, or step * period */
+    uint32_t rel_ms = env->has_t ? (uint32_t)llround(env->t * 1000.0) : r->step * r->o->period_ms;
+    uint32_t at_ms = r->t0_ms + rel_ms;
+    if (at_ms < r->last_ms)
+        at_ms = r->last_ms; /* time never runs backwards */
+    motion_until(m, at_ms, &r->tm);
+    r->last_ms = at_ms;
+    rb_status_t est = st;
+    const char *reason = NULL;
+    double t2 = now_ns();
+    if (st == RB_OK)
+        est = hs_kb_snapshot(env, r->step, &g_snap);
+    double t3 = now_ns();
+    if (est == RB_OK) {
+        est = rb_engine_step(&r->eng, &g_snap, &out);
+        if (est != RB_OK && est != RB_DEFAULTED)
+            reason = "snapshot rejected by the engine";
+    } else {
+        hs_kb_safe_output(&out);
+        reason = "input error";
+    }
+    if (est == RB_DEFAULTED)
+        r->n_defaulted++;
+    double t4 = now_ns();
+    r->tm.cur[TM_LISTS] += t3 - t2;
+    r->tm.cur[TM_INFER] += t4 - t3;
+    int valid = est == RB_OK || est == RB_DEFAULTED;
+    if (!valid)
+        r->n_bad++;
+    (void)hs_motion_command(m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
+                            out.value[RB_KB_ROLE_ROTATION], valid);
+    int32_t wheel[RB_ROBOT_N_WHEELS];
+    if (rb_kin_inverse(&rb_robot, out.value[RB_KB_ROLE_SPEED] < 0 ? 0 : out.value[RB_KB_ROLE_SPEED],
+                       out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION], wheel) != RB_OK)
+        memset(wheel, 0, sizeof wheel);
+    r->tm.cur[TM_KINCAN] += now_ns() - t4;
+    tm_close_step(&r->tm);
+    if (r->emit && valid)
+        emit_env(r, &g_snap, rel_ms);
+    hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, &out, wheel, g_node_ids };
+    if (write_step(r->o, &so) != RB_OK)
+        r->io_error = 1;
+    r->step++;
+    r->parse_start = now_ns();
+    if (!valid && r->o->strict)
+        return 1;
+    return r->io_error;
+}
+
+static int open_emit(replay_t *r, const char *target)
+{
+    size_t n = strlen(target);
+    if (strchr(target, '/') != NULL || (n > 4u && strcmp(target + n - 4, ".log") == 0)) {
+        r->env_file = open_out(target);
+        if (r->env_file == NULL)
+            return -1;
+        if (hs_canlog_writer_init(&r->env_log, r->env_file, "can0", &r->env_us, NULL, &r->env_port) != RB_OK)
+            return -1;
+    } else if (hs_socketcan_open(&r->env_sc, target, &r->env_port) != RB_OK) {
+        return -1;
+    }
+    r->emit = 1;
+    return 0;
+}
+
+int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
+{
+    static hs_motion_t m;
+    replay_t *r = &g_rp;
+    memset(r, 0, sizeof *r);
+    r->o = o;
+    r->m = &m;
+    FILE *can_log = NULL;
+    int rc = HS_EXIT_OK;
+    if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
+        return HS_EXIT_USAGE;
+    if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
+        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+        return HS_EXIT_USAGE;
+    }
+    if (o->emit_env != NULL && open_emit(r, o->emit_env) != 0)
+        return HS_EXIT_USAGE;
+    if (setup_motion(o, &m, &can_log) != 0) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
+    r->t0_ms = m.now_ms;
+    r->last_ms = m.now_ms;
+    for (int i = 0; i < n_inputs; i++) {
+        r->parse_start = now_ns();
+        rb_status_t st = hs_env_read_path(inputs[i], &hs_kb_classes, on_snapshot, r);
+        if (st == RB_ERR_STATE || (st != RB_OK && o->strict)) {
+            if (!r->io_error && o->strict)
+                fprintf(stderr, "robutt-sim: --strict: stopped at step %u\n", (unsigned)r->step);
+            rc = r->io_error ? HS_EXIT_USAGE : HS_EXIT_INPUT;
+            break;
+        }
+        if (st == RB_ERR_IO)
+            rc = HS_EXIT_USAGE;
+        else if (st != RB_OK && rc == HS_EXIT_OK)
+            rc = HS_EXIT_INPUT;
+    }
+    /* let the last command reach the bus */
+    motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
+    if (r->n_bad > 0u && rc == HS_EXIT_OK)
+        rc = HS_EXIT_INPUT;
+    if (!o->quiet) {
+        FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
+        char ms[96];
+        hs_motion_describe(&m, ms, sizeof ms);
+        fprintf(f, "replay: %u steps, %u safe stops (input errors), %u with defaulted outputs\n",
+                (unsigned)r->step, (unsigned)r->n_bad, (unsigned)r->n_defaulted);
+        fprintf(f, "CANopen: start-up %u ms (simulated), master %s\n", (unsigned)m.startup_ms, ms);
+        tm_print(f, &r->tm, "parsing");
+    }
+done:
+    hs_motion_close(&m);
+    if (can_log != NULL && fclose(can_log) != 0)
+        rc = HS_EXIT_USAGE;
+    if (r->env_file != NULL)
+        fclose(r->env_file);
+    if (r->emit && r->env_file == NULL)
+        hs_socketcan_close(&r->env_sc);
+    return rc;
+}
+
+/* ---- closed loop ------------------------------------------------------ */
+
+static const char *const k_outcome[] = { "running", "reached", "collision", "timeout" };
+
+typedef struct {
+    hs_env_t env;
+    int ok;
+} capture_t;
+
+static int capture_env(void *ctx, const hs_env_t *env, rb_status_t st)
+{
+    capture_t *c = ctx;
+    c->ok = st == RB_OK;
+    if (c->ok)
+        c->env = *env;
+    return 0;
+}
+
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            fputc('\\', f);
+        if ((unsigned char)*s >= 0x20u)
+            fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static hs_scenario_t g_sc;
+static hs_world_t g_world;
+static capture_t g_cap;
+static char g_xml[1u << 16];
+
+int hs_run(const hs_opts_t *o, const char *scenario)
+{
+    static hs_motion_t m;
+    static rb_engine_t eng;
+    hs_scenario_t *sc = &g_sc;
+    hs_world_t *w = &g_world;
+    timing_t tm;
+    memset(&tm, 0, sizeof tm);
+    if (hs_scenario_load(scenario, &hs_kb_classes, sc) != RB_OK)
+        return HS_EXIT_INPUT;
+    if (o->time_slice > 0.0) {
+        if (!(o->time_slice >= 0.001 && o->time_slice <= 1.0) ||
+            fabs(o->time_slice * 1000.0 - round(o->time_slice * 1000.0)) > 1e-9) {
+            hs_diag_error("robutt-sim", 0, "--time-slice: %g is not a whole number of ms in [0.001, 1] s",
+                          o->time_slice);
+            return HS_EXIT_USAGE;
+        }
+        sc->time_slice = o->time_slice;
+    }
+    if (o->timeout_loops > 0u)
+        sc->timeout_loops = o->timeout_loops;
+    uint32_t slice_ms = (uint32_t)llround(sc->time_slice * 1000.0);
+    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+        return HS_EXIT_USAGE;
+    }
+    if (o->env_out != NULL && ensure_dir(o->env_out) != 0)
+        return HS_EXIT_USAGE;
+    if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
+        return HS_EXIT_USAGE;
+    FILE *trace = NULL, *can_log = NULL;
+    if (o->trace != NULL && (trace = open_out(o->trace)) == NULL)
+        return HS_EXIT_USAGE;
+    int rc = HS_EXIT_OK;
+    if (setup_motion(o, &m, &can_log) != 0) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
+    hs_world_init(w, sc);
+    if (trace != NULL) {
+        fprintf(trace, "loop,t,x,y,heading");
+        for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
+            fprintf(trace, ",%s", hs_kb_out_names[i]);
+        for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
+            fprintf(trace, ",wheel%d", i);
+        fprintf(trace, ",status,clearance,target_gap");
+        for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+            fprintf(trace, ",%s", hs_kb_behaviour_names[i]);
+        fprintf(trace, "\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
+        for (int i = 0; i < RB_KB_N_OUTPUTS + RB_ROBOT_N_WHEELS; i++)
+            fprintf(trace, ",0");
+        fprintf(trace, ",start,%.3f,%.3f", w->min_clearance, w->target_gap);
+        for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+            fprintf(trace, ",0");
+        fprintf(trace, "\n");
+    }
+    hs_outcome_t outcome = HS_RUNNING;
+    uint32_t loops = 0, n_bad = 0;
+    for (uint32_t loop = 0; loop < sc->timeout_loops && outcome == HS_RUNNING; loop++) {
+        rb_output_t out;
+        const char *reason = NULL;
+        /* 1. the robot-centred snapshot */
+        double t0 = now_ns();
+        static hs_env_t env;
+        hs_world_snapshot(w, &env);
+        int env_ok = 1;
+        if (o->via_xml || o->env_out != NULL) {
+            size_t len = 0;
+            if (hs_env_write_buffer(g_xml, sizeof g_xml, &len, &env, &hs_kb_classes, 1) != RB_OK) {
+                hs_diag_error(scenario, 0, "loop %u: snapshot does not fit the text buffer", (unsigned)loop);
+                env_ok = 0;
+            } else {
+                if (o->env_out != NULL) {
+                    char path[4096];
+                    (void)snprintf(path, sizeof path, "%s/env-%06u.xml", o->env_out, (unsigned)loop);
+                    FILE *f = open_out(path);
+                    if (f != NULL) {
+                        (void)fwrite(g_xml, 1, len, f);
+                        fclose(f);
+                    }
+                }
+                if (o->via_xml) {
+                    (void)hs_env_read_buffer("snapshot", g_xml, len, &hs_kb_classes, capture_env, &g_cap);
+                    env_ok = g_cap.ok;
+                    if (env_ok)
+                        env = g_cap.env;
+                }
+            }
+        }
+        double t1 = now_ns();
+        /* 2. the engine's list, 3. inference */
+        rb_status_t est = env_ok ? hs_kb_snapshot(&env, loop, &g_snap) : RB_ERR_ARG;
+        double t2 = now_ns();
+        if (est == RB_OK) {
+            est = rb_engine_step(&eng, &g_snap, &out);
+            if (est != RB_OK && est != RB_DEFAULTED)
+                reason = "snapshot rejected by the engine";
+        } else {
+            hs_kb_safe_output(&out);
+            reason = "input error";
+        }
+        double t3 = now_ns();
+        int valid = est == RB_OK || est == RB_DEFAULTED;
+        if (!valid)
+            n_bad++;
+        tm.cur[TM_PARSE] += t1 - t0;
+        tm.cur[TM_LISTS] += t2 - t1;
+        tm.cur[TM_INFER] += t3 - t2;
+        /* 4. kinematics + CAN, while the world moves */
+        (void)hs_motion_command(&m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
+                                out.value[RB_KB_ROLE_ROTATION], valid);
+        tm.cur[TM_KINCAN] += now_ns() - t3;
+        int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
+        for (uint32_t left = slice_ms; left > 0u && outcome == HS_RUNNING;) {
+            uint32_t chunk = hs_motion_chunk_ms(&m, left);
+            hs_body_t body;
+            (void)hs_motion_body(&m, &body, wheel);
+            outcome = hs_world_advance(w, &body, (double)chunk / 1000.0);
+            double t4 = now_ns();
+            (void)hs_motion_advance(&m, chunk);
+            tm.cur[TM_KINCAN] += now_ns() - t4;
+            left -= chunk;
+        }
+        tm_close_step(&tm);
+        loops = loop + 1u;
+        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, m.wheel_cmd, g_node_ids };
+        if (write_step(o, &so) != RB_OK) {
+            rc = HS_EXIT_USAGE;
+            break;
+        }
+        if (trace != NULL) {
+            fprintf(trace, "%u,%.6f,%.3f,%.3f,%.3f", (unsigned)loops, w->t, w->pose.x, w->pose.y, w->pose.heading);
+            for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
+                fprintf(trace, ",%.4f", (double)out.value[i] / 16.0);
+            for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
+                fprintf(trace, ",%d", (int)m.wheel_cmd[i]);
+            fprintf(trace, ",%s,%.3f,%.3f", hs_output_status(so.engine), w->min_clearance, w->target_gap);
+            for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+                fprintf(trace, ",%.6f", (double)out.activation[i] / 32768.0);
+            fprintf(trace, "\n");
+        }
+    }
+    if (outcome == HS_RUNNING)
+        outcome = HS_TIMEOUT;
+    if (rc == HS_EXIT_OK)
+        rc = outcome == HS_REACHED ? HS_EXIT_OK : outcome == HS_COLLISION ? HS_EXIT_COLLISION : HS_EXIT_TIMEOUT;
+    char master[96];
+    hs_motion_describe(&m, master, sizeof master);
+    const char *hit = w->hit >= 0 ? sc->obj[w->hit].name : NULL;
+    if (!o->quiet) {
+        FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
+        fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,
+                RB_KB_NAME, RB_KB_FINGERPRINT, sc->time_slice);
+        fprintf(f, "  outcome            %s%s%s\n", k_outcome[outcome], hit ? " with " : "", hit ? hit : "");
+        fprintf(f, "  loops              %u\n", (unsigned)loops);
+        fprintf(f, "  simulated time     %.3f s\n", w->t);
+        fprintf(f, "  path length        %.1f mm\n", w->path_length);
+        if (isfinite(w->min_clearance))
+            fprintf(f, "  min clearance      %.1f mm\n", w->min_clearance);
+        else
+            fprintf(f, "  min clearance      - (no obstacles)\n");
+        fprintf(f, "  final pose         x %.1f mm, y %.1f mm, heading %.1f deg\n", w->pose.x, w->pose.y,
+                w->pose.heading);
+        fprintf(f, "  safe stops         %u\n", (unsigned)n_bad);
+        fprintf(f, "  CANopen            start-up %u ms (simulated), master %s\n", (unsigned)m.startup_ms, master);
+        tm_print(f, &tm, "snapshot building");
+    }
+    if (o->result != NULL) {
+        FILE *f = open_out(o->result);
+        if (f == NULL) {
+            rc = HS_EXIT_USAGE;
+        } else {
+            fprintf(f, "{\n  \"scenario\": ");
+            json_string(f, sc->name);
+            fprintf(f, ",\n  \"kb\": ");
+            json_string(f, RB_KB_NAME);
+            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", RB_KB_FINGERPRINT);
+            fprintf(f, "  \"outcome\": \"%s\",\n", k_outcome[outcome]);
+            fprintf(f, "  \"hit\": ");
+            if (hit)
+                json_string(f, hit);
+            else
+                fprintf(f, "null");
+            fprintf(f, ",\n  \"loops\": %u,\n  \"time_slice_s\": %.3f,\n  \"sim_time_s\": %.6f,\n", (unsigned)loops,
+                    sc->time_slice, w->t);
+            fprintf(f, "  \"path_length_mm\": %.3f,\n", w->path_length);
+            if (isfinite(w->min_clearance))
+                fprintf(f, "  \"min_clearance_mm\": %.3f,\n", w->min_clearance);
+            else
+                fprintf(f, "  \"min_clearance_mm\": null,\n"); /* no obstacles */
+            fprintf(f, "  \"target_gap_mm\": %.3f,\n", w->target_gap);
+            fprintf(f, "  \"final_pose\": {\"x\": %.3f, \"y\": %.3f, \"heading\": %.3f},\n", w->pose.x, w->pose.y,
+                    w->pose.heading);
+            fprintf(f, "  \"safe_stops\": %u,\n  \"startup_ms\": %u,\n  \"master\": ", (unsigned)n_bad,
+                    (unsigned)m.startup_ms);
+            json_string(f, master);
+            fprintf(f, ",\n");
+            tm_json(f, &tm);
+            fprintf(f, "\n}\n");
+            if (fclose(f) != 0)
+                rc = HS_EXIT_USAGE;
+        }
+    }
+done:
+    hs_motion_close(&m);
+    if (trace != NULL && fclose(trace) != 0)
+        rc = HS_EXIT_USAGE;
+    if (can_log != NULL && fclose(can_log) != 0)
+        rc = HS_EXIT_USAGE;
+    return rc;
+}

@@ -1,0 +1,44 @@
+/*
+ * hs_app.h - the two jobs of robutt-sim (main.c parses the command line):
+ *
+ *   replay: recorded snapshots (Table I files, folders, <recording>s) in,
+ *           one output XML per step out, CAN frames to a log or a bus;
+ *   run:    the closed loop of the paper's section VI on a scenario.
+ */
+#ifndef HS_APP_H
+#define HS_APP_H
+
+#include <stdint.h>
+
+typedef struct {
+    /* common */
+    const char *out;          /* folder for step-NNNNNN.xml, "-" = stdout, NULL = none */
+    const char *can_log;      /* candump -L file */
+    const char *can_iface;    /* SocketCAN interface */
+    const char *can_in;       /* recorded drive frames */
+    const char *emit_env;     /* replay: perception frames to IFACE or a .log */
+    uint8_t can_log_rx;       /* log received frames too */
+    uint8_t strict;
+    uint8_t quiet;            /* no result table */
+    /* replay */
+    uint32_t period_ms;       /* step spacing when a snapshot has no t */
+    /* run */
+    double time_slice;        /* 0: the scenario's */
+    uint32_t timeout_loops;   /* 0: the scenario's */
+    const char *trace;        /* CSV */
+    const char *result;       /* JSON */
+    const char *env_out;      /* folder for env-NNNNNN.xml */
+    uint8_t via_xml;          /* round-trip every snapshot through Table I text */
+} hs_opts_t;
+
+/* Exit codes. */
+#define HS_EXIT_OK 0
+#define HS_EXIT_USAGE 1       /* usage, I/O, CANopen start-up */
+#define HS_EXIT_INPUT 2       /* bad input (some step took the safe stop) */
+#define HS_EXIT_COLLISION 3
+#define HS_EXIT_TIMEOUT 4
+
+int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs);
+int hs_run(const hs_opts_t *o, const char *scenario);
+
+#endif /* HS_APP_H */

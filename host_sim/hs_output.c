@@ -1,0 +1,47 @@
+/* hs_output.c - see hs_output.h. */
+#include "hs_output.h"
+
+#include "hs_kb.h"
+
+const char *hs_output_status(rb_status_t engine)
+{
+    if (engine == RB_OK)
+        return "ok";
+    if (engine == RB_DEFAULTED)
+        return "defaulted";
+    return "stop";
+}
+
+rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
+{
+    if (f == NULL || s == NULL || s->out == NULL || s->wheel == NULL)
+        return RB_ERR_NULL;
+    int bad = 0;
+    bad |= fprintf(f, "<?xml version=\"1.0\"?>\n<output step=\"%u\" t=\"%.6f\">\n", (unsigned)s->step, s->t) < 0;
+    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
+        /* Q4 / 16 is exact in four decimals */
+        bad |= fprintf(f, "  <%s>%.4f</%s>\n", hs_kb_out_names[i], (double)s->out->value[i] / 16.0,
+                       hs_kb_out_names[i]) < 0;
+    }
+    bad |= fprintf(f, "  <status>%s</status>\n", hs_output_status(s->engine)) < 0;
+    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++)
+        if (s->out->out_status[i] == RB_OUT_DEFAULT)
+            bad |= fprintf(f, "  <default output=\"%s\"/>\n", hs_kb_out_names[i]) < 0;
+    if (s->reason != NULL)
+        bad |= fprintf(f, "  <reason>%s</reason>\n", s->reason) < 0;
+    bad |= fprintf(f, "  <wheels>") < 0;
+    for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++) {
+        if (s->node_id != NULL)
+            bad |= fprintf(f, "<wheel index=\"%u\" node=\"%u\">%d</wheel>", i, (unsigned)s->node_id[i],
+                           (int)s->wheel[i]) < 0;
+        else
+            bad |= fprintf(f, "<wheel index=\"%u\">%d</wheel>", i, (int)s->wheel[i]) < 0;
+    }
+    bad |= fprintf(f, "</wheels>\n") < 0;
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++)
+        bad |= fprintf(f, "  <behaviour name=\"%s\" activation=\"%.6f\" active=\"%s\"/>\n",
+                       hs_kb_behaviour_names[b], (double)s->out->activation[b] / 32768.0,
+                       s->out->active[b] ? "true" : "false") < 0;
+    bad |= fprintf(f, "  <rules_evaluated>%u</rules_evaluated>\n</output>\n", (unsigned)s->out->rules_evaluated) < 0;
+    return bad ? RB_ERR_IO : RB_OK;
+}

@@ -1,0 +1,40 @@
+/*
+ * hs_output.h - the engine's output file, one per step (paper section III:
+ * "a new XML formatted file containing information that the robot
+ * controller must simply transfer to its actuators"). Same elements as
+ * `robutt-gen eval` prints, plus the step, the wheel velocities and, on a
+ * safe stop, the reason:
+ *
+ *   <output step="3" t="0.030000">
+ *     <speed>350.0000</speed> <phy>0.0000</phy> <jog>0.0000</jog>
+ *     <status>ok|defaulted|stop</status>
+ *     <default output="jog"/>                    (outputs that took their default)
+ *     <reason>input error</reason>               (status stop only)
+ *     <wheels><wheel index="0" node="1">123</wheel>...</wheels>
+ *     <behaviour name="reach_target" activation="0.812500" active="true"/>
+ *     <rules_evaluated>48</rules_evaluated>
+ *   </output>
+ */
+#ifndef HS_OUTPUT_H
+#define HS_OUTPUT_H
+
+#include <stdio.h>
+#include "rb_engine.h"
+#include "rb_robot.h"
+
+typedef struct {
+    uint32_t step;
+    double t;
+    rb_status_t engine;         /* RB_OK / RB_DEFAULTED / error (stop) */
+    const char *reason;         /* stop: why, else NULL */
+    const rb_output_t *out;
+    const int32_t *wheel;       /* RB_ROBOT_N_WHEELS drive units */
+    const uint8_t *node_id;     /* RB_ROBOT_N_WHEELS, may be NULL */
+} hs_step_out_t;
+
+rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s);
+
+/* "ok", "defaulted" or "stop". */
+const char *hs_output_status(rb_status_t engine);
+
+#endif /* HS_OUTPUT_H */

@@ -1,0 +1,149 @@
+/*
+ * main.c - robutt-sim, the software-in-the-loop host of the Robutt firmware.
+ *
+ *   robutt-sim --version
+ *   robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE]
+ *                    [--can-in FILE] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log]
+ *   robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]
+ *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
+ *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]
+ *
+ * docs/host-sim.md describes every option and exit code.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hs_app.h"
+#include "hs_diag.h"
+#include "hs_env.h"
+#include "robutt_kb.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: robutt-sim --version\n"
+            "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
+            "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
+            "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
+            "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
+            "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n");
+}
+
+static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
+{
+    char *end = NULL;
+    unsigned long v = strtoul(s, &end, 10);
+    if (s[0] == '\0' || s[0] == '-' || *end != '\0' || v < lo || v > hi) {
+        hs_diag_error("robutt-sim", 0, "%s: '%s' is not a whole number in [%u, %u]", opt, s, (unsigned)lo,
+                      (unsigned)hi);
+        return -1;
+    }
+    *out = (uint32_t)v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
+        printf("robutt-sim kb %s fingerprint %s (table format %d)\n", RB_KB_NAME, RB_KB_FINGERPRINT,
+               RB_KB_GEN_FORMAT);
+        return 0;
+    }
+    if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        usage(stdout);
+        return 0;
+    }
+    if (argc < 3 || (strcmp(argv[1], "replay") != 0 && strcmp(argv[1], "run") != 0)) {
+        usage(stderr);
+        return HS_EXIT_USAGE;
+    }
+    int is_run = strcmp(argv[1], "run") == 0;
+    hs_opts_t o;
+    memset(&o, 0, sizeof o);
+    o.period_ms = 100u;
+    static const char *inputs[4096];
+    int n_inputs = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define NEED_VALUE()                                                          \
+    do {                                                                      \
+        if (v == NULL) {                                                      \
+            hs_diag_error("robutt-sim", 0, "%s needs a value", a);            \
+            return HS_EXIT_USAGE;                                             \
+        }                                                                     \
+        i++;                                                                  \
+    } while (0)
+        if (strcmp(a, "--out") == 0) {
+            NEED_VALUE();
+            o.out = v;
+        } else if (strcmp(a, "--can-log") == 0) {
+            NEED_VALUE();
+            o.can_log = v;
+        } else if (strcmp(a, "--can-log-rx") == 0) {
+            o.can_log_rx = 1;
+        } else if (strcmp(a, "--can") == 0) {
+            NEED_VALUE();
+            o.can_iface = v;
+        } else if (strcmp(a, "--can-in") == 0) {
+            NEED_VALUE();
+            o.can_in = v;
+        } else if (strcmp(a, "--quiet") == 0) {
+            o.quiet = 1;
+        } else if (!is_run && strcmp(a, "--strict") == 0) {
+            o.strict = 1;
+        } else if (!is_run && strcmp(a, "--emit-env") == 0) {
+            NEED_VALUE();
+            o.emit_env = v;
+        } else if (!is_run && strcmp(a, "--period-ms") == 0) {
+            NEED_VALUE();
+            if (parse_u32(a, v, 1u, 60000u, &o.period_ms) != 0)
+                return HS_EXIT_USAGE;
+        } else if (is_run && strcmp(a, "--time-slice") == 0) {
+            NEED_VALUE();
+            double s;
+            const char *why;
+            if (hs_parse_decimal(v, &s, &why) != 0 || s <= 0.0) {
+                hs_diag_error("robutt-sim", 0, "--time-slice: '%s' is not a positive number of seconds", v);
+                return HS_EXIT_USAGE;
+            }
+            o.time_slice = s;
+        } else if (is_run && strcmp(a, "--timeout-loops") == 0) {
+            NEED_VALUE();
+            if (parse_u32(a, v, 1u, 1000000u, &o.timeout_loops) != 0)
+                return HS_EXIT_USAGE;
+        } else if (is_run && strcmp(a, "--trace") == 0) {
+            NEED_VALUE();
+            o.trace = v;
+        } else if (is_run && strcmp(a, "--result") == 0) {
+            NEED_VALUE();
+            o.result = v;
+        } else if (is_run && strcmp(a, "--env-out") == 0) {
+            NEED_VALUE();
+            o.env_out = v;
+        } else if (is_run && strcmp(a, "--via-xml") == 0) {
+            o.via_xml = 1;
+        } else if (a[0] == '-' && a[1] == '-') {
+            hs_diag_error("robutt-sim", 0, "unknown option '%s' for '%s'", a, argv[1]);
+            usage(stderr);
+            return HS_EXIT_USAGE;
+        } else {
+            if (n_inputs >= (int)(sizeof inputs / sizeof inputs[0])) {
+                hs_diag_error("robutt-sim", 0, "too many inputs");
+                return HS_EXIT_USAGE;
+            }
+            inputs[n_inputs++] = a;
+        }
+#undef NEED_VALUE
+    }
+    if (o.can_iface != NULL && o.can_in != NULL) {
+        hs_diag_error("robutt-sim", 0, "--can and --can-in exclude each other");
+        return HS_EXIT_USAGE;
+    }
+    if (n_inputs == 0 || (is_run && n_inputs != 1)) {
+        hs_diag_error("robutt-sim", 0, is_run ? "run takes one scenario file" : "replay needs an input");
+        return HS_EXIT_USAGE;
+    }
+    return is_run ? hs_run(&o, inputs[0]) : hs_replay(&o, inputs, n_inputs);
+}

@@ -1,0 +1,34 @@
+/*
+ * rbx.h - a KB-independent face of Robutt's host build, so that one C++
+ * driver (crosscheck.cpp, bench/bench_fl.cpp) links against engines built
+ * for different generated tables. Values are Q4, as in rb_engine.h.
+ */
+#ifndef RBX_H
+#define RBX_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    uint8_t cls;
+    int32_t distance; /* Q4 */
+    int32_t heading;  /* Q4 */
+    int32_t radius;   /* Q4 */
+} rbx_obj_t;
+
+/* 0 on success. */
+int rbx_init(void);
+int rbx_n_outputs(void);
+int rbx_max_objects(void);
+/* One engine step from a fresh (reset) state. Returns the rb_status_t.
+ * values[o] in Q4, fired[o] = 1 when rules fired (RB_OUT_FIRED). */
+int rbx_step(const rbx_obj_t *objs, int n, int32_t *values, uint8_t *fired, uint16_t *rules_evaluated);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RBX_H */

@@ -1,0 +1,35 @@
+<?xml version="1.0"?>
+<robot_output>
+  <speed>
+    <stop>
+      <type>triangle</type>
+      <a>-50</a>
+      <b>0</b>
+      <c>50</c>
+    </stop>
+    <mid>
+      <type>trapeze</type>
+      <a>0</a>
+      <b>200</b>
+      <c>300</c>
+      <d>500</d>
+    </mid>
+  </speed>
+  <phy>
+    <N>
+      <type>untrapeze</type>
+      <a>0</a>
+      <b>45</b>
+      <c>315</c>
+      <d>360</d>
+    </N>
+  </phy>
+  <jog>
+    <zero>
+      <type>triangle</type>
+      <a>-30</a>
+      <b>0</b>
+      <c>30</c>
+    </zero>
+  </jog>
+</robot_output>

@@ -1,0 +1,45 @@
+"""Shared fixtures of the host_sim suite: where robutt-sim and the KB are.
+
+`make test-host` sets ROBUTT_SIM (the ASan+UBSan build), ROBUTT_KB and
+ROBUTT_BUILD; run by hand, the defaults are build/host/robutt-sim and
+knowledge/marmot.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+
+
+@pytest.fixture(scope="session")
+def sim() -> Path:
+    p = Path(os.environ.get("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim"))
+    if not p.is_absolute():
+        p = ROOT / p
+    if not p.exists():
+        pytest.fail(f"{p} is not built: run `make host`")
+    return p
+
+
+@pytest.fixture(scope="session")
+def kb() -> Path:
+    p = Path(os.environ.get("ROBUTT_KB", ROOT / "knowledge" / "marmot"))
+    return p if p.is_absolute() else ROOT / p
+
+
+def run(args, **kw) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    env.setdefault("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0")
+    env.setdefault("UBSAN_OPTIONS", "halt_on_error=1:print_stacktrace=1")
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=ROOT, env=env,
+                          timeout=kw.pop("timeout", 300), **kw)
+
+
+def gen(*args) -> subprocess.CompletedProcess:
+    return run([sys.executable, "-m", "robutt_gen", *args])

@@ -1,0 +1,8 @@
+<?xml version="1.0"?>
+<object>
+  <target>
+    <distance>1000000</distance>
+    <heading>0</heading>
+    <radius>5</radius>
+  </target>
+</object>

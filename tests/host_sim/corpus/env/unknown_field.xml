@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<object>
+  <target>
+    <distance>1</distance>
+    <heading>0</heading>
+    <radius>5</radius>
+    <speed>3</speed>
+  </target>
+</object>

@@ -1,0 +1,6 @@
+<?xml version="1.0"?>
+<scenario name="x">
+  <robot x="0" y="0" radius="250"/>
+  <target x="0" y="999" radius="5"/>
+  <target x="0" y="1999" radius="5"/>
+</scenario>

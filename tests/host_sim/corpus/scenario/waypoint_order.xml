@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<scenario name="x">
+  <robot x="0" y="0" radius="250"/>
+  <target name="T1" x="0" y="999" radius="5"/>
+  <obstacle name="O1" x="500" y="500" radius="5">
+    <waypoint t="2" x="0" y="600"/>
+    <waypoint t="1" x="0" y="700"/>
+  </obstacle>
+</scenario>

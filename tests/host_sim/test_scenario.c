@@ -1,0 +1,135 @@
+/*
+ * test_scenario.c - scenario files: a good one read back to the last field,
+ * object motion (constant velocity, waypoints) at hand-computed times, and
+ * the bad-input corpus with every exact message (ASan + UBSan).
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "hs_diag.h"
+#include "hs_scenario.h"
+
+static const char *const k_names[] = { "target", "obstacle" };
+static const hs_classes_t k_classes = { k_names, 2, 4 };
+static hs_scenario_t g_sc;
+
+/* Load a corpus file, capturing every message, one per line. */
+static char g_msgs[2048];
+static rb_status_t load(const char *name)
+{
+    char path[512], one[512];
+    (void)snprintf(path, sizeof path, "%s/scenario/%s", HS_CORPUS_DIR, name);
+    g_msgs[0] = '\0';
+    hs_diag_reset();
+    /* hs_diag_capture keeps only the last message: load twice if needed */
+    hs_diag_capture(one, sizeof one);
+    rb_status_t st = hs_scenario_load(path, &k_classes, &g_sc);
+    hs_diag_capture(NULL, 0);
+    (void)snprintf(g_msgs, sizeof g_msgs, "%s", one);
+    return st;
+}
+
+static void good_scenario_reads_every_field(void **state)
+{
+    (void)state;
+    assert_int_equal(load("good.xml"), RB_OK);
+    assert_int_equal(hs_diag_count(), 0);
+    assert_string_equal(g_sc.name, "good");
+    assert_true(g_sc.robot_heading == 90.0);
+    assert_true(g_sc.robot_radius == 250.0);
+    assert_int_equal(g_sc.n_obj, 3);
+    assert_int_equal(g_sc.target, 0);
+    assert_true(g_sc.obj[0].is_target);
+    assert_int_equal(g_sc.obj[1].cls, 1);
+    assert_string_equal(g_sc.obj[2].name, "O2");
+    assert_int_equal(g_sc.obj[2].n_wp, 2);
+    assert_true(g_sc.time_slice == 0.10);
+    assert_int_equal(g_sc.timeout_loops, 33);
+    assert_true(g_sc.reach_distance == 40.0);
+    double x, y;
+    /* target: (0, 999) + (10, -20) mm/s * 1.5 s = (15, 969) */
+    hs_scenario_position(&g_sc.obj[0], 1.5, &x, &y);
+    assert_true(x == 15.0 && y == 969.0);
+    /* O2: (-500,600) -> (500,600) over 2 s, then -> (500,1600) by 4 s, held */
+    hs_scenario_position(&g_sc.obj[2], 0.5, &x, &y);
+    assert_true(x == -250.0 && y == 600.0);
+    hs_scenario_position(&g_sc.obj[2], 3.0, &x, &y);
+    assert_true(x == 500.0 && y == 1100.0);
+    hs_scenario_position(&g_sc.obj[2], 9.0, &x, &y);
+    assert_true(x == 500.0 && y == 1600.0);
+    /* still obstacle */
+    hs_scenario_position(&g_sc.obj[1], 7.0, &x, &y);
+    assert_true(x == 300.0 && y == 600.0);
+}
+
+typedef struct {
+    const char *file;
+    unsigned errors;
+    const char *last; /* exact text of the last message */
+} bad_t;
+
+static const bad_t k_bad[] = {
+    { "absurd_coord.xml", 1, "absurd_coord.xml:4: error: <target y=\"5e6\">: out of range [-1000000, 1000000] mm" },
+    { "bad_name.xml", 1, "bad_name.xml:2: error: <scenario name=\"two words\">: a name is 1 to 63 characters of A-Z a-z 0-9 _ - ." },
+    { "bad_time_slice.xml", 1, "bad_time_slice.xml:5: error: <time_slice>: 0.0005 is out of range [0.001, 1] s" },
+    { "bad_timeout.xml", 1, "bad_timeout.xml:5: error: <timeout_loops>: 12.5 is not a whole number in [1, 1000000]" },
+    { "doctype.xml", 1, "doctype.xml:2: error: DOCTYPE is not allowed: scenario files never use DTDs or entities" },
+    { "duplicate_name.xml", 1, "duplicate_name.xml:5: error: duplicate object name 'A' (first on line 4)" },
+    { "duplicate_robot.xml", 1, "duplicate_robot.xml:4: error: duplicate <robot>" },
+    { "fractional_ms.xml", 1, "fractional_ms.xml:5: error: <time_slice>: 0.0125 is not a whole number of milliseconds" },
+    { "malformed.xml", 1, "malformed.xml:4: error: malformed XML: mismatched tag" },
+    { "missing_attr.xml", 1, "missing_attr.xml:4: error: <target> needs the attribute 'y'" },
+    { "nan_coord.xml", 1, "nan_coord.xml:3: error: <robot y=\"nan\">: 'nan' is not a finite number" },
+    { "no_robot.xml", 1, "no_robot.xml:2: error: <scenario> has no <robot>" },
+    { "no_target.xml", 1, "no_target.xml:2: error: <scenario> has no <target>" },
+    { "overlap_start.xml", 1, "overlap_start.xml:5: error: obstacle 'O1' overlaps the robot at the start (centres 223.6 mm apart, radii 250.0 + 50.0)" },
+    { "text_in_scenario.xml", 1, "text_in_scenario.xml:3: error: unexpected text in <scenario>" },
+    { "three_errors.xml", 3, "three_errors.xml:5: error: <obstacle radius=\"-4\">: out of range [0, 100000] mm" },
+    { "two_targets.xml", 1, "two_targets.xml:5: error: a scenario has exactly one <target>; this is the second" },
+    { "unknown_attr.xml", 1, "unknown_attr.xml:3: error: <robot> has no attribute 'colour' (allowed: x, y, heading, radius)" },
+    { "unknown_element.xml", 1, "unknown_element.xml:5: error: unknown element <wall> in <scenario> (expected <robot>, <target>, <obstacle>, <time_slice>, <timeout_loops>, <reach_distance>, <description>)" },
+    { "velocity_and_waypoints.xml", 1, "velocity_and_waypoints.xml:6: error: <obstacle O1> has vx/vy: give either a velocity or waypoints, not both" },
+    { "waypoint_order.xml", 1, "waypoint_order.xml:7: error: waypoint t=\"1\" must be later than 2 s" },
+    { "wrong_root.xml", 1, "wrong_root.xml:2: error: unknown root element <object> (expected <scenario>)" },
+};
+
+static void bad_scenarios_report_every_error_exactly(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof k_bad / sizeof k_bad[0]; i++) {
+        char want[600];
+        (void)snprintf(want, sizeof want, "%s/scenario/%s", HS_CORPUS_DIR, k_bad[i].last);
+        rb_status_t st = load(k_bad[i].file);
+        if (strcmp(g_msgs, want) != 0 || hs_diag_count() != k_bad[i].errors)
+            print_error("case %s (%u errors)\n  got:  %s\n  want: %s\n", k_bad[i].file, hs_diag_count(), g_msgs,
+                        want);
+        assert_int_equal(st, RB_ERR_ARG);
+        assert_string_equal(g_msgs, want);
+        assert_int_equal(hs_diag_count(), k_bad[i].errors);
+    }
+}
+
+static void missing_file_is_an_io_error(void **state)
+{
+    (void)state;
+    char msg[256];
+    hs_diag_capture(msg, sizeof msg);
+    assert_int_equal(hs_scenario_load("no/such/file.xml", &k_classes, &g_sc), RB_ERR_IO);
+    hs_diag_capture(NULL, 0);
+    assert_string_equal(msg, "no/such/file.xml: error: cannot open: No such file or directory");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(good_scenario_reads_every_field),
+        cmocka_unit_test(bad_scenarios_report_every_error_exactly),
+        cmocka_unit_test(missing_file_is_an_io_error),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,44 @@
+# lib.sh - helpers for guest scripts: bounded waits and background jobs.
+# run-suite.sh writes env.sh on the results share: the host's paths.
+. "$RESULTS/env.sh"
+PY=$RBVM_PY
+HERE=$ROBUTT_ROOT/tests/integration
+
+# wait_file FILE SECONDS: poll (10 Hz) until FILE exists; 1 on timeout.
+wait_file() {
+    n=0
+    while [ ! -s "$1" ]; do
+        n=$((n + 1))
+        [ "$n" -gt $(($2 * 10)) ] && { echo "RBVM: timeout waiting for $1"; return 1; }
+        sleep 0.1
+    done
+}
+
+# stop_job PID: SIGTERM, up to 5 s, then SIGKILL; returns the job's status.
+stop_job() {
+    kill -TERM "$1" 2>/dev/null
+    n=0
+    while kill -0 "$1" 2>/dev/null; do
+        n=$((n + 1))
+        [ "$n" -gt 50 ] && { kill -KILL "$1" 2>/dev/null; break; }
+        sleep 0.1
+    done
+    wait "$1" 2>/dev/null
+}
+
+# start_capture NAME: candump -L vcan0 > $RESULTS/NAME.log in the background.
+start_capture() {
+    candump -L vcan0 > "$RESULTS/$1.log" &
+    CAPTURE_PID=$!
+    sleep 0.2
+}
+
+# start_drives NAME ARGS...: the simulated drives in the background.
+start_drives() {
+    name=$1; shift
+    rm -f "/tmp/$name.ready"
+    "$PY" "$HERE/sim_drives.py" --can vcan0 --ready-file "/tmp/$name.ready" \
+        --setpoints "$RESULTS/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
+    DRIVES_PID=$!
+    wait_file "/tmp/$name.ready" 20
+}

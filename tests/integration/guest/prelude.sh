@@ -1,0 +1,27 @@
+# prelude.sh - sourced first by every guest script (which runs as PID 1).
+# Sets up the guest's user space on the host's shared root: PATH, the
+# unpacked kernel's modules (so that the kernel's autoload can run busybox
+# modprobe), /run, lo, and vcan0. Defines rbvm_finish RC, which writes the
+# exit code to the results share, syncs and powers off at once.
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+export HOME=/root LANG=C.UTF-8 PYTHONDONTWRITEBYTECODE=1
+RESULTS=${RBVM_RESULTS:?stage 1 did not export RBVM_RESULTS}
+
+rbvm_finish() {
+    echo "$1" > "$RESULTS/rc"
+    sync
+    echo "RBVM: guest done rc=$1 uptime $(cut -d' ' -f1 /proc/uptime)"
+    echo o > /proc/sysrq-trigger
+    sleep 30   # power-off is asynchronous; never fall out of PID 1
+}
+
+mkdir -p /lib/modules && ln -sfn "$RBVM_KMODS" "/lib/modules/$(uname -r)"
+[ -x /sbin/modprobe ] || ln -sf /bin/busybox /sbin/modprobe
+mount -t tmpfs tmpfs /run 2>/dev/null
+mount -t tmpfs tmpfs /tmp 2>/dev/null
+ip link set lo up
+if ! { ip link add dev vcan0 type vcan && ip link set up vcan0; }; then
+    echo "RBVM: cannot create vcan0"
+    rbvm_finish 90
+fi
+echo "RBVM: guest ready uptime $(cut -d' ' -f1 /proc/uptime)"

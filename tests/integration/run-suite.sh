@@ -1,0 +1,48 @@
+#!/bin/sh
+# run-suite.sh - the whole SocketCAN suite: fetch/unpack Debian's kernel
+# (cached in build/vm/), build the initramfs when stale, boot the guest
+# once (guest/suite.sh), then make the assertions on its results with
+# pytest (test_socketcan.py). Run from the repository root; `make
+# test-socketcan` calls it. Env: BUILD (build), PY (.venv/bin/python),
+# VM_TIMEOUT (seconds, default 240), VM_BOOT_TIMEOUT (default 60).
+set -eu
+me=tests/integration/run-suite.sh
+ROOT=$(pwd)
+BUILD=${BUILD:-build}
+PY=${PY:-$ROOT/.venv/bin/python}
+VM=$ROOT/$BUILD/vm
+RES=$ROOT/$BUILD/socketcan/results
+T0=$(date +%s.%N)
+[ -x "$PY" ] || { echo "$me:$LINENO: error: no $PY (make venv)" >&2; exit 2; }
+[ -f tests/integration/guest/suite.sh ] || { echo "$me:$LINENO: error: run me from the repository root" >&2; exit 2; }
+
+kver=$(sh tests/integration/vm-kernel.sh "$VM")
+kdir=$VM/kernel
+initrd=$VM/initramfs-$kver.cpio.gz
+if [ ! -s "$initrd" ] || [ tests/integration/vm-initramfs.sh -nt "$initrd" ] || [ "$VM/kernel.pkg" -nt "$initrd" ]; then
+    sh tests/integration/vm-initramfs.sh "$kdir" "$kver" "$initrd"
+fi
+rm -rf "$RES"
+mkdir -p "$RES"
+# The guest runs the host's binaries from the host's paths: tell it where.
+{
+    echo "ROBUTT_ROOT=$ROOT"
+    echo "ROBUTT_SIM=$ROOT/$BUILD/host/robutt-sim"
+    echo "RBVM_PY=$PY"
+} > "$RES/env.sh"
+rc=0
+"$PY" tests/integration/run_vm.py --kernel "$kdir/boot/vmlinuz-$kver" --initrd "$initrd" \
+    --kmods "$kdir/lib/modules/$kver" --results "$RES" \
+    --script "$ROOT/tests/integration/guest/suite.sh" --quiet \
+    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-240}" || rc=$?
+if [ "$rc" != 0 ]; then
+    echo "$me:$LINENO: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
+    tail -n 30 "$RES/console.log" >&2 || true
+    exit 1
+fi
+prc=0
+ROBUTT_SC_RESULTS=$RES "$PY" -m pytest -q -p no:cacheprovider \
+    tests/integration/test_sim_drives.py tests/integration/check_socketcan.py || prc=$?
+[ -f "$BUILD/socketcan/figures.json" ] && echo "test-socketcan figures: $(tr -d '\n' < "$BUILD/socketcan/figures.json")"
+echo "test-socketcan: wall time $(echo "$(date +%s.%N) $T0" | awk '{ printf "%.1f", $1 - $2 }') s (figures: $BUILD/socketcan/figures.json)"
+exit "$prc"

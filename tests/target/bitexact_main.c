@@ -1,0 +1,73 @@
+/*
+ * bitexact_main.c - run the test vectors through rb_engine_step and print
+ * every result, one line per vector, then a hash line. Built twice, for
+ * the host (gcc) and for the Cortex-M4 test image (mps2-an386, output by
+ * semihosting); run_bitexact.sh compares the two outputs byte for byte.
+ *
+ * Usage (host): bitexact [N]   N vectors, default 10000.
+ * Line: index status seq | values | out_status | activation | active | rules
+ */
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "rb_engine.h"
+#include "vectors.h"
+
+#define DEFAULT_N 10000u
+#define RESET_EVERY 97u /* now and then start from a clean hysteresis state */
+
+static uint32_t fnv(uint32_t h, const char *s)
+{
+    for (uint32_t i = 0; s[i] != '\0' && i < 4096u; i++) {
+        h = (h ^ (uint8_t)s[i]) * 16777619u;
+    }
+    return h;
+}
+
+static rb_engine_t eng;
+static rb_snapshot_t snap;
+static rb_output_t out;
+
+int main(int argc, char **argv)
+{
+    uint32_t n = DEFAULT_N;
+    if (argc > 1 && argv[1] != NULL) {
+        n = (uint32_t)strtoul(argv[1], NULL, 10);
+    }
+    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+        printf("bitexact_main.c:%d: error: rb_engine_init failed\n", __LINE__);
+        return 1;
+    }
+    printf("robutt bit-exact vectors kb=%s n=%" PRIu32 " edge=%" PRIu32 "\n", RB_KB_NAME, n,
+           vec_n_edge(&rb_kb));
+    uint32_t h = 2166136261u;
+    uint32_t errors = 0;
+    char line[512];
+    for (uint32_t i = 0; i < n; i++) {
+        if (i % RESET_EVERY == 0u) {
+            (void)rb_engine_reset(&eng);
+        }
+        vec_make(&rb_kb, i, &snap);
+        rb_status_t st = rb_engine_step(&eng, &snap, &out);
+        if (st != RB_OK && st != RB_DEFAULTED) {
+            errors++;
+        }
+        int len = snprintf(line, sizeof line, "%" PRIu32 " %d %u |", i, (int)st, (unsigned)snap.count);
+        for (uint16_t o = 0; o < RB_KB_N_OUTPUTS && len > 0 && (size_t)len < sizeof line; o++) {
+            len += snprintf(line + len, sizeof line - (size_t)len, " %" PRId32 "/%u", out.value[o],
+                            (unsigned)out.out_status[o]);
+        }
+        for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS && len > 0 && (size_t)len < sizeof line; b++) {
+            len += snprintf(line + len, sizeof line - (size_t)len, " %u/%u",
+                            (unsigned)out.activation[b], (unsigned)out.active[b]);
+        }
+        if (len > 0 && (size_t)len < sizeof line) {
+            (void)snprintf(line + len, sizeof line - (size_t)len, " | %u", (unsigned)out.rules_evaluated);
+        }
+        puts(line);
+        h = fnv(h, line);
+    }
+    printf("vectors=%" PRIu32 " rejected=%" PRIu32 " hash=%08" PRIx32 "\n", n, errors, h);
+    return 0;
+}

@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""icount.py - instructions per inference step on the Cortex-M4 under QEMU.
+
+Runs icount-m4.elf with one guest instruction per translation block and
+no block chaining (`-singlestep -d exec,nochain`), so QEMU logs every
+executed instruction with the name of its function. The count of one step
+is the number of log lines between the bench_mark_begin and bench_mark_end
+lines of a case, minus the same count for an empty marker pair (the call
+set-up). Deterministic: instructions, not cycles. The time estimate turns
+instructions into cycles with stated CPI assumptions.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import re
+import shlex
+import subprocess
+import sys
+
+CASES = ["target alone", "target + 5 obstacles", "target + 9 obstacles", "target + 50 obstacles"]
+MHZ = 168
+# Cortex-M4 at 168 MHz from flash with 5 wait states behind ST's ART
+# accelerator (prefetch + 1 KiB I-cache): this loop-heavy integer code runs
+# mostly from the cache. CPI 1.25 is a typical figure for such code (loads
+# and taken branches cost 2-3 cycles, ALU and MUL 1); 1.0 is the floor and
+# 1.6 allows for cache misses and the 2..12-cycle UDIV/SDIV.
+CPI = (1.0, 1.25, 1.6)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--qemu", required=True, help="qemu-system-arm command with machine options")
+    ap.add_argument("--elf", required=True)
+    ap.add_argument("--log", required=True)
+    ap.add_argument("--top", type=int, default=4, help="functions listed per case")
+    a = ap.parse_args(argv)
+    cmd = shlex.split(a.qemu) + ["-kernel", a.elf, "-singlestep", "-d", "exec,nochain", "-D", a.log]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if run.returncode != 0:
+        print(f"{a.elf}:1: error: QEMU run failed with status {run.returncode}", file=sys.stderr)
+        return 1
+    results = [l for l in run.stdout.splitlines() if l.startswith("case ")]
+    rx = re.compile(r"^Trace \d+: \S+ \[[0-9a-f]+/([0-9a-f]+)/[0-9a-f]+/[0-9a-f]+\] (\S+)")
+    windows = []  # (count, per-function counter)
+    inside = None
+    with open(a.log, errors="replace") as f:
+        for line in f:
+            m = rx.match(line)
+            if not m:
+                continue
+            fn = m.group(2)
+            if fn == "bench_mark_begin":
+                inside = (0, collections.Counter())
+                continue
+            if fn == "bench_mark_end":
+                if inside is not None:
+                    windows.append(inside)
+                inside = None
+                continue
+            if inside is not None:
+                inside = (inside[0] + 1, inside[1])
+                inside[1][fn] += 1
+    if len(windows) != 1 + len(CASES):
+        print(f"{a.log}:1: error: found {len(windows)} marker windows, want {1 + len(CASES)}",
+              file=sys.stderr)
+        return 1
+    base = windows[0][0]
+    print(f"Instructions per rb_engine_step on Cortex-M4 (QEMU mps2-an386, -Os, "
+          f"exec-log count minus {base} for the marker call)")
+    print(f"  {'case':<24}{'insns':>8}   time at {MHZ} MHz for CPI {CPI[0]} / {CPI[1]} / {CPI[2]}")
+    for i, name in enumerate(CASES):
+        n = windows[i + 1][0] - base
+        t = [n * c / MHZ for c in CPI]
+        print(f"  {name:<24}{n:>8}   {t[0]:7.1f} / {t[1]:7.1f} / {t[2]:7.1f} us")
+        top = windows[i + 1][1].most_common(a.top)
+        print("      " + ", ".join(f"{fn} {c}" for fn, c in top))
+    for r in results:
+        print(f"  output: {r}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+/*
+ * icount_main.c - the paper's four cases (Table IV: target alone, + 5, + 9,
+ * + 50 obstacles) through rb_engine_step on the Cortex-M4 test image, each
+ * step between two marker calls. icount.py runs it under QEMU with one
+ * instruction per translation block and counts the executed instructions
+ * between the markers (minus an empty marker pair).
+ */
+#include <inttypes.h>
+#include <stdio.h>
+
+#include "rb_engine.h"
+#include "vectors.h"
+
+/* Markers: never inlined, never merged, found by name in QEMU's exec log. */
+__attribute__((noinline)) void bench_mark_begin(uint32_t id);
+__attribute__((noinline)) void bench_mark_end(uint32_t id);
+__attribute__((noinline)) void bench_mark_begin(uint32_t id)
+{
+    __asm__ volatile("" : : "r"(id) : "memory");
+}
+__attribute__((noinline)) void bench_mark_end(uint32_t id)
+{
+    __asm__ volatile("" : : "r"(id) : "memory");
+}
+
+static rb_engine_t eng;
+static rb_snapshot_t snap;
+static rb_output_t out;
+
+int main(void)
+{
+    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+        printf("icount_main.c:%d: error: rb_engine_init failed\n", __LINE__);
+        return 1;
+    }
+    /* calibration: an empty marker pair */
+    bench_mark_begin(99u);
+    bench_mark_end(99u);
+    for (uint32_t c = 0; c < 4u; c++) {
+        vec_paper_case(c, &snap);
+        (void)rb_engine_reset(&eng);
+        (void)rb_engine_step(&eng, &snap, &out); /* settle the hysteresis state */
+        bench_mark_begin(c);
+        rb_status_t st = rb_engine_step(&eng, &snap, &out);
+        bench_mark_end(c);
+        printf("case %" PRIu32 " objects %u status %d speed %" PRId32 " phy %" PRId32 " jog %" PRId32
+               " rules %u\n", c, (unsigned)snap.count, (int)st, out.value[0], out.value[1],
+               out.value[2], (unsigned)out.rules_evaluated);
+    }
+    return 0;
+}
