@@ -9,17 +9,27 @@ WARN := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
 ENGINE_TESTS := test_engine_stages test_behaviour_sanity
 ENGINE_BIN := $(BUILD)/engine
+# The stage tests' hand-computed values come from a frozen base; the
+# behaviour sanity tests run on the default one.
+STAGES_KB := tests/engine/bases/stages
+STAGES_GEN := $(BUILD)/gen-stages
+TABLES_test_engine_stages := $(STAGES_GEN)
+TABLES_test_behaviour_sanity := $(GEN)
+
+$(STAGES_GEN)/robutt_kb.c: $(wildcard $(STAGES_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
+	$(GEN_TOOL) build $(STAGES_KB) -o $(STAGES_GEN)
 
 DEB_PACKAGES += libcmocka-dev valgrind
 TEST_TARGETS += test-engine
 
-$(ENGINE_BIN)/%: tests/engine/%.c $(ENGINE_SRCS) $(GEN_FILES)
+.SECONDEXPANSION:
+$(ENGINE_BIN)/%: tests/engine/%.c $(ENGINE_SRCS) $$(TABLES_$$*)/robutt_kb.c
 	@mkdir -p $(@D)
-	$(CC) $(WARN) -O2 -g $(CORE_INC) -Ifirmware/src $(ENGINE_SRCS) $(GEN)/robutt_kb.c $< -lcmocka -o $@
+	$(CC) $(WARN) -O2 -g -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
 
-$(ENGINE_BIN)/%.asan: tests/engine/%.c $(ENGINE_SRCS) $(GEN_FILES)
+$(ENGINE_BIN)/%.asan: tests/engine/%.c $(ENGINE_SRCS) $$(TABLES_$$*)/robutt_kb.c
 	@mkdir -p $(@D)
-	$(CC) $(WARN) -O1 -g $(SAN) $(CORE_INC) -Ifirmware/src $(ENGINE_SRCS) $(GEN)/robutt_kb.c $< -lcmocka -o $@
+	$(CC) $(WARN) -O1 -g $(SAN) -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
 
 .PHONY: test-engine test-engine-c test-agreement
 test-engine: test-engine-c test-agreement ## engine: stage tests, sanity, sanitizers, float agreement

@@ -124,9 +124,18 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
         int64_t shift = 0;
         if (ov->circular) {
             int32_t delta = set[j].centre - ref;
+            if (delta == turn / 2 || delta == -(turn / 2)) {
+                /* exactly opposite the window: half a turn either way is
+                 * equally right, so it counts half at each end, which
+                 * places it at the window's centre. Any one-sided choice
+                 * would break the mirror symmetry of a symmetric base. */
+                sum_w += weight[j];
+                sum_m += weight[j] * (uint64_t)((int64_t)ref - base);
+                continue;
+            }
             if (delta > turn / 2) {
                 shift = -turn;
-            } else if (delta <= -(turn / 2)) {
+            } else if (delta < -(turn / 2)) {
                 shift = turn;
             }
         }

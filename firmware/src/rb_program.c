@@ -8,7 +8,7 @@
 
 rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm)
 {
-    rb_q15_t st[RB_KB_MAX_STACK];
+    rb_q15_t st[RB_KB_MAX_STACK] = { 0u };
     uint16_t sp = 0;
     const uint16_t *code = &eng->kb->code[prog->code];
     for (uint16_t pc = 0; pc < prog->len; pc++) {

@@ -98,15 +98,31 @@ def guard_of(code):
     return GUARD_NONE
 
 
+def _hull(s, var):
+    """Where a set's table must reach [Q4]: from its first to its last
+    breakpoint, except that a shoulder at the domain's edge (a = b = min or
+    c = d = max) is constant out there, so its flat part needs no entries."""
+    a, b, c, d = (q4(p) for p in s.pts)
+    lo, hi = a, d
+    if s.kind in ("trapeze", "untrapeze"):
+        if a == b == q4(var.lo):
+            lo = c
+        if c == d == q4(var.hi):
+            hi = b
+    if hi <= lo:  # a set constant over the whole domain
+        hi = lo + 1
+    return lo, hi
+
+
 def _lut_for_var(var, resolution):
     lo_r = q4(var.lo)
-    knots = sorted({q4(p) for s in var.sets for p in s.pts})
+    knots = sorted({q4(p) for s in var.sets for p in _hull(s, var)} | {q4(p) for s in var.sets for p in s.pts})
     shift = min([_tz(k - lo_r) for k in knots] + [MAX_SHIFT])
     while True:
         step = 1 << shift
         spans = []
         for s in var.sets:
-            a, d = q4(s.pts[0]), q4(s.pts[3])
+            a, d = _hull(s, var)
             h0 = lo_r + ((a - lo_r) // step) * step
             h1 = lo_r + -((-(d - lo_r)) // step) * step
             spans.append((h0, (h1 - h0) // step + 1))

@@ -202,7 +202,7 @@ def _term(name, s, pts, circular_input=False):
 
 
 def export(kb: KnowledgeBase, behaviour: str | None = None, objects: str = "", resolution: int = 100,
-           window: float | None = None, defuzzifier: str | None = None) -> str:
+           window: float | None = None, defuzzifier: str | None = None, compact: bool = False) -> str:
     """The FLL text. Raises ExportError when the KB (or the chosen part of
     it) cannot be written in FLL without changing its meaning."""
     counts = parse_objects(objects, kb)
@@ -237,6 +237,12 @@ def export(kb: KnowledgeBase, behaviour: str | None = None, objects: str = "", r
     L.append("#   when its strongest set is below this; fuzzylite only when no set is active.")
     L.append("# NOT EXPRESSIBLE: object maps over a variable number of objects; this file is for the counts above.")
     L.append("# NOT EXPRESSIBLE: derived inputs; the driver feeds each input as its robutt-input line says.")
+    if compact:
+        L.append("# NOT ROBUTT'S SEMANTICS (--compact): one FLL rule per Robutt rule and Maximum aggregation,")
+        L.append("#   the usual Mamdani program; the centroid is that of the union, not of the sum of the")
+        L.append("#   per-set aggregations. For comparing cost only.")
+    if defuzzifier is not None and any(v.defuzz != defuzzifier for v in kb.outputs):
+        L.append(f"# NOT ROBUTT'S SEMANTICS (--defuzzifier {defuzzifier}): the KB defuzzifies otherwise.")
     L.append(f"# robutt-kb {kb.name}")
     L.append(f"# robutt-min-activation {num(kb.min_activation)}")
     L.append(f"Engine: {kb.name}" + (f"_{behaviour}" if behaviour else ""))
@@ -293,7 +299,7 @@ def export(kb: KnowledgeBase, behaviour: str | None = None, objects: str = "", r
                 lo, hi = min(lo, v.lo), max(hi, v.hi)
             L.append(f"  range: {num(lo)} {num(hi)}")
             L.append("  lock-range: false")
-            L.append("  aggregation: UnboundedSum")
+            L.append(f"  aggregation: {'Maximum' if compact else 'UnboundedSum'}")
             L.append(f"  defuzzifier: Centroid {resolution}")
         L.append(f"  default: {num(v.default)}")
         L.append("  lock-previous: false")
@@ -318,6 +324,23 @@ def export(kb: KnowledgeBase, behaviour: str | None = None, objects: str = "", r
         problems += [f"behaviour '{b.name}': {p}" for p in dict.fromkeys(low.problems)]
     if problems:
         raise ExportError("; ".join(problems))
+    if compact:
+        L.append("RuleBlock: rules")
+        L.append("  description: one rule per Robutt rule (--compact)")
+        L.append("  enabled: true")
+        L.append(f"  conjunction: {FL_TNORM[tnorm]}")
+        L.append(f"  disjunction: {FL_TCONORM[tconorm]}")
+        L.append("  implication: Minimum")
+        L.append("  activation: General")
+        for b in behs:
+            low = _Lowerer(kb, counts, b)
+            for r in b.rules:
+                e = _fold(low.lower(r.ante))
+                if e[0] == "const":
+                    continue
+                cons = " and ".join(f"{o} is {s_}" for (o, s_, _l) in r.cons)
+                L.append(f"  rule: if {_render(e)} then {cons}")
+        return "\n".join(L) + "\n"
     L.append("RuleBlock: rules")
     L.append(f"  description: {len(merged)} output sets; Robutt rules merged per set")
     L.append("  enabled: true")
@@ -374,7 +397,7 @@ def _cmd(args) -> int:
     diags.print_warnings()
     try:
         text = export(kb, behaviour=args.behaviour, objects=args.objects, resolution=args.resolution,
-                      window=args.window, defuzzifier=args.defuzzifier)
+                      window=args.window, defuzzifier=args.defuzzifier, compact=args.compact)
     except ExportError as e:
         print(f"{kb.loc.file}:{kb.loc.line}: error: export-fll: {e}", file=sys.stderr)
         return 2
@@ -398,6 +421,8 @@ def setup(parser) -> None:
                         help="centre of the half-turn window for circular outputs (default: mid-domain)")
     parser.add_argument("--defuzzifier", choices=("centroid", "height"), default=None,
                         help="override every output's defuzzifier (default: the KB's)")
+    parser.add_argument("--compact", action="store_true",
+                        help="one FLL rule per Robutt rule, Maximum aggregation: NOT Robutt's semantics (cost only)")
     parser.set_defaults(fn=_cmd)
 
 

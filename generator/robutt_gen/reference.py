@@ -236,20 +236,24 @@ def defuzzify(v, hs):
     def mean(r):
         tot = acc = 0.0
         for w, x in weight:
+            if abs(abs((x - r) % P) - P / 2) < 1e-9:
+                x = r  # exactly opposite: half a turn either way, so at the centre
             while x - r > P / 2:
                 x -= P
-            while x - r <= -P / 2:
+            while x - r < -P / 2:
                 x += P
             tot += w
             acc += w * x
         return (acc / tot - v.lo) % P + v.lo
 
     val = mean(ref)
-    amb = scale < 1e-9 or any(abs(((mean(r) - val + P / 2) % P) - P / 2) > 1e-6 for r in cand)
+    # another window within rounding of the best only matters if it moves
+    # the result by more than a hundredth of a unit
+    amb = scale < 1e-9 or any(abs(((mean(r) - val + P / 2) % P) - P / 2) > 0.01 for r in cand)
     # a part within one Q4 step of the unwrap edge (but not on it: exact
     # half turns unwrap alike in both) may fall on the other side in Q4
     for w, x in weight:
         dd = (x - ref) % P
-        if 0 < abs(dd - P / 2) < 1.0 / 16:
+        if 1e-9 < abs(dd - P / 2) < 1.0 / 16:
             amb = True
     return val, amb

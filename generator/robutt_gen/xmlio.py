@@ -42,16 +42,17 @@ def _doctype_line(data: bytes) -> int:
         while i < n and data[i:i + 1] in (b" ", b"\t", b"\r", b"\n"):
             i += 1
         if data.startswith(b"<?", i):
-            j = data.find(b"?>", i)
+            end = b"?>"
         elif data.startswith(b"<!--", i):
-            j = data.find(b"-->", i)
+            end = b"-->"
         elif data.startswith(b"<!DOCTYPE", i):
             return data.count(b"\n", 0, i) + 1
         else:
             return 0
+        j = data.find(end, i)
         if j < 0:
             return 0
-        i = j + 2
+        i = j + len(end)
     return 0
 
 

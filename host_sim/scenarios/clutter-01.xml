@@ -4,18 +4,18 @@
   <description>12 obstacles scattered between start and target (seed 1), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="0" y="2500" radius="5"/>
-  <obstacle name="O1" x="-1097" y="1910" radius="32"/>
-  <obstacle name="O2" x="-735" y="1241" radius="21"/>
-  <obstacle name="O3" x="455" y="1799" radius="8"/>
-  <obstacle name="O4" x="787" y="304" radius="21"/>
-  <obstacle name="O5" x="-121" y="851" radius="6"/>
-  <obstacle name="O6" x="1013" y="1357" radius="27"/>
-  <obstacle name="O7" x="-1250" y="332" radius="6"/>
-  <obstacle name="O8" x="1103" y="2150" radius="30"/>
-  <obstacle name="O9" x="-1478" y="1305" radius="23"/>
-  <obstacle name="O10" x="1421" y="560" radius="23"/>
-  <obstacle name="O11" x="-302" y="1788" radius="29"/>
-  <obstacle name="O12" x="-608" y="402" radius="11"/>
+  <obstacle name="O1" x="1174" y="795" radius="18"/>
+  <obstacle name="O2" x="-330" y="1148" radius="36"/>
+  <obstacle name="O3" x="2164" y="1782" radius="8"/>
+  <obstacle name="O4" x="-1398" y="2369" radius="12"/>
+  <obstacle name="O5" x="572" y="1513" radius="15"/>
+  <obstacle name="O6" x="-2155" y="398" radius="24"/>
+  <obstacle name="O7" x="1519" y="2608" radius="29"/>
+  <obstacle name="O8" x="2116" y="844" radius="19"/>
+  <obstacle name="O9" x="-1874" y="1391" radius="9"/>
+  <obstacle name="O10" x="1741" y="-130" radius="21"/>
+  <obstacle name="O11" x="-1198" y="677" radius="9"/>
+  <obstacle name="O12" x="-482" y="2159" radius="19"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

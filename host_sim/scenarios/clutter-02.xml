@@ -4,21 +4,21 @@
   <description>15 obstacles scattered between start and target (seed 2), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="1800" y="1800" radius="5"/>
-  <obstacle name="O1" x="2368" y="2343" radius="7"/>
-  <obstacle name="O2" x="-245" y="2006" radius="31"/>
-  <obstacle name="O3" x="1509" y="424" radius="26"/>
-  <obstacle name="O4" x="1320" y="1244" radius="11"/>
-  <obstacle name="O5" x="792" y="681" radius="30"/>
-  <obstacle name="O6" x="-418" y="895" radius="16"/>
-  <obstacle name="O7" x="640" y="2175" radius="23"/>
-  <obstacle name="O8" x="2496" y="1523" radius="11"/>
-  <obstacle name="O9" x="2224" y="304" radius="37"/>
-  <obstacle name="O10" x="1651" y="-404" radius="18"/>
-  <obstacle name="O11" x="2364" y="-424" radius="31"/>
-  <obstacle name="O12" x="657" y="-371" radius="40"/>
-  <obstacle name="O13" x="252" y="1274" radius="27"/>
-  <obstacle name="O14" x="1537" y="2256" radius="26"/>
-  <obstacle name="O15" x="2014" y="1005" radius="21"/>
+  <obstacle name="O1" x="-20" y="826" radius="12"/>
+  <obstacle name="O2" x="878" y="1286" radius="36"/>
+  <obstacle name="O3" x="2977" y="-784" radius="5"/>
+  <obstacle name="O4" x="2316" y="1574" radius="31"/>
+  <obstacle name="O5" x="791" y="-873" radius="36"/>
+  <obstacle name="O6" x="2128" y="0" radius="26"/>
+  <obstacle name="O7" x="992" y="2677" radius="30"/>
+  <obstacle name="O8" x="-479" y="-852" radius="16"/>
+  <obstacle name="O9" x="-970" y="1516" radius="19"/>
+  <obstacle name="O10" x="-112" y="2357" radius="40"/>
+  <obstacle name="O11" x="2669" y="2821" radius="10"/>
+  <obstacle name="O12" x="880" y="106" radius="37"/>
+  <obstacle name="O13" x="-800" y="194" radius="5"/>
+  <obstacle name="O14" x="2911" y="585" radius="40"/>
+  <obstacle name="O15" x="1780" y="-935" radius="21"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

@@ -4,21 +4,21 @@
   <description>15 obstacles scattered between start and target (seed 3), robot heading 90</description>
   <robot x="0" y="0" heading="90" radius="250"/>
   <target name="T1" x="-2000" y="1500" radius="10"/>
-  <obstacle name="O1" x="-1786" y="969" radius="18"/>
-  <obstacle name="O2" x="-688" y="1189" radius="7"/>
-  <obstacle name="O3" x="-2460" y="1761" radius="14"/>
-  <obstacle name="O4" x="-1797" y="2188" radius="21"/>
-  <obstacle name="O5" x="9" y="786" radius="27"/>
-  <obstacle name="O6" x="-1596" y="-416" radius="35"/>
-  <obstacle name="O7" x="-358" y="1987" radius="19"/>
-  <obstacle name="O8" x="-620" y="313" radius="23"/>
-  <obstacle name="O9" x="-1342" y="447" radius="25"/>
-  <obstacle name="O10" x="394" y="1943" radius="25"/>
-  <obstacle name="O11" x="-2406" y="33" radius="19"/>
-  <obstacle name="O12" x="-2431" y="795" radius="18"/>
-  <obstacle name="O13" x="-1299" y="1481" radius="39"/>
-  <obstacle name="O14" x="-911" y="-400" radius="23"/>
-  <obstacle name="O15" x="416" y="-495" radius="12"/>
+  <obstacle name="O1" x="-1165" y="1980" radius="16"/>
+  <obstacle name="O2" x="-2525" y="1638" radius="13"/>
+  <obstacle name="O3" x="886" y="1969" radius="8"/>
+  <obstacle name="O4" x="-3075" y="-535" radius="18"/>
+  <obstacle name="O5" x="1133" y="-878" radius="14"/>
+  <obstacle name="O6" x="-2119" y="-328" radius="18"/>
+  <obstacle name="O7" x="-1118" y="436" radius="17"/>
+  <obstacle name="O8" x="-2243" y="2664" radius="16"/>
+  <obstacle name="O9" x="-1163" y="-901" radius="25"/>
+  <obstacle name="O10" x="513" y="958" radius="39"/>
+  <obstacle name="O11" x="91" y="2468" radius="15"/>
+  <obstacle name="O12" x="-208" y="-725" radius="29"/>
+  <obstacle name="O13" x="-3152" y="938" radius="10"/>
+  <obstacle name="O14" x="-335" y="1535" radius="8"/>
+  <obstacle name="O15" x="-2121" y="712" radius="23"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

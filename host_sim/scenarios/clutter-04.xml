@@ -4,18 +4,18 @@
   <description>12 obstacles scattered between start and target (seed 4), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="0" y="-2000" radius="5"/>
-  <obstacle name="O1" x="-950" y="-2363" radius="19"/>
-  <obstacle name="O2" x="1505" y="-759" radius="32"/>
-  <obstacle name="O3" x="-1001" y="-1366" radius="15"/>
-  <obstacle name="O4" x="1082" y="-2155" radius="16"/>
-  <obstacle name="O5" x="457" y="-917" radius="35"/>
-  <obstacle name="O6" x="1253" y="-1431" radius="19"/>
-  <obstacle name="O7" x="356" y="-1609" radius="11"/>
-  <obstacle name="O8" x="-702" y="-731" radius="7"/>
-  <obstacle name="O9" x="-1633" y="-1159" radius="15"/>
-  <obstacle name="O10" x="1790" y="-2150" radius="19"/>
-  <obstacle name="O11" x="-1578" y="-2074" radius="32"/>
-  <obstacle name="O12" x="-1615" y="-466" radius="25"/>
+  <obstacle name="O1" x="-675" y="-2332" radius="22"/>
+  <obstacle name="O2" x="603" y="-1922" radius="22"/>
+  <obstacle name="O3" x="-984" y="-1116" radius="8"/>
+  <obstacle name="O4" x="-1895" y="-1721" radius="21"/>
+  <obstacle name="O5" x="1837" y="-2305" radius="38"/>
+  <obstacle name="O6" x="1183" y="-777" radius="32"/>
+  <obstacle name="O7" x="187" y="-675" radius="32"/>
+  <obstacle name="O8" x="-1896" y="-226" radius="26"/>
+  <obstacle name="O9" x="-1796" y="-2661" radius="23"/>
+  <obstacle name="O10" x="-729" y="-230" radius="10"/>
+  <obstacle name="O11" x="1948" y="-1345" radius="8"/>
+  <obstacle name="O12" x="1975" y="-247" radius="20"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

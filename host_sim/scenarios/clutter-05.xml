@@ -4,18 +4,18 @@
   <description>12 obstacles scattered between start and target (seed 5), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="2500" y="0" radius="5"/>
-  <obstacle name="O1" x="1484" y="725" radius="33"/>
-  <obstacle name="O2" x="1191" y="-760" radius="24"/>
-  <obstacle name="O3" x="1390" y="-1461" radius="13"/>
-  <obstacle name="O4" x="831" y="1249" radius="32"/>
-  <obstacle name="O5" x="1956" y="-872" radius="13"/>
-  <obstacle name="O6" x="2167" y="1117" radius="15"/>
-  <obstacle name="O7" x="424" y="-596" radius="26"/>
-  <obstacle name="O8" x="900" y="-56" radius="30"/>
-  <obstacle name="O9" x="317" y="-1360" radius="11"/>
-  <obstacle name="O10" x="1609" y="1490" radius="11"/>
-  <obstacle name="O11" x="1870" y="-133" radius="20"/>
-  <obstacle name="O12" x="349" y="668" radius="39"/>
+  <obstacle name="O1" x="1624" y="-1317" radius="27"/>
+  <obstacle name="O2" x="1077" y="1746" radius="16"/>
+  <obstacle name="O3" x="1156" y="-2305" radius="25"/>
+  <obstacle name="O4" x="333" y="2325" radius="13"/>
+  <obstacle name="O5" x="737" y="317" radius="27"/>
+  <obstacle name="O6" x="1798" y="1004" radius="19"/>
+  <obstacle name="O7" x="-174" y="1229" radius="8"/>
+  <obstacle name="O8" x="52" y="-1235" radius="6"/>
+  <obstacle name="O9" x="2585" y="-1153" radius="36"/>
+  <obstacle name="O10" x="2470" y="2234" radius="29"/>
+  <obstacle name="O11" x="2150" y="-2151" radius="33"/>
+  <obstacle name="O12" x="1679" y="-205" radius="20"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

@@ -4,26 +4,26 @@
   <description>20 obstacles scattered between start and target (seed 6), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="0" y="3000" radius="5"/>
-  <obstacle name="O1" x="1173" y="2273" radius="17"/>
-  <obstacle name="O2" x="-954" y="301" radius="22"/>
-  <obstacle name="O3" x="-119" y="2123" radius="14"/>
-  <obstacle name="O4" x="1081" y="954" radius="25"/>
-  <obstacle name="O5" x="-1627" y="2221" radius="25"/>
-  <obstacle name="O6" x="354" y="782" radius="21"/>
-  <obstacle name="O7" x="-1448" y="804" radius="27"/>
-  <obstacle name="O8" x="1917" y="2441" radius="22"/>
-  <obstacle name="O9" x="-975" y="1384" radius="28"/>
-  <obstacle name="O10" x="-777" y="2231" radius="13"/>
-  <obstacle name="O11" x="1746" y="998" radius="5"/>
-  <obstacle name="O12" x="502" y="1756" radius="9"/>
-  <obstacle name="O13" x="-1878" y="1561" radius="9"/>
-  <obstacle name="O14" x="-447" y="835" radius="11"/>
-  <obstacle name="O15" x="1447" y="1574" radius="22"/>
-  <obstacle name="O16" x="1530" y="372" radius="30"/>
-  <obstacle name="O17" x="393" y="2685" radius="19"/>
-  <obstacle name="O18" x="-1994" y="365" radius="27"/>
-  <obstacle name="O19" x="-152" y="1457" radius="14"/>
-  <obstacle name="O20" x="829" y="317" radius="14"/>
+  <obstacle name="O1" x="-2283" y="908" radius="19"/>
+  <obstacle name="O2" x="-1597" y="2512" radius="21"/>
+  <obstacle name="O3" x="1677" y="3023" radius="15"/>
+  <obstacle name="O4" x="1190" y="1696" radius="14"/>
+  <obstacle name="O5" x="-109" y="2200" radius="5"/>
+  <obstacle name="O6" x="-1362" y="447" radius="17"/>
+  <obstacle name="O7" x="659" y="562" radius="11"/>
+  <obstacle name="O8" x="-539" y="1328" radius="8"/>
+  <obstacle name="O9" x="2419" y="1850" radius="9"/>
+  <obstacle name="O10" x="-2220" y="-84" radius="6"/>
+  <obstacle name="O11" x="1948" y="848" radius="28"/>
+  <obstacle name="O12" x="-2633" y="2088" radius="29"/>
+  <obstacle name="O13" x="2527" y="69" radius="12"/>
+  <obstacle name="O14" x="-796" y="3046" radius="5"/>
+  <obstacle name="O15" x="594" y="2975" radius="27"/>
+  <obstacle name="O16" x="1359" y="-86" radius="13"/>
+  <obstacle name="O17" x="-2486" y="3048" radius="9"/>
+  <obstacle name="O18" x="-1422" y="1591" radius="5"/>
+  <obstacle name="O19" x="2613" y="3023" radius="17"/>
+  <obstacle name="O20" x="-607" y="-86" radius="5"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

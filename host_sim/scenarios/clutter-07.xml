@@ -4,21 +4,21 @@
   <description>15 obstacles scattered between start and target (seed 7), robot heading 45</description>
   <robot x="0" y="0" heading="45" radius="250"/>
   <target name="T1" x="-1500" y="-1500" radius="5"/>
-  <obstacle name="O1" x="-1499" y="-2087" radius="28"/>
-  <obstacle name="O2" x="-2354" y="-778" radius="18"/>
-  <obstacle name="O3" x="-1157" y="211" radius="9"/>
-  <obstacle name="O4" x="-638" y="-1251" radius="39"/>
-  <obstacle name="O5" x="-2442" y="319" radius="15"/>
-  <obstacle name="O6" x="175" y="-1986" radius="25"/>
-  <obstacle name="O7" x="-2387" y="-2397" radius="12"/>
-  <obstacle name="O8" x="256" y="612" radius="22"/>
-  <obstacle name="O9" x="-400" y="777" radius="34"/>
-  <obstacle name="O10" x="-2160" y="-1758" radius="19"/>
-  <obstacle name="O11" x="-1345" y="-674" radius="38"/>
-  <obstacle name="O12" x="-443" y="-2388" radius="7"/>
-  <obstacle name="O13" x="373" y="-512" radius="10"/>
-  <obstacle name="O14" x="704" y="-1254" radius="19"/>
-  <obstacle name="O15" x="-1853" y="639" radius="19"/>
+  <obstacle name="O1" x="-796" y="727" radius="25"/>
+  <obstacle name="O2" x="-719" y="-1268" radius="24"/>
+  <obstacle name="O3" x="-1796" y="829" radius="21"/>
+  <obstacle name="O4" x="-1215" y="-2580" radius="18"/>
+  <obstacle name="O5" x="-2646" y="-2716" radius="17"/>
+  <obstacle name="O6" x="773" y="-270" radius="31"/>
+  <obstacle name="O7" x="-2224" y="-1509" radius="5"/>
+  <obstacle name="O8" x="583" y="-1969" radius="20"/>
+  <obstacle name="O9" x="-2436" y="-226" radius="20"/>
+  <obstacle name="O10" x="-1492" y="-685" radius="29"/>
+  <obstacle name="O11" x="249" y="761" radius="22"/>
+  <obstacle name="O12" x="-342" y="-2239" radius="13"/>
+  <obstacle name="O13" x="269" y="-1079" radius="13"/>
+  <obstacle name="O14" x="-2765" y="859" radius="28"/>
+  <obstacle name="O15" x="-594" y="-194" radius="12"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

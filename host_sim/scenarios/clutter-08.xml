@@ -4,24 +4,24 @@
   <description>18 obstacles scattered between start and target (seed 8), robot heading 180</description>
   <robot x="0" y="0" heading="180" radius="250"/>
   <target name="T1" x="1200" y="2800" radius="20"/>
-  <obstacle name="O1" x="-593" y="2513" radius="11"/>
-  <obstacle name="O2" x="1319" y="496" radius="16"/>
-  <obstacle name="O3" x="2497" y="782" radius="34"/>
-  <obstacle name="O4" x="337" y="1342" radius="27"/>
-  <obstacle name="O5" x="-563" y="346" radius="17"/>
-  <obstacle name="O6" x="131" y="2375" radius="22"/>
-  <obstacle name="O7" x="-1045" y="894" radius="50"/>
-  <obstacle name="O8" x="-1248" y="1726" radius="22"/>
-  <obstacle name="O9" x="2284" y="1424" radius="14"/>
-  <obstacle name="O10" x="2300" y="2240" radius="28"/>
-  <obstacle name="O11" x="539" y="464" radius="46"/>
-  <obstacle name="O12" x="-433" y="1274" radius="22"/>
-  <obstacle name="O13" x="-1368" y="2520" radius="39"/>
-  <obstacle name="O14" x="1402" y="1946" radius="26"/>
-  <obstacle name="O15" x="1205" y="1261" radius="11"/>
-  <obstacle name="O16" x="868" y="2374" radius="15"/>
-  <obstacle name="O17" x="1828" y="918" radius="19"/>
-  <obstacle name="O18" x="-1462" y="356" radius="8"/>
+  <obstacle name="O1" x="3124" y="965" radius="6"/>
+  <obstacle name="O2" x="1623" y="1512" radius="41"/>
+  <obstacle name="O3" x="-866" y="947" radius="30"/>
+  <obstacle name="O4" x="-1953" y="2434" radius="48"/>
+  <obstacle name="O5" x="-34" y="2292" radius="47"/>
+  <obstacle name="O6" x="2430" y="2088" radius="18"/>
+  <obstacle name="O7" x="1175" y="317" radius="29"/>
+  <obstacle name="O8" x="-936" y="2858" radius="27"/>
+  <obstacle name="O9" x="-2162" y="1355" radius="24"/>
+  <obstacle name="O10" x="-926" y="-41" radius="15"/>
+  <obstacle name="O11" x="116" y="637" radius="31"/>
+  <obstacle name="O12" x="2375" y="342" radius="42"/>
+  <obstacle name="O13" x="-1956" y="413" radius="13"/>
+  <obstacle name="O14" x="2965" y="2863" radius="10"/>
+  <obstacle name="O15" x="996" y="2340" radius="31"/>
+  <obstacle name="O16" x="1992" y="2979" radius="7"/>
+  <obstacle name="O17" x="-918" y="1894" radius="12"/>
+  <obstacle name="O18" x="624" y="1451" radius="12"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

@@ -9,26 +9,26 @@
   <obstacle name="O3" x="1017" y="534" radius="23"/>
   <obstacle name="O4" x="-1714" y="-429" radius="8"/>
   <obstacle name="O5" x="31" y="2657" radius="20"/>
-  <obstacle name="O6" x="1548" y="-602" radius="27"/>
-  <obstacle name="O7" x="-1894" y="1104" radius="27"/>
-  <obstacle name="O8" x="-1485" y="-1463" radius="7"/>
-  <obstacle name="O9" x="-509" y="1374" radius="7"/>
-  <obstacle name="O10" x="2474" y="2991" radius="8"/>
-  <obstacle name="O11" x="1027" y="2779" radius="11"/>
-  <obstacle name="O12" x="2430" y="1085" radius="5"/>
-  <obstacle name="O13" x="-1433" y="498" radius="13"/>
-  <obstacle name="O14" x="-1259" y="1819" radius="16"/>
-  <obstacle name="O15" x="-1345" y="2838" radius="15"/>
-  <obstacle name="O16" x="-635" y="2370" radius="14"/>
-  <obstacle name="O17" x="2332" y="95" radius="9"/>
-  <obstacle name="O18" x="280" y="1632" radius="7"/>
-  <obstacle name="O19" x="1077" y="1973" radius="27"/>
-  <obstacle name="O20" x="-28" y="-1053" radius="6"/>
-  <obstacle name="O21" x="-2079" y="2011" radius="11"/>
-  <obstacle name="O22" x="-2435" y="-709" radius="16"/>
-  <obstacle name="O23" x="-2457" y="2793" radius="20"/>
-  <obstacle name="O24" x="674" y="-437" radius="11"/>
-  <obstacle name="O25" x="1758" y="1224" radius="11"/>
+  <obstacle name="O6" x="-1894" y="1104" radius="27"/>
+  <obstacle name="O7" x="-1485" y="-1463" radius="7"/>
+  <obstacle name="O8" x="-509" y="1374" radius="7"/>
+  <obstacle name="O9" x="2474" y="2991" radius="8"/>
+  <obstacle name="O10" x="1027" y="2779" radius="11"/>
+  <obstacle name="O11" x="2430" y="1085" radius="5"/>
+  <obstacle name="O12" x="-1345" y="2838" radius="15"/>
+  <obstacle name="O13" x="2332" y="95" radius="9"/>
+  <obstacle name="O14" x="1125" y="1743" radius="8"/>
+  <obstacle name="O15" x="-2457" y="2793" radius="20"/>
+  <obstacle name="O16" x="1400" y="-635" radius="11"/>
+  <obstacle name="O17" x="-505" y="-560" radius="12"/>
+  <obstacle name="O18" x="-935" y="558" radius="12"/>
+  <obstacle name="O19" x="2007" y="2094" radius="10"/>
+  <obstacle name="O20" x="-2450" y="-1265" radius="29"/>
+  <obstacle name="O21" x="-2482" y="330" radius="11"/>
+  <obstacle name="O22" x="-1295" y="1883" radius="6"/>
+  <obstacle name="O23" x="52" y="629" radius="25"/>
+  <obstacle name="O24" x="-349" y="-1495" radius="22"/>
+  <obstacle name="O25" x="465" y="-400" radius="9"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

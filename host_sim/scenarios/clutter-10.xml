@@ -4,22 +4,22 @@
   <description>16 obstacles scattered between start and target (seed 10), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="-800" y="2600" radius="5"/>
-  <obstacle name="O1" x="-1769" y="2142" radius="14"/>
-  <obstacle name="O2" x="1314" y="1938" radius="28"/>
-  <obstacle name="O3" x="315" y="2483" radius="17"/>
-  <obstacle name="O4" x="-331" y="1617" radius="5"/>
-  <obstacle name="O5" x="-945" y="561" radius="16"/>
-  <obstacle name="O6" x="493" y="750" radius="38"/>
-  <obstacle name="O7" x="-2124" y="1112" radius="38"/>
-  <obstacle name="O8" x="1207" y="1214" radius="37"/>
-  <obstacle name="O9" x="344" y="1548" radius="26"/>
-  <obstacle name="O10" x="1288" y="334" radius="8"/>
-  <obstacle name="O11" x="-2110" y="259" radius="31"/>
-  <obstacle name="O12" x="-1003" y="1612" radius="39"/>
-  <obstacle name="O13" x="-207" y="755" radius="19"/>
-  <obstacle name="O14" x="-372" y="2250" radius="9"/>
-  <obstacle name="O15" x="1130" y="2571" radius="10"/>
-  <obstacle name="O16" x="-1400" y="1040" radius="24"/>
+  <obstacle name="O1" x="1447" y="-178" radius="32"/>
+  <obstacle name="O2" x="477" y="1371" radius="14"/>
+  <obstacle name="O3" x="1208" y="2634" radius="13"/>
+  <obstacle name="O4" x="-1585" y="-163" radius="15"/>
+  <obstacle name="O5" x="-14" y="2853" radius="24"/>
+  <obstacle name="O6" x="1905" y="1924" radius="25"/>
+  <obstacle name="O7" x="-2237" y="2964" radius="37"/>
+  <obstacle name="O8" x="-2253" y="657" radius="17"/>
+  <obstacle name="O9" x="-691" y="1433" radius="21"/>
+  <obstacle name="O10" x="-1540" y="1924" radius="34"/>
+  <obstacle name="O11" x="-2661" y="1660" radius="31"/>
+  <obstacle name="O12" x="1834" y="841" radius="23"/>
+  <obstacle name="O13" x="-573" y="402" radius="23"/>
+  <obstacle name="O14" x="576" y="220" radius="14"/>
+  <obstacle name="O15" x="-1165" y="2997" radius="25"/>
+  <obstacle name="O16" x="-2580" y="-317" radius="17"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

@@ -4,20 +4,20 @@
   <description>14 obstacles scattered between start and target (seed 11), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="2000" y="-1200" radius="5"/>
-  <obstacle name="O1" x="1176" y="-433" radius="37"/>
-  <obstacle name="O2" x="480" y="-567" radius="27"/>
-  <obstacle name="O3" x="2062" y="-1736" radius="16"/>
-  <obstacle name="O4" x="109" y="750" radius="39"/>
-  <obstacle name="O5" x="495" y="-1323" radius="6"/>
-  <obstacle name="O6" x="2594" y="788" radius="34"/>
-  <obstacle name="O7" x="1041" y="370" radius="19"/>
-  <obstacle name="O8" x="2549" y="-887" radius="8"/>
-  <obstacle name="O9" x="91" y="-1950" radius="37"/>
-  <obstacle name="O10" x="1823" y="696" radius="6"/>
-  <obstacle name="O11" x="1916" y="-30" radius="33"/>
-  <obstacle name="O12" x="1250" y="-1355" radius="29"/>
-  <obstacle name="O13" x="2587" y="-214" radius="33"/>
-  <obstacle name="O14" x="770" y="-1961" radius="14"/>
+  <obstacle name="O1" x="361" y="-1538" radius="33"/>
+  <obstacle name="O2" x="1593" y="1358" radius="6"/>
+  <obstacle name="O3" x="3196" y="-274" radius="23"/>
+  <obstacle name="O4" x="672" y="7" radius="28"/>
+  <obstacle name="O5" x="964" y="-2396" radius="19"/>
+  <obstacle name="O6" x="2069" y="260" radius="40"/>
+  <obstacle name="O7" x="1935" y="-2234" radius="21"/>
+  <obstacle name="O8" x="89" y="834" radius="23"/>
+  <obstacle name="O9" x="2929" y="972" radius="28"/>
+  <obstacle name="O10" x="2592" y="-1193" radius="37"/>
+  <obstacle name="O11" x="1608" y="-729" radius="9"/>
+  <obstacle name="O12" x="-363" y="-2206" radius="26"/>
+  <obstacle name="O13" x="3115" y="-2499" radius="19"/>
+  <obstacle name="O14" x="-597" y="-1069" radius="25"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

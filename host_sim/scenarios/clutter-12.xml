@@ -4,36 +4,36 @@
   <description>30 obstacles scattered between start and target (seed 12), robot heading 0</description>
   <robot x="0" y="0" heading="0" radius="250"/>
   <target name="T1" x="0" y="3500" radius="5"/>
-  <obstacle name="O1" x="-127" y="1827" radius="18"/>
-  <obstacle name="O2" x="-1787" y="-953" radius="12"/>
-  <obstacle name="O3" x="-1130" y="2484" radius="19"/>
-  <obstacle name="O4" x="507" y="1400" radius="18"/>
-  <obstacle name="O5" x="-1773" y="892" radius="8"/>
-  <obstacle name="O6" x="2030" y="-747" radius="21"/>
-  <obstacle name="O7" x="-2127" y="1954" radius="12"/>
-  <obstacle name="O8" x="-477" y="2622" radius="5"/>
-  <obstacle name="O9" x="-2196" y="2935" radius="15"/>
-  <obstacle name="O10" x="-937" y="1672" radius="8"/>
-  <obstacle name="O11" x="984" y="-779" radius="8"/>
-  <obstacle name="O12" x="1578" y="722" radius="13"/>
-  <obstacle name="O13" x="2382" y="1853" radius="12"/>
-  <obstacle name="O14" x="-1931" y="10" radius="12"/>
-  <obstacle name="O15" x="2294" y="1068" radius="24"/>
-  <obstacle name="O16" x="-791" y="39" radius="5"/>
-  <obstacle name="O17" x="697" y="-13" radius="16"/>
-  <obstacle name="O18" x="2233" y="2846" radius="8"/>
-  <obstacle name="O19" x="442" y="2874" radius="21"/>
-  <obstacle name="O20" x="1179" y="1422" radius="5"/>
-  <obstacle name="O21" x="-672" y="-872" radius="15"/>
-  <obstacle name="O22" x="-465" y="633" radius="13"/>
-  <obstacle name="O23" x="114" y="-772" radius="22"/>
-  <obstacle name="O24" x="1155" y="2551" radius="20"/>
-  <obstacle name="O25" x="386" y="627" radius="11"/>
-  <obstacle name="O26" x="-726" y="3290" radius="12"/>
-  <obstacle name="O27" x="581" y="2072" radius="12"/>
-  <obstacle name="O28" x="1031" y="3235" radius="22"/>
-  <obstacle name="O29" x="1798" y="121" radius="7"/>
-  <obstacle name="O30" x="-2480" y="-634" radius="5"/>
+  <obstacle name="O1" x="-2764" y="650" radius="11"/>
+  <obstacle name="O2" x="282" y="1839" radius="14"/>
+  <obstacle name="O3" x="-2568" y="-864" radius="9"/>
+  <obstacle name="O4" x="1545" y="-1428" radius="17"/>
+  <obstacle name="O5" x="-2713" y="3262" radius="7"/>
+  <obstacle name="O6" x="-990" y="793" radius="13"/>
+  <obstacle name="O7" x="-1638" y="3456" radius="14"/>
+  <obstacle name="O8" x="2703" y="662" radius="24"/>
+  <obstacle name="O9" x="2215" y="-682" radius="25"/>
+  <obstacle name="O10" x="1140" y="2872" radius="17"/>
+  <obstacle name="O11" x="-900" y="2432" radius="13"/>
+  <obstacle name="O12" x="1683" y="326" radius="13"/>
+  <obstacle name="O13" x="837" y="-251" radius="9"/>
+  <obstacle name="O14" x="137" y="-1431" radius="12"/>
+  <obstacle name="O15" x="2167" y="2322" radius="24"/>
+  <obstacle name="O16" x="775" y="947" radius="24"/>
+  <obstacle name="O17" x="2947" y="1684" radius="25"/>
+  <obstacle name="O18" x="-2123" y="1806" radius="6"/>
+  <obstacle name="O19" x="-1655" y="-314" radius="6"/>
+  <obstacle name="O20" x="2369" y="3310" radius="18"/>
+  <obstacle name="O21" x="-274" y="-574" radius="14"/>
+  <obstacle name="O22" x="2934" y="-1445" radius="21"/>
+  <obstacle name="O23" x="-1816" y="-1440" radius="24"/>
+  <obstacle name="O24" x="1785" y="1394" radius="16"/>
+  <obstacle name="O25" x="118" y="2806" radius="25"/>
+  <obstacle name="O26" x="489" y="3686" radius="25"/>
+  <obstacle name="O27" x="-875" y="-1333" radius="22"/>
+  <obstacle name="O28" x="-674" y="3694" radius="19"/>
+  <obstacle name="O29" x="-3024" y="2039" radius="11"/>
+  <obstacle name="O30" x="1524" y="3732" radius="11"/>
   <time_slice>0.01</time_slice>
   <timeout_loops>1500</timeout_loops>
   <reach_distance>50</reach_distance>

@@ -7,8 +7,12 @@ the tests and the demo use (edit this script, not the XML, then re-run).
 
 Placement rules for random obstacles: none within `start_clear` mm of the
 robot's start or `goal_clear` mm of the target, and every pair at least
-`spacing` mm apart (centre to centre), so that a robot of radius 250 mm can
-always pass between two of them when spacing - radii >= 500 mm.
+`spacing` mm apart (centre to centre). The cluttered worlds use 900 mm: the
+robot's 500 mm disc plus the 150 mm margin on each side that the default
+knowledge base keeps ("close" is full within 100 mm of its skin), plus the
+radii. Narrower gaps are traps for any purely reactive controller (the
+paper's own Table V has time-outs); such a trap is not what these scenarios
+are meant to measure.
 """
 from __future__ import annotations
 
@@ -99,19 +103,19 @@ def main() -> int:
                                      paper_t, t9)
     # ---- cluttered worlds of our own ------------------------------------
     clutter = [
-        # name, seed, target, n, box, spacing, rmax, heading
-        ("clutter-01", 1, (0, 2500, 5), 12, ((-1500, 1500), (300, 2200)), 620, 40, 0),
-        ("clutter-02", 2, (1800, 1800, 5), 15, ((-500, 2500), (-500, 2500)), 620, 40, 0),
-        ("clutter-03", 3, (-2000, 1500, 10), 15, ((-2500, 500), (-500, 2200)), 620, 40, 90),
-        ("clutter-04", 4, (0, -2000, 5), 12, ((-1800, 1800), (-2600, -300)), 620, 40, 0),
-        ("clutter-05", 5, (2500, 0, 5), 12, ((300, 2200), (-1500, 1500)), 620, 40, 0),
-        ("clutter-06", 6, (0, 3000, 5), 20, ((-2000, 2000), (300, 2700)), 620, 30, 0),
-        ("clutter-07", 7, (-1500, -1500, 5), 15, ((-2600, 800), (-2600, 800)), 620, 40, 45),
-        ("clutter-08", 8, (1200, 2800, 20), 18, ((-1500, 2500), (300, 2600)), 620, 50, 180),
-        ("clutter-09", 9, (0, 2000, 5), 25, ((-2500, 2500), (-1500, 3000)), 620, 30, 270),
-        ("clutter-10", 10, (-800, 2600, 5), 16, ((-2000, 1200), (200, 2500)), 620, 40, 0),
-        ("clutter-11", 11, (2000, -1200, 5), 14, ((0, 2600), (-2000, 800)), 620, 40, 0),
-        ("clutter-12", 12, (0, 3500, 5), 30, ((-2500, 2500), (-1000, 3300)), 620, 25, 0),
+        # name, seed, target, n, box, spacing, rmax, heading (spacing: see the docstring)
+        ("clutter-01", 1, (0, 2500, 5), 12, ((-1500, 1500), (300, 2200)), 900, 40, 0),
+        ("clutter-02", 2, (1800, 1800, 5), 15, ((-500, 2500), (-500, 2500)), 900, 40, 0),
+        ("clutter-03", 3, (-2000, 1500, 10), 15, ((-2500, 500), (-500, 2200)), 900, 40, 90),
+        ("clutter-04", 4, (0, -2000, 5), 12, ((-1800, 1800), (-2600, -300)), 900, 40, 0),
+        ("clutter-05", 5, (2500, 0, 5), 12, ((300, 2200), (-1500, 1500)), 900, 40, 0),
+        ("clutter-06", 6, (0, 3000, 5), 20, ((-2000, 2000), (300, 2700)), 900, 30, 0),
+        ("clutter-07", 7, (-1500, -1500, 5), 15, ((-2600, 800), (-2600, 800)), 900, 40, 45),
+        ("clutter-08", 8, (1200, 2800, 20), 18, ((-1500, 2500), (300, 2600)), 900, 50, 180),
+        ("clutter-09", 9, (0, 2000, 5), 25, ((-2500, 2500), (-1500, 3000)), 900, 30, 270),
+        ("clutter-10", 10, (-800, 2600, 5), 16, ((-2000, 1200), (200, 2500)), 900, 40, 0),
+        ("clutter-11", 11, (2000, -1200, 5), 14, ((0, 2600), (-2000, 800)), 900, 40, 0),
+        ("clutter-12", 12, (0, 3500, 5), 30, ((-2500, 2500), (-1000, 3300)), 900, 25, 0),
     ]
     for name, seed, target, n, box, spacing, rmax, heading in clutter:
         obs = scatter(random.Random(seed), n, box, target, spacing=spacing, rmax=rmax)

@@ -1,5 +1,9 @@
 <?xml version="1.0"?>
 <robot_input>
+  <!-- distance is clearance: centre distance minus the object's radius.
+       touch, t_close, t_near, t_far grade the target; close and near grade
+       obstacles, whose surface is within 150 mm of MARMOT's 250 mm disc
+       when fully close. -->
   <distance>
     <touch>
       <type>trapeze</type>
@@ -8,34 +12,41 @@
       <c>20</c>
       <d>60</d>
     </touch>
+    <t_close>
+      <type>trapeze</type>
+      <a>0</a>
+      <b>0</b>
+      <c>100</c>
+      <d>300</d>
+    </t_close>
+    <t_near>
+      <type>trapeze</type>
+      <a>100</a>
+      <b>300</b>
+      <c>500</c>
+      <d>800</d>
+    </t_near>
+    <t_far>
+      <type>trapeze</type>
+      <a>500</a>
+      <b>800</b>
+      <c>4000</c>
+      <d>4000</d>
+    </t_far>
     <close>
       <type>trapeze</type>
       <a>0</a>
       <b>0</b>
-      <c>300</c>
-      <d>500</d>
+      <c>350</c>
+      <d>600</d>
     </close>
     <near>
       <type>trapeze</type>
-      <a>300</a>
-      <b>500</b>
-      <c>700</c>
+      <a>350</a>
+      <b>600</b>
+      <c>800</c>
       <d>1000</d>
     </near>
-    <far>
-      <type>trapeze</type>
-      <a>700</a>
-      <b>1000</b>
-      <c>1500</c>
-      <d>2000</d>
-    </far>
-    <very_far>
-      <type>trapeze</type>
-      <a>1500</a>
-      <b>2000</b>
-      <c>4000</c>
-      <d>4000</d>
-    </very_far>
   </distance>
   <heading>
     <N>

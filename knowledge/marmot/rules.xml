@@ -4,8 +4,9 @@
      other element is the antecedent. -->
 <rules>
   <blending desirability="scale" arbitration="cooperative"/>
-  <!-- reach_target: head for the target; slow down as it gets close.
-       It weighs less than avoid_obstacles (paper section VI). -->
+  <!-- reach_target: head for the target, slowing down as it gets close.
+       It weighs less than avoid_obstacles (paper section VI), and stands
+       back while an obstacle is right at the robot. -->
   <behaviour name="reach_target" weight="0.6">
     <trigger threshold="0.05" hysteresis="0.02">
       <not><obstacle>close</obstacle></not>
@@ -16,332 +17,333 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><target>close</target><target>N</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>N</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>N</phy><jog>zero</jog>
-      <and><target>near</target><target>N</target></and>
+      <and><target>t_near</target><target>N</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>N</phy><jog>zero</jog>
-      <and><target>far</target><target>N</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>N</phy><jog>zero</jog>
-      <and><target>very_far</target><target>N</target></and>
+      <and><target>t_far</target><target>N</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>NE</phy><jog>zero</jog>
-      <and><target>close</target><target>NE</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>NE</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>NE</phy><jog>zero</jog>
-      <and><target>near</target><target>NE</target></and>
+      <and><target>t_near</target><target>NE</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>NE</phy><jog>zero</jog>
-      <and><target>far</target><target>NE</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>NE</phy><jog>zero</jog>
-      <and><target>very_far</target><target>NE</target></and>
+      <and><target>t_far</target><target>NE</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>E</phy><jog>zero</jog>
-      <and><target>close</target><target>E</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>E</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>E</phy><jog>zero</jog>
-      <and><target>near</target><target>E</target></and>
+      <and><target>t_near</target><target>E</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>E</phy><jog>zero</jog>
-      <and><target>far</target><target>E</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>E</phy><jog>zero</jog>
-      <and><target>very_far</target><target>E</target></and>
+      <and><target>t_far</target><target>E</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>SE</phy><jog>zero</jog>
-      <and><target>close</target><target>SE</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>SE</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>SE</phy><jog>zero</jog>
-      <and><target>near</target><target>SE</target></and>
+      <and><target>t_near</target><target>SE</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>SE</phy><jog>zero</jog>
-      <and><target>far</target><target>SE</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>SE</phy><jog>zero</jog>
-      <and><target>very_far</target><target>SE</target></and>
+      <and><target>t_far</target><target>SE</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>S</phy><jog>zero</jog>
-      <and><target>close</target><target>S</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>S</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>S</phy><jog>zero</jog>
-      <and><target>near</target><target>S</target></and>
+      <and><target>t_near</target><target>S</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>S</phy><jog>zero</jog>
-      <and><target>far</target><target>S</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>S</phy><jog>zero</jog>
-      <and><target>very_far</target><target>S</target></and>
+      <and><target>t_far</target><target>S</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>SW</phy><jog>zero</jog>
-      <and><target>close</target><target>SW</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>SW</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>SW</phy><jog>zero</jog>
-      <and><target>near</target><target>SW</target></and>
+      <and><target>t_near</target><target>SW</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>SW</phy><jog>zero</jog>
-      <and><target>far</target><target>SW</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>SW</phy><jog>zero</jog>
-      <and><target>very_far</target><target>SW</target></and>
+      <and><target>t_far</target><target>SW</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>W</phy><jog>zero</jog>
-      <and><target>close</target><target>W</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>W</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>W</phy><jog>zero</jog>
-      <and><target>near</target><target>W</target></and>
+      <and><target>t_near</target><target>W</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>W</phy><jog>zero</jog>
-      <and><target>far</target><target>W</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>W</phy><jog>zero</jog>
-      <and><target>very_far</target><target>W</target></and>
+      <and><target>t_far</target><target>W</target></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>NW</phy><jog>zero</jog>
-      <and><target>close</target><target>NW</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>NW</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed><phy>NW</phy><jog>zero</jog>
-      <and><target>near</target><target>NW</target></and>
+      <and><target>t_near</target><target>NW</target></and>
     </rule>
     <rule>
       <speed>fast</speed><phy>NW</phy><jog>zero</jog>
-      <and><target>far</target><target>NW</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed><phy>NW</phy><jog>zero</jog>
-      <and><target>very_far</target><target>NW</target></and>
+      <and><target>t_far</target><target>NW</target></and>
     </rule>
   </behaviour>
   <!-- avoid_obstacles: an obstacle in the target's sector slows the robot
        down (it cannot tell left from right, so it does not steer); one in
        a sector beside it pushes the robot to the other side, at right
-       angles to the obstacle. The rules are mirror-symmetric. -->
+       angles to the obstacle; a close obstacle anywhere pushes the robot
+       straight away from it. The rules are mirror-symmetric. -->
   <behaviour name="avoid_obstacles" weight="1.0">
     <trigger threshold="0.1" hysteresis="0.05">
       <or><obstacle>close</obstacle><obstacle>near</obstacle></or>
     </trigger>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>N</target><obstacle>close</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>N</target><obstacle>near</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NW</phy><jog>zero</jog>
+      <speed>medium</speed><phy>NW</phy><jog>zero</jog>
       <and><target>N</target><obstacle>close</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NW</phy><jog>zero</jog>
+      <speed>fast</speed><phy>NW</phy><jog>zero</jog>
       <and><target>N</target><obstacle>near</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NE</phy><jog>zero</jog>
+      <speed>medium</speed><phy>NE</phy><jog>zero</jog>
       <and><target>N</target><obstacle>close</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NE</phy><jog>zero</jog>
+      <speed>fast</speed><phy>NE</phy><jog>zero</jog>
       <and><target>N</target><obstacle>near</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>NE</target><obstacle>close</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>NE</target><obstacle>near</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <speed>medium</speed><phy>N</phy><jog>zero</jog>
       <and><target>NE</target><obstacle>close</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>N</phy><jog>zero</jog>
+      <speed>fast</speed><phy>N</phy><jog>zero</jog>
       <and><target>NE</target><obstacle>near</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>E</phy><jog>zero</jog>
+      <speed>medium</speed><phy>E</phy><jog>zero</jog>
       <and><target>NE</target><obstacle>close</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>E</phy><jog>zero</jog>
+      <speed>fast</speed><phy>E</phy><jog>zero</jog>
       <and><target>NE</target><obstacle>near</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>E</target><obstacle>close</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>E</target><obstacle>near</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NE</phy><jog>zero</jog>
+      <speed>medium</speed><phy>NE</phy><jog>zero</jog>
       <and><target>E</target><obstacle>close</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NE</phy><jog>zero</jog>
+      <speed>fast</speed><phy>NE</phy><jog>zero</jog>
       <and><target>E</target><obstacle>near</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SE</phy><jog>zero</jog>
+      <speed>medium</speed><phy>SE</phy><jog>zero</jog>
       <and><target>E</target><obstacle>close</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SE</phy><jog>zero</jog>
+      <speed>fast</speed><phy>SE</phy><jog>zero</jog>
       <and><target>E</target><obstacle>near</obstacle><obstacle>NE</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>SE</target><obstacle>close</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>SE</target><obstacle>near</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>E</phy><jog>zero</jog>
+      <speed>medium</speed><phy>E</phy><jog>zero</jog>
       <and><target>SE</target><obstacle>close</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>E</phy><jog>zero</jog>
+      <speed>fast</speed><phy>E</phy><jog>zero</jog>
       <and><target>SE</target><obstacle>near</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>S</phy><jog>zero</jog>
+      <speed>medium</speed><phy>S</phy><jog>zero</jog>
       <and><target>SE</target><obstacle>close</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>S</phy><jog>zero</jog>
+      <speed>fast</speed><phy>S</phy><jog>zero</jog>
       <and><target>SE</target><obstacle>near</obstacle><obstacle>E</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>S</target><obstacle>close</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>S</target><obstacle>near</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SE</phy><jog>zero</jog>
+      <speed>medium</speed><phy>SE</phy><jog>zero</jog>
       <and><target>S</target><obstacle>close</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SE</phy><jog>zero</jog>
+      <speed>fast</speed><phy>SE</phy><jog>zero</jog>
       <and><target>S</target><obstacle>near</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SW</phy><jog>zero</jog>
+      <speed>medium</speed><phy>SW</phy><jog>zero</jog>
       <and><target>S</target><obstacle>close</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SW</phy><jog>zero</jog>
+      <speed>fast</speed><phy>SW</phy><jog>zero</jog>
       <and><target>S</target><obstacle>near</obstacle><obstacle>SE</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>SW</target><obstacle>close</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>SW</target><obstacle>near</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>S</phy><jog>zero</jog>
+      <speed>medium</speed><phy>S</phy><jog>zero</jog>
       <and><target>SW</target><obstacle>close</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>S</phy><jog>zero</jog>
+      <speed>fast</speed><phy>S</phy><jog>zero</jog>
       <and><target>SW</target><obstacle>near</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>W</phy><jog>zero</jog>
+      <speed>medium</speed><phy>W</phy><jog>zero</jog>
       <and><target>SW</target><obstacle>close</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>W</phy><jog>zero</jog>
+      <speed>fast</speed><phy>W</phy><jog>zero</jog>
       <and><target>SW</target><obstacle>near</obstacle><obstacle>S</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>W</target><obstacle>close</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>W</target><obstacle>near</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SW</phy><jog>zero</jog>
+      <speed>medium</speed><phy>SW</phy><jog>zero</jog>
       <and><target>W</target><obstacle>close</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>SW</phy><jog>zero</jog>
+      <speed>fast</speed><phy>SW</phy><jog>zero</jog>
       <and><target>W</target><obstacle>near</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NW</phy><jog>zero</jog>
+      <speed>medium</speed><phy>NW</phy><jog>zero</jog>
       <and><target>W</target><obstacle>close</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>NW</phy><jog>zero</jog>
+      <speed>fast</speed><phy>NW</phy><jog>zero</jog>
       <and><target>W</target><obstacle>near</obstacle><obstacle>SW</obstacle></and>
     </rule>
     <rule>
-      <speed>stop</speed><jog>zero</jog>
+      <speed>slow</speed><jog>zero</jog>
       <and><target>NW</target><obstacle>close</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><jog>zero</jog>
+      <speed>fast</speed><jog>zero</jog>
       <and><target>NW</target><obstacle>near</obstacle><obstacle>NW</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>W</phy><jog>zero</jog>
+      <speed>medium</speed><phy>W</phy><jog>zero</jog>
       <and><target>NW</target><obstacle>close</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>W</phy><jog>zero</jog>
+      <speed>fast</speed><phy>W</phy><jog>zero</jog>
       <and><target>NW</target><obstacle>near</obstacle><obstacle>N</obstacle></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <speed>medium</speed><phy>N</phy><jog>zero</jog>
       <and><target>NW</target><obstacle>close</obstacle><obstacle>W</obstacle></and>
     </rule>
     <rule>
-      <speed>medium</speed><phy>N</phy><jog>zero</jog>
+      <speed>fast</speed><phy>N</phy><jog>zero</jog>
       <and><target>NW</target><obstacle>near</obstacle><obstacle>W</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>S</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>N</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>SW</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>NE</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>W</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>E</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>NW</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>SE</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>S</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>NE</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>SW</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>E</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>W</obstacle></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>SE</phy><jog>zero</jog>
+      <and><obstacle>close</obstacle><obstacle>NW</obstacle></and>
     </rule>
   </behaviour>
 </rules>

@@ -117,7 +117,13 @@ public:
         }
         eng.reset(fl::FllImporter().fromString(all.str()));
         std::string status;
-        if (!eng->isReady(&status)) {
+        size_t n_rules = 0;
+        for (size_t r = 0; r < eng->numberOfRuleBlocks(); r++) {
+            n_rules += eng->getRuleBlock(r)->numberOfRules();
+        }
+        /* an export whose every rule folded to 0 for these object counts
+         * (say, avoid_obstacles with no obstacle) is valid: nothing fires */
+        if (n_rules > 0 && !eng->isReady(&status)) {
             throw std::runtime_error(path + ":0: error: fuzzylite says the engine is not ready: " + status);
         }
         for (auto &i : inputs) {

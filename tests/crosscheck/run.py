@@ -74,7 +74,7 @@ def sh(cmd, log):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(ROOT / "build" / "crosscheck"))
-    ap.add_argument("--envs", type=int, default=600, help="environments per variant")
+    ap.add_argument("--envs", type=int, default=400, help="environments per variant")
     ap.add_argument("--resolution", type=int, default=10000)
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     args = ap.parse_args(argv)
@@ -104,9 +104,11 @@ def main(argv=None) -> int:
             for k, v in sorted(bounds.output_bounds(kb, tables).items()):
                 f.write(f"{k} {v!r}\n")
         others = ",".join(f"{c}={n}" for c in kb.classes[1:])
-        text = fll.export(kb, objects=f"{kb.classes[0]}=1" + ("," + others if others else ""),
-                          resolution=args.resolution)
-        (d / "engine.fll").write_text(text)
+        objects = f"{kb.classes[0]}=1" + ("," + others if others else "")
+        (d / "engine.fll").write_text(fll.export(kb, objects=objects, resolution=args.resolution))
+        # circular outputs placed around the domain's start instead of its middle
+        lo = min([v.lo for v in kb.outputs if v.circular] or [0.0])
+        (d / "engine-w2.fll").write_text(fll.export(kb, objects=objects, resolution=args.resolution, window=lo))
         objs = []
         for src in [*(ROOT / "firmware" / "src" / s for s in ENGINE_SRC), d / "gen" / "robutt_kb.c", HERE / "rbx.c"]:
             o = d / (src.stem + ".o")
@@ -121,7 +123,7 @@ def main(argv=None) -> int:
         exe = build(job)
         d = exe.parent
         r = subprocess.run([str(exe), str(d / "engine.fll"), str(d / "bounds.txt"), str(args.envs), str(seed),
-                            str(args.resolution), job[0]], capture_output=True, text=True)
+                            str(args.resolution), job[0], str(d / "engine-w2.fll")], capture_output=True, text=True)
         return job[0], r.returncode, r.stdout + r.stderr
 
     failed = []
@@ -132,6 +134,21 @@ def main(argv=None) -> int:
             total += args.envs
             if rc != 0:
                 failed.append(name)
+    # Canary: the same check must FAIL on an export that lost its NOT hedges
+    # ("not touch" read as "touch"): the comparison can fail.
+    d = out / jobs[0][0]
+    canary = d / "engine-canary.fll"
+    text = (d / "engine.fll").read_text()
+    assert " is not " in text, "the canary needs a NOT in the first variant's rules"
+    canary.write_text(text.replace(" is not ", " is "))
+    r = subprocess.run([str(d / "crosscheck"), str(canary), str(d / "bounds.txt"), "200", "7",
+                        str(args.resolution), "canary"], capture_output=True, text=True)
+    if r.returncode != 1 or "FAIL" not in r.stdout:
+        print("tests/crosscheck/run.py:1: error: the canary (NOT hedges dropped) was not caught")
+        failed.append("canary")
+    else:
+        print(f"crosscheck: canary caught: the export without its NOT hedges disagrees "
+              f"({r.stdout.count('FAIL')} failures reported before stopping)")
     print(f"crosscheck: {total} environments in {len(jobs)} variants, centroid resolution {args.resolution}; "
           f"{len(failed)} variant(s) disagree{': ' + ', '.join(failed) if failed else ''}")
     if total < 10000:

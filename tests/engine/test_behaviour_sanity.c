@@ -84,20 +84,31 @@ static void test_close_target_slows_to_near_stop(void **state)
 static void test_obstacle_ahead_turns_direction_away(void **state)
 {
     (void)state;
-    /* target far north; obstacle close a little right of the path (20 deg):
-     * phy must swing left, west of north */
+    /* target far north; obstacle a little right of the path (20 deg), its
+     * surface 120 mm from MARMOT's skin: phy turns away from it (more than
+     * a right angle from its bearing) and to the left, and speed drops */
     add(RB_KB_CLASS_TARGET, 3000, 0, 5);
     add(RB_KB_CLASS_OBSTACLE, 620, 20, 250);
     (void)rb_engine_step(&eng, &snap, &out);
     int32_t phy = out.value[RB_KB_OUT_PHY];
-    assert_true(phy > MM(270) && phy < MM(355));
+    assert_true(adiff(phy, MM(20)) > MM(90));
+    assert_true(phy > MM(180) && phy < MM(360));
     assert_true(out.value[RB_KB_OUT_SPEED] < MM(300));
+    /* 300 mm from its skin: still away and to the left, but forward */
+    snap.obj[1].distance = MM(800);
+    (void)rb_engine_reset(&eng);
+    (void)rb_engine_step(&eng, &snap, &out);
+    phy = out.value[RB_KB_OUT_PHY];
+    assert_true(phy > MM(270) && phy < MM(360));
+    assert_true(adiff(phy, MM(20)) > MM(45));
     /* the same obstacle left of the path: phy swings right */
+    snap.obj[1].distance = MM(620);
     snap.obj[1].heading = MM(340);
     (void)rb_engine_reset(&eng);
     (void)rb_engine_step(&eng, &snap, &out);
     phy = out.value[RB_KB_OUT_PHY];
-    assert_true(phy > MM(5) && phy < MM(90));
+    assert_true(adiff(phy, MM(340)) > MM(90));
+    assert_true(phy > 0 && phy < MM(180));
 }
 
 static uint32_t lcg(uint32_t *s)

@@ -1,6 +1,7 @@
 /*
  * test_engine_stages.c - each stage of the inference engine on its own,
- * against values computed by hand from knowledge/marmot (the default base):
+ * against values computed by hand from tests/engine/bases/stages (a frozen
+ * copy of the first MARMOT base):
  *
  *   distance: touch(0,0,20,60) close(0,0,300,500) near(300,500,700,1000)
  *             far(700,1000,1500,2000) very_far(1500,2000,4000,4000)   [mm]

@@ -84,26 +84,27 @@ def evaluate(kb_dir: Path, objs, tmp: Path) -> Out:
 
 
 def synthetic_rules(n_rules: int) -> str:
-    """A rules.xml for MARMOT's sets with n_rules distinct-looking rules
-    spread over four behaviours, each a nested antecedent over both classes."""
-    dist = ["touch", "close", "near", "far", "very_far"]
-    head = ["N", "NE", "E", "SE", "S", "SW", "W", "NW"]
-    speed = ["stop", "slow", "medium", "fast"]
+    """A rules.xml for the sets of bases/small with n_rules rules spread
+    over four behaviours, each a nested antecedent over both classes."""
+    dist = ["close", "far"]
+    head = ["N", "NE", "E", "S", "W", "NW"]
+    speed, jog = ["stop", "slow", "fast"], ["left", "zero", "right"]
     out = ["<?xml version=\"1.0\"?>", "<rules>"]
     per = -(-n_rules // 4)
     k = 0
     for b in range(4):
         out.append(f"  <behaviour name=\"b{b}\" weight=\"{0.4 + 0.2 * (b % 3):.1f}\">")
-        out.append(f"    <trigger threshold=\"0.05\"><obstacle>{dist[b % 5]}</obstacle></trigger>")
+        out.append(f"    <trigger threshold=\"0.05\"><obstacle>{dist[b % 2]}</obstacle></trigger>")
         for _ in range(per):
             if k == n_rules:
                 break
-            d1, h1 = dist[k % 5], head[(k // 5) % 8]
-            d2, h2 = dist[(k // 40) % 5], head[(k // 200) % 8]
-            out.append(f"    <rule><speed>{speed[k % 4]}</speed><phy>{head[(k * 3) % 8]}</phy><jog>zero</jog>"
+            d1, h1 = dist[k % 2], head[(k // 2) % 6]
+            d2, h2 = dist[(k // 12) % 2], head[(k // 24) % 6]
+            out.append(f"    <rule><speed>{speed[k % 3]}</speed><phy>{head[(k * 5) % 6]}</phy>"
+                       f"<jog>{jog[(k // 3) % 3]}</jog>"
                        f"<and><target>{d1}</target><target>{h1}</target>"
                        f"<or><not><and><obstacle>{d2}</obstacle><obstacle>{h2}</obstacle></and></not>"
-                       f"<obstacle>{head[(k + 4) % 8]}</obstacle></or></and></rule>")
+                       f"<obstacle>{head[(k + 3) % 6]}</obstacle></or></and></rule>")
             k += 1
         out.append("  </behaviour>")
     out.append("</rules>")
@@ -111,13 +112,8 @@ def synthetic_rules(n_rules: int) -> str:
 
 
 def synthetic_base(tmp: Path, n_rules: int) -> Path:
-    """MARMOT's manifest and sets with a generated rules.xml (no robot.xml)."""
+    """bases/small with a generated rules.xml of n_rules rules."""
     d = tmp / f"synthetic_{n_rules}"
-    d.mkdir(parents=True)
-    for f in ("robot_input.xml", "robot_output.xml"):
-        shutil.copy(MARMOT / f, d / f)
-    kb = (MARMOT / "kb.xml").read_text()
-    kb = kb.replace('<robot file="robot.xml"/>', "")
-    (d / "kb.xml").write_text(kb)
+    shutil.copytree(SMALL, d)
     (d / "rules.xml").write_text(synthetic_rules(n_rules))
     return d

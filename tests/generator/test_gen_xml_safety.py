@@ -109,3 +109,13 @@ def test_oversized_file_is_refused(tmp_path):
     res = robutt_gen("check", kb)
     assert res.returncode == 2
     assert res.stderr.splitlines()[0] == f"{kb}/rules.xml:0: error: file is {size} bytes; the limit is 4194304"
+
+
+def test_doctype_after_comments_is_found_with_its_line(tmp_path):
+    """The pre-parse scan walks the whole prolog, not only its first line."""
+    kb = variant(tmp_path, "late", subs=[
+        ("rules.xml", '<?xml version="1.0"?>\n', '<?xml version="1.0"?>\n<!-- one -->\n<!-- two\n -->\n'
+         '<!DOCTYPE rules [<!ENTITY e "x">]>\n')])
+    res = robutt_gen("check", kb)
+    assert res.returncode == 2
+    assert res.stderr.splitlines() == [f"{kb}/rules.xml:5: error: {LAUGHS}", "robutt-gen: 1 error; nothing written"]

@@ -8,7 +8,9 @@ Robutt's built-in drive model (host_sim/), so that the two can catch each
 other's misreadings of CiA 301 / CiA 402.
 
 Each drive (one per node id):
-  - boots (boot-up 0x700+n = 00) after --boot-ms (+ per-node --late), and
+  - is switched on after --boot-ms (+ per-node --late; deaf and silent
+    until then) and sends its boot-up (0x700+n = 00), or with --powered
+    was on before the start (pre-operational, no boot-up frame); boots
     again after NMT reset node / reset communication;
   - NMT: start, stop, pre-operational, resets (0x000);
   - SDO expedited download and upload (0x600+n -> 0x580+n) on a small
@@ -78,8 +80,11 @@ def od_defaults(node):
         (0x1018, 2): [4, 0x00000402, False],
         (0x1018, 3): [4, 0x00010000, False],
         (0x1018, 4): [4, node, False],
+        (0x1029, 0): [1, 1, False],               # error behaviour: 1 entry
+        (0x1029, 1): [1, 0, True],                # communication error: 0 = pre-operational
         (0x6040, 0): [2, 0, True],                # controlword
         (0x6041, 0): [2, 0, False],               # statusword
+        (0x6007, 0): [2, 1, True],                # abort connection option code (1: fault)
         (0x605A, 0): [2, 2, True],                # quick stop option code
         (0x6060, 0): [1, 0, True],                # modes of operation
         (0x6061, 0): [1, 0, False],               # modes of operation display
@@ -121,8 +126,11 @@ class Drive:
     def __init__(self, node, cfg):
         self.node = node
         self.cfg = cfg
-        self.latency = cfg.latency_us * 1e-6 + node * 20e-6  # deterministic order
+        # log mode: a fixed delay (+20 us per node id: a deterministic order);
+        # on a bus (latency_us < 0) answers go out at once
+        self.latency = cfg.latency_us * 1e-6 + node * 20e-6 if cfg.latency_us >= 0 else 0.0
         self.dead = False
+        self.off = False          # not switched on yet (power_on)
         self.nmt = NMT_INIT
         self.od = od_defaults(node)
         self.state = NOT_READY
@@ -164,7 +172,18 @@ class Drive:
 
     # -- lifecycle
     def power_on(self, t, delay):
+        """Switched on at t + delay: off (deaf and silent) until then, then
+        the boot-up message."""
+        self.off = True
         self.boot_due = t + delay
+
+    def powered_before(self, t):
+        """Switched on before t: booted already (its boot-up message is not
+        in the log), pre-operational, heartbeat at --heartbeat-ms."""
+        self.off = False
+        self.nmt = NMT_PREOP
+        self.state = SO_DISABLED
+        self._arm_heartbeat(t)
 
     def _reset(self, t, node_reset):
         if node_reset:
@@ -198,6 +217,7 @@ class Drive:
             return out
         if self.boot_due is not None and t >= self.boot_due:
             self.boot_due = None
+            self.off = False
             self.nmt = NMT_PREOP
             if self.state == NOT_READY:
                 self.state = SO_DISABLED   # transition 1, automatic
@@ -354,7 +374,7 @@ class Drive:
 
     # -- frames
     def on_frame(self, t, fr):
-        if self.dead or fr.rtr or fr.ext:
+        if self.dead or self.off or fr.rtr or fr.ext:
             return []
         n = self.node
         if fr.id == 0x000 and len(fr.data) == 2 and fr.data[1] in (0, n):
@@ -479,7 +499,10 @@ class DriveSet:
         self.drives = {n: Drive(n, cfg) for n in cfg.nodes}
         late = dict(parse_at(s, "--late")[:2] for s in cfg.late)
         for n, d in self.drives.items():
-            d.power_on(t0, cfg.boot_ms * 1e-3 + late.get(n, 0.0))
+            if cfg.powered and n not in late:
+                d.powered_before(t0)
+            else:
+                d.power_on(t0, cfg.boot_ms * 1e-3 + late.get(n, 0.0))
         self.events = []   # (t, seq, kind, node, code)
         for kind, specs in (("fault", cfg.fault), ("emcy", cfg.emcy), ("die", cfg.die)):
             for s in specs:
@@ -551,9 +574,124 @@ def run_log(cfg):
     return ds
 
 
+def bus_filters(nodes):
+    """Kernel receive filters (CAN_RAW_FILTER): only what a drive listens to
+    (NMT, SYNC, its RPDO1 and SDO requests at the default COB-IDs, and
+    heartbeats for its consumer), so that under TCG a drive process wakes
+    for its own frames only."""
+    f = [{"can_id": 0x000, "can_mask": 0x7FF}, {"can_id": 0x080, "can_mask": 0x7FF},
+         {"can_id": 0x700, "can_mask": 0x780}]
+    for n in nodes:
+        f += [{"can_id": 0x200 + n, "can_mask": 0x7FF}, {"can_id": 0x600 + n, "can_mask": 0x7FF}]
+    return f
+
+
+class RawBus:
+    """SocketCAN through the standard library's socket.AF_CAN: what
+    python-can's socketcan interface does underneath, without its per-frame
+    Message objects and its import time (seconds under TCG)."""
+    FMT = "=IB3x8s"     # struct can_frame: can_id, can_dlc, pad, data
+
+    def __init__(self, iface, filters):
+        import socket
+        self.sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+        flt = b"".join(struct.pack("=II", f["can_id"], f["can_mask"]) for f in filters)
+        self.sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, flt)
+        self.sock.bind((iface,))
+        self.sock.setblocking(False)
+
+    def send(self, cid, data):
+        self.sock.send(struct.pack(self.FMT, cid, len(data), bytes(data).ljust(8, b"\0")))
+
+    def recv(self, timeout):
+        """(id, data, rtr, ext) or None."""
+        import select
+        try:
+            raw = self.sock.recv(16)
+        except BlockingIOError:
+            if timeout <= 0 or not select.select([self.sock], [], [], timeout)[0]:
+                return None
+            try:
+                raw = self.sock.recv(16)
+            except BlockingIOError:
+                return None
+        cid, dlc, data = struct.unpack(self.FMT, raw)
+        if cid & 0x20000000:                       # CAN_ERR_FLAG
+            return None
+        ext = bool(cid & 0x80000000)
+        return (cid & (0x1FFFFFFF if ext else 0x7FF), data[:min(dlc, 8)], bool(cid & 0x40000000), ext)
+
+    def shutdown(self):
+        self.sock.close()
+
+
+class PythonCanBus:
+    """The same three calls on python-can's socketcan interface."""
+
+    def __init__(self, iface, filters):
+        import can
+        self.can = can
+        self.bus = can.Bus(interface="socketcan", channel=iface, receive_own_messages=False,
+                           can_filters=filters)
+
+    def send(self, cid, data):
+        self.bus.send(self.can.Message(arbitration_id=cid, data=data, is_extended_id=False))
+
+    def recv(self, timeout):
+        m = self.bus.recv(timeout=timeout)
+        if m is None or m.is_error_frame:
+            return None
+        return (m.arbitration_id, bytes(m.data), m.is_remote_frame, m.is_extended_id)
+
+    def shutdown(self):
+        self.bus.shutdown()
+
+
+def warm_up(cfg, rounds=300):
+    """Run the drives' whole code path once off the bus (boot, SDO, the
+    CiA 402 enable sequence, SYNC + RPDO1 cycles, the frame packing) before
+    announcing readiness. Under TCG the first run of each path in the
+    interpreter is translated first and costs tens of milliseconds: more
+    than the master's TPDO timeout, if it happened on the bus."""
+    import copy
+    import io
+    wc = copy.copy(cfg)
+    wc.late, wc.fault, wc.emcy, wc.die, wc.aborts = [], [], [], [], []
+    wc.powered, wc.boot_ms = False, 0.0
+    wc.stream = io.StringIO()
+    ds = DriveSet(wc, 0.0)
+    t = 0.0
+    out = ds.on_time(t)
+
+    def feed(cid, data):
+        raw = struct.pack(RawBus.FMT, cid, len(data), bytes(data).ljust(8, b"\0"))
+        c, dlc, d = struct.unpack(RawBus.FMT, raw)
+        return ds.on_frame(t, Frame(t, c & 0x7FF, d[:dlc]))
+    for n in cfg.nodes:
+        out += feed(0x000, [0x81, n])
+    t += 0.05
+    out += ds.on_time(t)
+    for n in cfg.nodes:
+        out += feed(0x600 + n, [0x2F, 0x60, 0x60, 0, 3, 0, 0, 0])
+        out += feed(0x600 + n, [0x2B, 0x17, 0x10, 0, 50, 0, 0, 0])
+        out += feed(0x000, [0x01, n])
+    for k in range(rounds):
+        t += 0.01
+        cw = (0x06, 0x07)[k] if k < 2 else (0x0F if k < rounds - 20 else 0x02)
+        for n in cfg.nodes:
+            out += feed(0x200 + n, struct.pack("<Hi", cw, 100 * n))
+        out += feed(0x080, b"")
+        out += feed(0x77F, [0x05])
+        out += ds.on_time(t)
+    for _, fr in out:
+        struct.pack(RawBus.FMT, fr.id, len(fr.data), bytes(fr.data).ljust(8, b"\0"))
+    return len(out)
+
+
 def run_socketcan(cfg):
-    import can  # python-can, only needed on a real bus
-    bus = can.Bus(interface="socketcan", channel=cfg.can, receive_own_messages=False)
+    filters = bus_filters(cfg.nodes)
+    bus = PythonCanBus(cfg.can, filters) if cfg.python_can else RawBus(cfg.can, filters)
+    warm_up(cfg)
     stop = {"now": False}
 
     def on_signal(signum, frame):
@@ -570,7 +708,9 @@ def run_socketcan(cfg):
             f.write(f"{os.getpid()}\n")
     sent = rx = 0
     try:
-        while not stop["now"]:
+        for _ in range(1 << 40):       # bound: SIGTERM / --duration end it long before
+            if stop["now"]:
+                break
             now = time.monotonic()
             if end is not None and now >= end:
                 break
@@ -579,7 +719,7 @@ def run_socketcan(cfg):
                 seq += 1
             while pending and pending[0][0] <= now:
                 _, _, fr = heapq.heappop(pending)
-                bus.send(can.Message(arbitration_id=fr.id, data=fr.data, is_extended_id=False))
+                bus.send(fr.id, fr.data)
                 sent += 1
             waits = [0.05]
             dl = ds.next_deadline()
@@ -589,15 +729,17 @@ def run_socketcan(cfg):
                 waits.append(pending[0][0] - now)
             if end is not None:
                 waits.append(end - now)
-            msg = bus.recv(timeout=max(0.0, min(waits)))
-            if msg is None or msg.is_error_frame:
-                continue
-            rx += 1
-            fr = Frame(time.monotonic(), msg.arbitration_id, bytes(msg.data),
-                       msg.is_remote_frame, msg.is_extended_id)
-            for due, o in ds.on_frame(fr.t, fr):
-                heapq.heappush(pending, (due, seq, o))
-                seq += 1
+            msg = bus.recv(max(0.0, min(waits)))
+            # take everything already queued before answering (bounded)
+            for _ in range(64):
+                if msg is None:
+                    break
+                rx += 1
+                fr = Frame(time.monotonic(), msg[0], msg[1], msg[2], msg[3])
+                for due, o in ds.on_frame(fr.t, fr):
+                    heapq.heappush(pending, (due, seq, o))
+                    seq += 1
+                msg = bus.recv(0.0)
     finally:
         bus.shutdown()
     print(f"sim_drives: nodes {','.join(map(str, cfg.nodes))}: rx {rx} frames, tx {sent}, "
@@ -610,18 +752,24 @@ def run_socketcan(cfg):
 def main(argv=None):
     p = argparse.ArgumentParser(description="simulated CiA 402 drives (profile velocity)")
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--can", help="SocketCAN interface (python-can socketcan)")
+    g.add_argument("--can", help="SocketCAN interface (socket.AF_CAN; --python-can for python-can)")
     g.add_argument("--log-in", help="master candump -L log to answer (log mode)")
     p.add_argument("--log-out", help="log mode: write the drives' frames here")
     p.add_argument("--nodes", default="1,2,3")
+    p.add_argument("--python-can", action="store_true",
+                   help="open the bus with python-can's socketcan interface instead of socket.AF_CAN")
     p.add_argument("--iface", default="can0", help="interface name written in log mode")
     p.add_argument("--boot-ms", type=float, default=0.0, help="power-on to boot-up")
     p.add_argument("--reset-ms", type=float, default=20.0, help="NMT reset to boot-up")
     p.add_argument("--heartbeat-ms", type=int, default=100, help="used while 0x1017 is 0")
-    p.add_argument("--latency-us", type=float, default=300.0, help="answer delay (+20 us * node)")
+    p.add_argument("--latency-us", type=float, default=None,
+                   help="answer delay (+20 us * node); default 300 in log mode, 0 (at once) on a bus")
     p.add_argument("--max-step", type=int, default=0, help="velocity change per SYNC, 0: immediate")
     p.add_argument("--quick-stop-reenable", action="store_true")
-    p.add_argument("--late", action="append", default=[], metavar="N@MS", help="boot node N later")
+    p.add_argument("--late", action="append", default=[], metavar="N@MS",
+                   help="switch node N on MS after the start (deaf and silent until then)")
+    p.add_argument("--powered", action="store_true",
+                   help="the drives (but --late ones) were on before the start: pre-operational, no boot-up frame")
     p.add_argument("--fault", action="append", default=[], metavar="N@MS[:CODE]")
     p.add_argument("--emcy", action="append", default=[], metavar="N@MS[:CODE]")
     p.add_argument("--die", action="append", default=[], metavar="N@MS")
@@ -639,6 +787,8 @@ def main(argv=None):
     if any(not 1 <= n <= 127 for n in cfg.nodes):
         p.error("node ids are 1..127")
     cfg.aborts = [parse_abort(s) for s in cfg.abort]
+    if cfg.latency_us is None:
+        cfg.latency_us = 300.0 if cfg.log_in else -1.0
     cfg.stream = open(cfg.setpoints, "w") if cfg.setpoints and cfg.can else None
     if cfg.log_in and not cfg.log_out:
         p.error("--log-in needs --log-out")

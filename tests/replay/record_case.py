@@ -84,7 +84,7 @@ def simulate(sim, env, nodes, drive_args, period_ms, extra, work, max_iter):
         canlog.write_log(mlog, frames, "can0")
         start = ["--start", f"{frames[0].t:.6f}"] if frames else []
         cmd = [sys.executable, SIM_DRIVES, "--log-in", mlog, "--log-out", drives,
-               "--nodes", ",".join(map(str, nodes)), *start, *drive_args]
+               "--nodes", ",".join(map(str, nodes)), "--powered", *start, *drive_args]
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
         if r.returncode:
             die(f"sim_drives failed: {' '.join(map(shlex.quote, cmd))}\n{r.stderr}")

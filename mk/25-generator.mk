@@ -1,0 +1,17 @@
+# Knowledge-compiler tests (tests/generator/, pytest), its figures, and the
+# membership-function plots. The arm compile test needs the Cortex-M cross
+# compiler, so the set-up installs it.
+
+DEB_PACKAGES += gcc-arm-none-eabi libnewlib-arm-none-eabi
+TEST_TARGETS += test-generator
+BENCH_TARGETS += bench-generator
+
+.PHONY: test-generator bench-generator plot
+test-generator: deps venv ## knowledge compiler: broken-base corpus, eval, determinism, C for gcc and arm
+	$(PY) -m pytest -q tests/generator
+
+bench-generator: venv ## figures: compile time of KB and of a 2,000-rule base, table bytes
+	$(PY) tests/generator/figures.py $(KB)
+
+plot: venv ## draw KB's membership functions into out/plots/<variable>.png
+	$(VENV)/bin/robutt-gen plot $(KB) -o $(OUT)/plots

@@ -1,0 +1,23 @@
+# Cross-check against fuzzylite 6 and the benchmark suite (issue 8).
+# docs/fll-export.md explains the FLL mapping; bench/README.md the figures.
+#
+#   make test-crosscheck   Robutt vs fuzzylite on >= 10,000 random environments
+#   make bench-core        ns and instructions per step, fuzzylite in the same run,
+#                          scaling, compile time -> out/bench/report.md
+
+DEB_PACKAGES += libfuzzylite-dev fuzzylite g++ valgrind
+TEST_TARGETS += test-crosscheck
+BENCH_TARGETS += bench-core
+
+XC_DIR := $(BUILD)/crosscheck
+BENCH_DIR := $(BUILD)/bench
+BENCH_OUT := $(OUT)/bench
+
+.PHONY: test-crosscheck bench-core
+
+test-crosscheck: deps venv ## export-fll units, then Robutt vs fuzzylite 6 on >= 10,000 random environments (ASan+UBSan)
+	$(PY) -m pytest -q -p no:cacheprovider tests/crosscheck
+	$(PY) tests/crosscheck/run.py --out $(XC_DIR)
+
+bench-core: deps venv ## figures: Robutt vs fuzzylite ns/step and instructions/step, scaling, compile time -> out/bench/report.md
+	$(PY) bench/run.py --build $(BENCH_DIR) --out $(BENCH_OUT) --kb $(KB)

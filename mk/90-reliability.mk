@@ -1,0 +1,133 @@
+# Reliability (issue 9): libFuzzer harnesses, fault-injection scenarios,
+# generator property tests, the bad-input catalogue, static analysis and a
+# valgrind pass over robutt-sim. docs/safety.md and docs/errors.md hold
+# the figures and the catalogue.
+#
+#   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master)
+#   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (20) each
+#   long run (documented in docs/safety.md):
+#     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
+
+DEB_PACKAGES += clang-14 libclang-rt-14-dev cppcheck clang-tidy valgrind libexpat1-dev libcmocka-dev
+TEST_TARGETS += test-fuzz test-faults test-property test-errors lint test-valgrind
+
+RL_DIR := $(BUILD)/reliability
+FZ_DIR := $(BUILD)/fuzz
+FZ_CC := clang-14
+FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
+  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+  -Wall -Wextra -Wshadow -pedantic -Werror
+FUZZ_SECONDS ?= 60
+FUZZ_CI_SECONDS ?= 20
+FUZZ_JOBS ?= 1
+FZ_HARNESSES := env scenario canlog envlink engine master
+
+FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
+FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
+FZ_SRC_env := host_sim/hs_env.c host_sim/hs_diag.c
+FZ_SRC_scenario := host_sim/hs_scenario.c host_sim/hs_env.c host_sim/hs_diag.c
+FZ_SRC_canlog := host_sim/hs_canlog.c host_sim/hs_diag.c
+FZ_SRC_envlink := firmware/src/rb_envlink.c
+FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src/rb_program.c \
+  firmware/src/rb_defuzz.c $(GEN)/robutt_kb.c
+FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co_master.c \
+  firmware/src/rb_co_sdo.c firmware/src/rb_co_frames.c firmware/src/rb_drive_sim.c \
+  tests/canopen/bench.c tests/canopen/fault_port.c $(GEN)/robutt_robot.c
+FZ_INC_env := $(FZ_HOST_INC)
+FZ_INC_scenario := $(FZ_HOST_INC)
+FZ_INC_canlog := $(FZ_HOST_INC)
+FZ_INC_envlink := $(FZ_CORE_INC)
+FZ_INC_engine := $(FZ_CORE_INC)
+FZ_INC_master := $(FZ_CORE_INC)
+FZ_LIBS_env := -lexpat -lm
+FZ_LIBS_scenario := -lexpat -lm
+FZ_HDRS := $(wildcard firmware/include/*.h firmware/src/*.h host_sim/*.h tests/fuzz/*.h tests/canopen/*.h)
+
+define FZ_RULE
+$(FZ_DIR)/fuzz_$(1): tests/fuzz/fuzz_$(1).c $(FZ_SRC_$(1)) $(FZ_HDRS) | deps
+	@mkdir -p $(FZ_DIR)
+	$(FZ_CC) $(FZ_FLAGS) $(FZ_INC_$(1)) -o $$@ tests/fuzz/fuzz_$(1).c $(FZ_SRC_$(1)) $(FZ_LIBS_$(1))
+
+.PHONY: fuzz-$(1)
+fuzz-$(1): $(FZ_DIR)/fuzz_$(1) ## (one libFuzzer harness, FUZZ_SECONDS=N)
+	@sh tests/fuzz/run.sh $(FZ_DIR) $(1) $(FUZZ_SECONDS) $(FUZZ_JOBS)
+endef
+$(foreach h,$(FZ_HARNESSES),$(eval $(call FZ_RULE,$(h))))
+
+$(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master: $(GEN_FILES)
+
+.PHONY: fuzz fuzz-build test-fuzz
+fuzz-build: $(addprefix $(FZ_DIR)/fuzz_,$(FZ_HARNESSES))
+
+fuzz: fuzz-build ## run every libFuzzer harness FUZZ_SECONDS each (default 60); figures in build/fuzz/summary.txt
+	@rm -f $(FZ_DIR)/summary.txt
+	@set -e; for h in $(FZ_HARNESSES); do sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_SECONDS) $(FUZZ_JOBS); done
+	@cat $(FZ_DIR)/summary.txt
+
+test-fuzz: fuzz-build ## short fuzz run of every harness (FUZZ_CI_SECONDS, 20 s each) + seed corpus replay
+	@rm -f $(FZ_DIR)/summary.txt
+	@set -e; for h in $(FZ_HARNESSES); do sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_CI_SECONDS) 1; done
+	@cat $(FZ_DIR)/summary.txt
+
+# ---- fault injection: the firmware main loop (rb_app) with the master,
+# three simulated drives, the perception link, on the fault-injecting port;
+# CMocka, plain and under ASan + UBSan; then robutt-sim end to end (pytest).
+FT_SRC := tests/faults/test_faults.c tests/faults/app_bench.c tests/canopen/fault_port.c firmware/app/rb_app.c \
+  $(filter-out firmware/src/rb_drive_sim.c,$(sort $(wildcard firmware/src/*.c))) firmware/src/rb_drive_sim.c \
+  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
+FT_CFLAGS := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -g -O1 \
+  -Ifirmware/include -Ifirmware/src -Ifirmware/app -I$(GEN) -Itests/canopen -Itests/faults
+FT_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+
+$(RL_DIR)/test_faults: $(FT_SRC) $(FZ_HDRS) $(wildcard tests/faults/*.h firmware/app/*.h) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(FT_CFLAGS) -o $@ $(FT_SRC) -lcmocka
+$(RL_DIR)/test_faults_san: $(FT_SRC) $(FZ_HDRS) $(wildcard tests/faults/*.h firmware/app/*.h) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(FT_CFLAGS) $(FT_SAN) -o $@ $(FT_SRC) -lcmocka
+
+.PHONY: test-faults test-property test-errors test-valgrind lint lint-cppcheck lint-clang-tidy
+test-faults: deps venv $(RL_DIR)/test_faults $(RL_DIR)/test_faults_san ## fault injection end to end: every fault, frames after it, periods to a stop
+	$(RL_DIR)/test_faults
+	$(RL_DIR)/test_faults_san
+	$(MAKE) --no-print-directory host SANITIZE=1
+	ROBUTT_SIM=$(BUILD)/host-asan/robutt-sim $(PY) -m pytest -q -p no:cacheprovider tests/faults
+
+# ---- generator property tests (hypothesis): random valid KBs agree with
+# the float reference, random invalid ones fail cleanly.
+PROPERTY_EXAMPLES ?= 25
+test-property: venv ## hypothesis: random KBs compiled + run agree with the float reference; invalid ones give file:line errors
+	ROBUTT_BUILD=$(BUILD) ROBUTT_PROPERTY_EXAMPLES=$(PROPERTY_EXAMPLES) \
+	  $(PY) -m pytest -q -p no:cacheprovider tests/property
+
+# ---- the bad-input catalogue (docs/errors.md) against the real tools.
+test-errors: venv ## every message of docs/errors.md is produced, every produced message is catalogued
+	$(MAKE) --no-print-directory host SANITIZE=1
+	ROBUTT_SIM=$(BUILD)/host-asan/robutt-sim ROBUTT_BUILD=$(BUILD) \
+	  $(PY) -m pytest -q -p no:cacheprovider tests/errors
+
+# ---- valgrind memcheck over robutt-sim (the plain build: valgrind and
+# ASan do not mix) replaying a few files, good and bad.
+VG_INPUTS := tests/host_sim/replay/table1.xml tests/host_sim/replay/crowded.xml \
+  tests/host_sim/corpus/env/recording_mixed.xml tests/host_sim/corpus/env/nan_value.xml \
+  tests/host_sim/corpus/env/doctype.xml
+test-valgrind: deps host ## valgrind memcheck: robutt-sim replay of good and bad files, and one short run
+	@mkdir -p $(RL_DIR)
+	valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+	  $(HOST_SIM) replay $(VG_INPUTS) --out $(RL_DIR)/vg-out --can-log $(RL_DIR)/vg-can.log; \
+	  rc=$$?; test $$rc -eq 2 || { echo "mk/90-reliability.mk: error: valgrind replay exit $$rc (want 2: bad inputs present)" >&2; exit 1; }
+	valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+	  $(HOST_SIM) run tests/host_sim/golden/short.xml --quiet --result $(RL_DIR)/vg-result.json >/dev/null; \
+	  rc=$$?; test $$rc -eq 0 || { echo "mk/90-reliability.mk: error: valgrind run exit $$rc" >&2; exit 1; }
+	@echo "test-valgrind: memcheck clean"
+
+# ---- static analysis of firmware/ (configuration: .cppcheck, .clang-tidy)
+LINT_SRC := $(sort $(wildcard firmware/src/*.c firmware/app/*.c firmware/port/stm32f4/*.c))
+lint: lint-cppcheck lint-clang-tidy ## cppcheck + clang-tidy on firmware/, clean (config .cppcheck, .clang-tidy)
+
+lint-cppcheck: deps $(GEN_FILES)
+	@sh tools/../tests/lint/run-cppcheck.sh $(GEN) $(RL_DIR)/cppcheck $(LINT_SRC)
+
+lint-clang-tidy: deps $(GEN_FILES)
+	@sh tests/lint/run-clang-tidy.sh $(GEN) $(LINT_SRC)

@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<object>
+  <target>
+    <name>T1</name>
+    <distance>350.5</distance>
+    <heading>0</heading>
+    <radius>5</radius>
+  </target>
+  <obstacle>
+    <name>O1</name>
+    <distance>230.5</distance>
+    <heading>3</heading>
+    <radius>5</radius>
+  </obstacle>
+  <obstacle>
+    <name>O2</name>
+    <distance>130.5</distance>
+    <heading>40</heading>
+    <radius>5</radius>
+  </obstacle>
+</object>

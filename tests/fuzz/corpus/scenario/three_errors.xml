@@ -1,0 +1,6 @@
+<?xml version="1.0"?>
+<scenario name="x">
+  <robot x="0" y="0" radius="250" speed="3"/>
+  <target name="T1" x="0" radius="5"/>
+  <obstacle name="O1" x="900" y="900" radius="-4"/>
+</scenario>
