@@ -24,8 +24,9 @@ include $(sort $(wildcard mk/*.mk))
 
 help: ## list the targets
 	@echo "Robutt make targets (KB=$(KB)):"
-	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | sort -u | \
-	  awk -F':.*## ' '{ printf "  %-18s %s\n", $$1, $$2 }'
+	@# first description wins: a part's own beats mk/99-missing.mk's placeholder
+	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | \
+	  awk -F':.*## ' '!seen[$$1]++ { printf "  %-18s %s\n", $$1, $$2 }' | sort
 
 test: $(TEST_TARGETS) ## set up, then run every test suite
 	@echo "make test: all suites passed ($(words $(TEST_TARGETS)) suites)"

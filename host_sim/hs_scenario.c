@@ -478,7 +478,9 @@ static void final_checks(sreader_t *r)
         ERR(r, line, "the knowledge base has no object class 'target' for the goal");
     if (!r->have_robot)
         return;
-    uint16_t n = sc->n_obj < HS_MAX_OBJECTS ? sc->n_obj : HS_MAX_OBJECTS;
+    /* objects past the KB's limit were counted but never stored */
+    uint16_t cap = r->classes->max_objects < HS_MAX_OBJECTS ? r->classes->max_objects : HS_MAX_OBJECTS;
+    uint16_t n = sc->n_obj < cap ? sc->n_obj : cap;
     for (uint16_t i = 0; i < n; i++) {
         const hs_sc_obj_t *o = &sc->obj[i];
         double d = hypot(o->x - sc->robot_x, o->y - sc->robot_y);

@@ -118,6 +118,8 @@ typedef struct {
     uint16_t len;
 } rb_program_t;
 
+#define RB_NO_ROLE 0xFFu
+
 /* No guard cell: the rule's program always runs. */
 #define RB_NO_GUARD 0xFFFFu
 
@@ -186,6 +188,10 @@ typedef struct {
     uint8_t arbitration;      /* rb_arbitration_t */
     rb_q15_t min_activation;  /* an output whose strongest set is below this
                                  counts as "no rule fired": the engine is unsure */
+    /* Output indices of the motion roles, RB_NO_ROLE if the KB has none. A
+     * defaulted direction forces the speed to its default too: a robot
+     * must never move in a direction nobody chose. */
+    uint8_t role_speed, role_direction, role_rotation;
     uint16_t n_classes, n_invars, n_mfs, n_mf_uses, n_cells;
     uint16_t n_rules, n_behaviours, n_outvars, n_outsets;
     uint16_t max_objects;

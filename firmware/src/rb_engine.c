@@ -34,7 +34,10 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     if (kb->format != RB_KB_FORMAT_VERSION || kb->n_classes != RB_KB_N_CLASSES ||
         kb->n_mfs != RB_KB_N_MFS || kb->n_invars != RB_KB_N_INVARS || kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES ||
         kb->n_behaviours != RB_KB_N_BEHAVIOURS || kb->n_outvars != RB_KB_N_OUTPUTS ||
-        kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS) {
+        kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS ||
+        (kb->role_speed != RB_NO_ROLE && kb->role_speed >= RB_KB_N_OUTPUTS) ||
+        (kb->role_direction != RB_NO_ROLE && kb->role_direction >= RB_KB_N_OUTPUTS) ||
+        (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= RB_KB_N_OUTPUTS)) {
         return RB_ERR_KB;
     }
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
@@ -233,6 +236,12 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
         if (out->out_status[o] != RB_OUT_FIRED) {
             st = RB_DEFAULTED;
         }
+    }
+    /* unsure of the direction: then the speed is the safe default too */
+    if (kb->role_direction < RB_KB_N_OUTPUTS && kb->role_speed < RB_KB_N_OUTPUTS &&
+        out->out_status[kb->role_direction] != RB_OUT_FIRED) {
+        out->value[kb->role_speed] = kb->outvars[kb->role_speed].default_value;
+        out->out_status[kb->role_speed] = RB_OUT_DEFAULT;
     }
     return st;
 }

@@ -177,6 +177,11 @@ class Evaluator:
             val, amb = defuzzify(v, hs)
             near = near or amb
             values[v.name], fired[v.name] = val, True
+        # unsure of the direction: then the speed is the safe default too
+        speed = next((v for v in kb.outputs if v.role == "speed"), None)
+        direction = next((v for v in kb.outputs if v.role == "direction"), None)
+        if speed is not None and direction is not None and not fired[direction.name]:
+            values[speed.name], fired[speed.name] = speed.default, False
         ran = {b.name: b in runs for b in kb.behaviours}
         return Result(values=values, fired=fired, activation=act, active=ran, above=active,
                       rules_evaluated=evaluated, near_decision=near, rule_strength=strengths)

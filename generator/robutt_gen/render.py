@@ -52,10 +52,14 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
         ("N_CELLS", len(t.cells)), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
         ("N_CONS", len(t.cons)), ("N_BEHAVIOURS", len(t.behaviours)),
         ("N_OUTPUTS", len(t.outvars)), ("N_OUTSETS", len(t.outsets)),
-        ("MAX_OBJECTS", kb.max_objects), ("MAX_STACK", t.max_stack),
+        # at least 2: a one-deep stack makes gcc warn about the AND/OR code
+        # that such a base never runs
+        ("MAX_OBJECTS", kb.max_objects), ("MAX_STACK", max(2, t.max_stack)),
     ]
+    role_index = {r: 0xFF for r in ("speed", "direction", "rotation")}
+    role_index.update({r: i for r, i in roles})
     ctx = dict(
-        t=t, counts=counts, roles=roles, units=[v.unit for v in kb.outputs],
+        t=t, counts=counts, roles=roles, role_index=role_index, units=[v.unit for v in kb.outputs],
         points=_rows(t.points, 12), masks=[[f"UINT64_C(0x{m:016x})" for m in t.masks[i:i + 6]] for i in range(0, len(t.masks), 6)], code=_rows(t.code, 12), cons=_rows(t.cons, 16),
         tnorm={"min": 0, "product": 1, "lukasiewicz": 2}[kb.tnorm],
         tconorm={"max": 0, "probsum": 1, "bounded": 2}[kb.tconorm],

@@ -279,16 +279,29 @@ def test_height_with_singletons(tmp_path):
 
 @pytest.mark.parametrize("dist,speed,defaults", [
     (290, 0.0, ["jog", "phy", "speed"]),   # close .05 < .0625: default (stop)
-    (287.5, 300.0, ["jog", "phy"]),        # close .0625 = min_activation: fires
-    (280, 300.0, ["jog", "phy"]),          # close .1: fires, fast alone
+    (287.5, 300.0, ["jog"]),               # close .0625 = min_activation: fires
+    (280, 300.0, ["jog"]),                 # close .1: fires, fast alone
 ])
 def test_min_activation_gives_the_default(dist, speed, defaults, tmp_path):
+    # speed and phy come from the same rule: with no direction the speed
+    # would be forced to the stop (test_no_direction_forces_the_stop)
     rules = ('<?xml version="1.0"?>\n<rules><behaviour name="only">'
-             "<rule><speed>fast</speed><target>close</target></rule></behaviour></rules>\n")
+             "<rule><speed>fast</speed><phy>N</phy><target>close</target></rule></behaviour></rules>\n")
     kb = variant(tmp_path, "minact", files={"rules.xml": rules})
     out = evaluate(kb, [(T, dist, 0, 0)], tmp_path)
     assert out.value["speed"] == pytest.approx(speed, abs=EPS)
     assert out.defaults == defaults and out.status == "defaulted"
+
+
+def test_no_direction_forces_the_stop(tmp_path):
+    # speed fires (close .1 -> fast at 300 mm/s) but no rule names phy: the
+    # robot must not drive off towards phy's default, so speed is the stop
+    rules = ('<?xml version="1.0"?>\n<rules><behaviour name="only">'
+             "<rule><speed>fast</speed><target>close</target></rule></behaviour></rules>\n")
+    kb = variant(tmp_path, "nodir", files={"rules.xml": rules})
+    out = evaluate(kb, [(T, 280, 0, 0)], tmp_path)
+    assert out.value["speed"] == 0.0
+    assert out.defaults == ["jog", "phy", "speed"] and out.status == "defaulted"
 
 
 def test_no_objects_is_a_safe_stop(tmp_path):

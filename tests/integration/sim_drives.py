@@ -346,12 +346,16 @@ class Drive:
         out += self.controlword(t, cw)
         self.target = tv if self.state == OP_ENABLED else 0
         self.od[(0x60FF, 0)][1] = tv & 0xFFFFFFFF
-        sp = {"t": round(t, 6), "node": self.node, "controlword": cw,
-              "target": tv, "state": canlog.cia402_state(self.statusword())}
-        self.setpoints.append(sp)
-        if self.cfg.stream is not None:   # socketcan: one line at a time, survives kill -9
-            self.cfg.stream.write(json.dumps(sp, sort_keys=True) + "\n")
+        state = canlog.cia402_state(self.statusword())
+        if self.cfg.stream is not None:
+            # socketcan: one JSON line at a time (survives kill -9), the keys
+            # of json.dumps(sort_keys=True), without its cost under TCG
+            self.cfg.stream.write('{"controlword": %d, "node": %d, "state": "%s", "t": %.6f, "target": %d}\n'
+                                  % (cw, self.node, state, t, tv))
             self.cfg.stream.flush()
+        else:
+            self.setpoints.append({"t": round(t, 6), "node": self.node, "controlword": cw,
+                                   "target": tv, "state": state})
         return out
 
     # -- heartbeat consumer (0x1016): a lost producer is a fault, EMCY 0x8130
@@ -654,11 +658,10 @@ def warm_up(cfg, rounds=300):
     interpreter is translated first and costs tens of milliseconds: more
     than the master's TPDO timeout, if it happened on the bus."""
     import copy
-    import io
     wc = copy.copy(cfg)
     wc.late, wc.fault, wc.emcy, wc.die, wc.aborts = [], [], [], [], []
     wc.powered, wc.boot_ms = False, 0.0
-    wc.stream = io.StringIO()
+    wc.stream = open(os.devnull, "w") if cfg.stream is not None else None
     ds = DriveSet(wc, 0.0)
     t = 0.0
     out = ds.on_time(t)
@@ -685,6 +688,8 @@ def warm_up(cfg, rounds=300):
         out += ds.on_time(t)
     for _, fr in out:
         struct.pack(RawBus.FMT, fr.id, len(fr.data), bytes(fr.data).ljust(8, b"\0"))
+    if wc.stream is not None:
+        wc.stream.close()
     return len(out)
 
 

@@ -1,0 +1,141 @@
+"""Run the real tools on every bad-input corpus and gather the error
+messages they print (tests/errors/test_catalogue.py; also runnable by hand:
+`python tests/errors/collect.py` lists them).
+
+Corpora: tests/generator/broken/* (robutt-gen build), the knowledge
+warnings cases, tests/host_sim/corpus/env/* (robutt-sim replay),
+tests/host_sim/corpus/scenario/* (robutt-sim run), tests/errors/cases/canlog/*
+(robutt-sim replay --can-in) and the command lines of tests/errors/cases/cli.txt.
+
+A message is the text after `file:line: error: ` (or `file: error: `).
+"""
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+PY = sys.executable
+DIAG = re.compile(r"^(?P<file>[^\s:][^:]*?)(?::(?P<line>\d+))?: error: (?P<msg>.*)$")
+TABLE1 = ROOT / "tests" / "host_sim" / "replay" / "table1.xml"
+
+
+@dataclass(frozen=True)
+class Produced:
+    area: str       # knowledge, environment, scenario, canlog, cli
+    source: str     # the case that produced it
+    file: str
+    line: int
+    message: str
+    exit: int
+
+
+def sim_path() -> Path:
+    p = Path(os.environ.get("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim"))
+    return p if p.is_absolute() else ROOT / p
+
+
+def run(args, timeout=120):
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="halt_on_error=1")
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=ROOT, env=env,
+                          timeout=timeout)
+
+
+CRASH = ("Traceback (most recent call last)", "AddressSanitizer", "runtime error:", "LeakSanitizer")
+
+
+def parse(area, source, r) -> list[Produced]:
+    out = []
+    if any(c in r.stderr for c in CRASH) or r.returncode < 0:
+        out.append(Produced(area, source, "", 0, "<<crash>> " + r.stderr[-2000:], r.returncode))
+    for line in r.stderr.splitlines():
+        m = DIAG.match(line)
+        if m:
+            out.append(Produced(area, source, m["file"], int(m["line"] or 0), m["msg"], r.returncode))
+    return out
+
+
+def knowledge(tmp: Path) -> list[Produced]:
+    out = []
+    for d in sorted((ROOT / "tests" / "generator" / "broken").iterdir()):
+        if d.is_dir():
+            r = run([PY, "-m", "robutt_gen", "build", d, "-o", tmp / "gen"])
+            out += parse("knowledge", str(d.relative_to(ROOT)), r)
+    return out
+
+
+OBJ = "<obstacle><distance>900</distance><heading>{h}</heading><radius>10</radius></obstacle>"
+
+
+def generated(tmp: Path) -> tuple[list[Path], list[Path]]:
+    """Cases past a size bound, written at run time (too big to commit)."""
+    env = tmp / "env_65_objects.xml"
+    env.write_text("<object>\n" + "\n".join(OBJ.format(h=i) for i in range(65)) + "\n</object>\n")
+    sc = tmp / "scenario_65_objects.xml"
+    sc.write_text('<scenario name="many">\n<robot x="0" y="0" radius="100"/>\n'
+                  '<target x="0" y="5000" radius="5"/>\n'
+                  + "\n".join(f'<obstacle x="{1000 + 300 * i}" y="0" radius="10"/>' for i in range(64))
+                  + "\n</scenario>\n")
+    return [env], [sc]
+
+
+def environment(extra=()) -> list[Produced]:
+    out = []
+    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "env").glob("*.xml")) + list(extra):
+        r = run([sim_path(), "replay", f, "--out", "-"])
+        out += parse("environment", str(f), r)
+    return out
+
+
+def scenario(extra=()) -> list[Produced]:
+    out = []
+    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "scenario").glob("*.xml")) + list(extra):
+        r = run([sim_path(), "run", f, "--quiet"])
+        out += parse("scenario", str(f), r)
+    return out
+
+
+def canlog() -> list[Produced]:
+    out = []
+    for f in sorted((HERE / "cases" / "canlog").glob("*.log")):
+        r = run([sim_path(), "replay", TABLE1, "--out", "-", "--can-in", f])
+        out += parse("canlog", str(f.relative_to(ROOT)), r)
+    return out
+
+
+def cli() -> list[Produced]:
+    """tests/errors/cases/cli.txt: one command line a line (robutt-gen or
+    robutt-sim, run from the repo root); # comments."""
+    out = []
+    for line in (HERE / "cases" / "cli.txt").read_text().splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        args = shlex.split(line)
+        tool = [PY, "-m", "robutt_gen"] if args[0] == "robutt-gen" else [sim_path()]
+        r = run(tool + args[1:])
+        out += parse("cli", line, r)
+        # argparse: `robutt-gen SUB: error: ...` has no file; keep it too
+        for l2 in r.stderr.splitlines():
+            m = re.match(r"^(robutt-gen(?: \w+)?): error: (.*)$", l2)
+            if m and not DIAG.match(l2):
+                out.append(Produced("cli", line, m[1], 0, m[2], r.returncode))
+    return out
+
+
+def collect(tmp: Path) -> list[Produced]:
+    env, sc = generated(tmp)
+    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli()
+
+
+if __name__ == "__main__":
+    import tempfile
+    with tempfile.TemporaryDirectory() as t:
+        for p in collect(Path(t)):
+            print(f"{p.area}\t{p.exit}\t{p.message}")

@@ -1,0 +1,94 @@
+"""The bad-input catalogue (docs/errors.md) against the real tools.
+
+1. Every message the tools print on the bad-input corpora (collect.py) is
+   catalogued: it matches a row of one of the catalogue's tables.
+2. Every catalogued message can really be produced: each row is matched by
+   at least one message printed on the corpora.
+3. Bad input never crashes a tool (no Python traceback, no sanitizer
+   report, no signal), and gives the documented exit code: 2 for bad
+   knowledge, environment and scenario input.
+
+ROBUTT_SIM (set by `make test-errors`) is the ASan + UBSan robutt-sim.
+"""
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import collect  # noqa: E402
+
+CATALOGUE = collect.ROOT / "docs" / "errors.md"
+
+
+def templates() -> list[tuple[str, str, re.Pattern]]:
+    """(section, template, regex) of every row of a `| message | cause | fix |` table."""
+    rows, section, in_table = [], "", False
+    for line in CATALOGUE.read_text().splitlines():
+        if line.startswith("## "):
+            section, in_table = line[3:].strip(), False
+        elif line.startswith("| message | cause | fix |"):
+            in_table = True
+        elif in_table and line.startswith("| `"):
+            tmpl = line.split("`")[1]
+            parts = re.split(r"\{[^}]*\}", tmpl)
+            rx = re.compile(".+?".join(re.escape(p) for p in parts) + r"\Z", re.S)
+            rows.append((section, tmpl, rx))
+        elif not line.startswith("|"):
+            in_table = False
+    return rows
+
+
+@pytest.fixture(scope="module")
+def produced(tmp_path_factory):
+    if not collect.sim_path().exists():
+        pytest.fail(f"{collect.sim_path()} is not built: run `make host`")
+    return collect.collect(tmp_path_factory.mktemp("errors"))
+
+
+def test_catalogue_parses():
+    rows = templates()
+    assert len(rows) >= 100
+    # a message may repeat across sections (malformed XML, cannot open, ...), never within one
+    for sec in {s for s, _, _ in rows}:
+        ts = [t for s, t, _ in rows if s == sec]
+        assert len(ts) == len(set(ts)), sec
+
+
+def test_no_crash_and_exit_codes(produced):
+    crashes = [p for p in produced if p.message.startswith("<<crash>>")]
+    assert not crashes, crashes[0]
+    for p in produced:
+        if p.area in ("knowledge", "environment", "scenario"):
+            assert p.exit == 2, p
+
+
+def test_every_produced_message_is_catalogued(produced):
+    rows = templates()
+    missing = sorted({p.message for p in produced if not any(rx.match(p.message) for _, _, rx in rows)})
+    assert not missing, "not in docs/errors.md:\n  " + "\n  ".join(missing)
+
+
+def test_every_catalogued_message_is_produced(produced):
+    msgs = {p.message for p in produced}
+    never = [f"{s}: {t}" for s, t, rx in templates() if not any(rx.match(m) for m in msgs)]
+    assert not never, "catalogued but never produced by a case:\n  " + "\n  ".join(never)
+
+
+def test_messages_name_file_and_line(produced):
+    """Knowledge, environment and scenario errors point at a line."""
+    for p in produced:
+        if p.area in ("environment", "scenario") and "cannot open" not in p.message and "larger" not in p.message:
+            assert p.line > 0 and p.file.endswith(".xml"), p
+        if p.area == "knowledge" and not p.message.startswith("no kb.xml"):
+            assert p.line > 0, p
+
+
+def test_figure_number_of_cases(produced):
+    n = len({(p.area, p.source) for p in produced})
+    print(f"# bad-input cases run: {n}, distinct messages: {len({p.message for p in produced})}, "
+          f"catalogue rows: {len(templates())}")
+    assert n >= 130
