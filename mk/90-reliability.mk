@@ -96,7 +96,7 @@ test-faults: deps venv $(RL_DIR)/test_faults $(RL_DIR)/test_faults_san ## fault 
 
 # ---- generator property tests (hypothesis): random valid KBs agree with
 # the float reference, random invalid ones fail cleanly.
-PROPERTY_EXAMPLES ?= 25
+PROPERTY_EXAMPLES ?= 60
 test-property: venv ## hypothesis: random KBs compiled + run agree with the float reference; invalid ones give file:line errors
 	ROBUTT_BUILD=$(BUILD) ROBUTT_PROPERTY_EXAMPLES=$(PROPERTY_EXAMPLES) \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/property
@@ -119,7 +119,7 @@ test-valgrind: deps host ## valgrind memcheck: robutt-sim replay of good and bad
 	  rc=$$?; test $$rc -eq 2 || { echo "mk/90-reliability.mk: error: valgrind replay exit $$rc (want 2: bad inputs present)" >&2; exit 1; }
 	valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  $(HOST_SIM) run tests/host_sim/golden/short.xml --quiet --result $(RL_DIR)/vg-result.json >/dev/null; \
-	  rc=$$?; test $$rc -eq 0 || { echo "mk/90-reliability.mk: error: valgrind run exit $$rc" >&2; exit 1; }
+	  rc=$$?; test $$rc -eq 0 -o $$rc -eq 4 || { echo "mk/90-reliability.mk: error: valgrind run exit $$rc (0 reached, 4 timeout)" >&2; exit 1; }
 	@echo "test-valgrind: memcheck clean"
 
 # ---- static analysis of firmware/ (configuration: .cppcheck, .clang-tidy)

@@ -91,6 +91,27 @@ def cmd_eval(args) -> int:
     return 0
 
 
+def cmd_export_dbc(args) -> int:
+    """The robot's CANopen frames as a DBC file, for decoding candump logs."""
+    from . import dbc, robot, writer
+    diags = Diagnostics()
+    try:
+        pipeline.load(Path(args.kb), diags)  # the whole base must be valid
+    except KbError as e:
+        return _fail(diags, e)
+    rob = robot.load_robot(Path(args.kb), Diagnostics())
+    if rob is None:
+        print(f"{args.kb}/kb.xml:0: error: the knowledge base has no robot description", file=sys.stderr)
+        return 2
+    text = dbc.export_dbc(rob)
+    if args.output in (None, "-"):
+        sys.stdout.write(text)
+    else:
+        out = Path(args.output)
+        writer.write_all(out.parent if str(out.parent) else Path("."), {out.name: text})
+    return 0
+
+
 def cmd_plot(args) -> int:
     from . import plot
     diags = Diagnostics()
@@ -108,7 +129,7 @@ COMMANDS = {}
 
 # Modules that add subcommands through register(); each is optional so the
 # compiler keeps working while one of them is being written.
-PLUGINS = ("fll", "dbc")
+PLUGINS = ("fll",)
 
 
 def _load_plugins():
@@ -139,6 +160,10 @@ def main(argv=None) -> int:
     p.add_argument("kb")
     p.add_argument("env")
     p.set_defaults(fn=cmd_eval)
+    p = sub.add_parser("export-dbc", help="write the robot's CANopen frames as a DBC file")
+    p.add_argument("kb")
+    p.add_argument("-o", "--output", default="-")
+    p.set_defaults(fn=cmd_export_dbc)
     p = sub.add_parser("plot", help="draw every variable's membership functions (PNG)")
     p.add_argument("kb")
     p.add_argument("-o", "--output", required=True)

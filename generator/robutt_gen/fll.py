@@ -235,6 +235,8 @@ def export(kb: KnowledgeBase, behaviour: str | None = None, objects: str = "", r
     L.append("#   is taken as fully active with desirability 1.")
     L.append(f"# NOT EXPRESSIBLE: min_activation {num(kb.min_activation)}: Robutt gives an output its default")
     L.append("#   when its strongest set is below this; fuzzylite only when no set is active.")
+    L.append("# NOT EXPRESSIBLE: when the direction output takes its default, Robutt gives the speed")
+    L.append("#   output its default too (a robot never moves in a direction nobody chose).")
     L.append("# NOT EXPRESSIBLE: object maps over a variable number of objects; this file is for the counts above.")
     L.append("# NOT EXPRESSIBLE: derived inputs; the driver feeds each input as its robutt-input line says.")
     if compact:

@@ -96,20 +96,53 @@ struct Verdict {
 };
 
 /* Compare output j of a processed fuzzylite engine with Robutt's step. */
+/* The strongest activation of output j in fuzzylite's engine. */
+double top_degree(flside::Engine &fe, size_t j)
+{
+    double top = 0;
+    for (const auto &a : flside::Engine::actives(fe.outputs[j])) {
+        top = a.degree > top ? a.degree : top;
+    }
+    return top;
+}
+
+/* Would fuzzylite's answer leave the direction without a rule? Then
+ * Robutt's safety rule makes the speed default too (FLL cannot say so, so
+ * it is applied here). Returns -1 for "too close to tell". */
+int direction_defaulted(flside::Engine &fe)
+{
+    for (size_t j = 0; j < fe.outputs.size(); j++) {
+        if (fe.outputs[j].index == rbx_role_direction()) {
+            double top = top_degree(fe, j);
+            if (std::fabs(top - fe.min_activation) < 1.0 / 4096) {
+                return -1;
+            }
+            return top < fe.min_activation ? 1 : 0;
+        }
+    }
+    return 0;
+}
+
 Verdict judge(flside::Engine &fe, size_t j, const std::vector<int32_t> &val, const std::vector<uint8_t> &fired,
               int res)
 {
     const flside::Output &o = fe.outputs[j];
     Verdict v{Verdict::COMPARED};
     std::vector<flside::Active> act = flside::Engine::actives(o);
-    for (const auto &a : act) {
-        v.top = a.degree > v.top ? a.degree : v.top;
-    }
+    v.top = top_degree(fe, j);
     if (std::fabs(v.top - fe.min_activation) < 1.0 / 4096) {
         v.kind = Verdict::NEAR;
         return v;
     }
     bool fl_fired = v.top >= fe.min_activation;
+    if (o.index == rbx_role_speed()) {
+        int dd = direction_defaulted(fe);
+        if (dd < 0) {
+            v.kind = Verdict::NEAR;
+            return v;
+        }
+        fl_fired = fl_fired && dd == 0;
+    }
     if (fl_fired != (fired[(size_t)o.index] != 0)) {
         v.kind = Verdict::FIRED_MISMATCH;
         return v;

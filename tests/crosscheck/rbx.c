@@ -43,3 +43,13 @@ int rbx_step(const rbx_obj_t *objs, int n, int32_t *values, uint8_t *fired, uint
     }
     return (int)st;
 }
+
+int rbx_role_speed(void)
+{
+    return rb_kb.role_speed == RB_NO_ROLE ? -1 : (int)rb_kb.role_speed;
+}
+
+int rbx_role_direction(void)
+{
+    return rb_kb.role_direction == RB_NO_ROLE ? -1 : (int)rb_kb.role_direction;
+}

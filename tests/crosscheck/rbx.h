@@ -26,6 +26,11 @@ int rbx_max_objects(void);
 /* One engine step from a fresh (reset) state. Returns the rb_status_t.
  * values[o] in Q4, fired[o] = 1 when rules fired (RB_OUT_FIRED). */
 int rbx_step(const rbx_obj_t *objs, int n, int32_t *values, uint8_t *fired, uint16_t *rules_evaluated);
+/* Output indices of the speed and direction roles, -1 if none. Robutt
+ * forces the speed to its default when the direction defaulted; fuzzylite
+ * cannot express that, so the driver applies it to fuzzylite's answer. */
+int rbx_role_speed(void);
+int rbx_role_direction(void);
 
 #ifdef __cplusplus
 }

@@ -36,7 +36,7 @@ def qemu_command(a):
         f"rbvm.kmods={a.kmods}",
     ] + ([f"rbvm.arg={a.arg}"] if a.arg else []))
     return [
-        a.qemu, "-M", "pc", "-accel", "tcg", "-cpu", "max", "-smp", "1",
+        a.qemu, "-M", "pc", "-accel", "tcg", "-cpu", a.cpu, "-smp", "1",
         "-m", a.mem, "-nodefaults", "-no-user-config", "-display", "none",
         "-serial", "stdio", "-no-reboot",
         "-kernel", a.kernel, "-initrd", a.initrd, "-append", append,
@@ -57,6 +57,7 @@ def main():
     p.add_argument("--arg", default="", help="passed to the guest as $RBVM_ARG")
     p.add_argument("--qemu", default="qemu-system-x86_64")
     p.add_argument("--mem", default="512M")
+    p.add_argument("--cpu", default="max", help="qemu -cpu model")
     p.add_argument("--boot-timeout", type=float, default=60.0)
     p.add_argument("--timeout", type=float, default=240.0)
     p.add_argument("--quiet", action="store_true", help="do not echo the console")

@@ -1,68 +1,132 @@
-# robutt.sh - sourced by suite.sh: Robutt's own master (build/host/robutt-sim)
-# against three simulated drives (one process each) on vcan0.
-#   robutt-run     boot, enable, run on the recorded environment; once all
-#                  three report operation enabled for 25 periods, node 1's
-#                  process is killed (SIGKILL) and the master must stop the
-#                  other two (check_socketcan.py measures how fast);
+# robutt.sh - sourced by suite.sh: Robutt's own master (build/host/robutt-sim
+# replay ENV --can vcan0) against the simulated drives on vcan0:
+#   robutt-run     boot, enable, run on the recorded environment; once node 1
+#                  has reported operation enabled for ROBUTT_SC_RUN_PERIODS
+#                  periods (the ramp has settled), node 1's process is killed
+#                  (SIGKILL) and the master must stop the other two
+#                  (check_socketcan.py measures how fast);
 #   robutt-replay  the master's frames of that capture, played back with
 #                  canplayer to fresh simulated drives, which must decode
 #                  the same setpoints.
+# Node 1 runs in its own process (the one killed), nodes 2 and 3 in another.
+#
+# Real time under TCG: the guest has one emulated CPU and the host may be
+# busy, so (measured, docs/socketcan.md) robutt-sim runs SCHED_FIFO above the
+# drives, both are warmed up first (a log-mode run of robutt-sim with ASLR
+# off, so that TCG's translations are reused; sim_drives.py runs its own code
+# path off the bus), and everything is written to the guest's tmpfs and
+# copied to the results share at the end. When the master stops *before* the
+# kill (a stall of the emulated CPU made it miss TPDOs), the attempt is
+# recorded in robutt-attempts and the run is made again, at most
+# ROBUTT_SC_ATTEMPTS times; check_socketcan.py reports every attempt.
 SIM=$ROBUTT_SIM
 ENV_XML=$ROBUTT_ROOT/tests/replay/envs/target-ahead.xml
+RUN_PERIODS=${ROBUTT_SC_RUN_PERIODS:-150}
+ATTEMPTS=${ROBUTT_SC_ATTEMPTS:-3}
+EV=$RESULTS/robutt-events
+now() { cut -d' ' -f1 /proc/uptime; }
+
 if [ ! -x "$SIM" ]; then
-    echo "$SIM is not built (make host)" > "$RESULTS/robutt.err"
+    echo "$SIM is not built (make host)" > "$RESULTS/robutt-sim.err"
     phase robutt-run 127
+    phase robutt-replay 127
 else
-    start_capture robutt
-    D=""
-    ok=0
-    for n in 1 2 3; do
-        start_drives "robutt-n$n" --nodes "$n" || ok=97
-        D="$D $DRIVES_PID"
+    echo 0 > /proc/sys/kernel/randomize_va_space
+    # warm-up: the same binary, the same input, log mode (no bus)
+    "$SIM" replay "$ENV_XML" --out /tmp/warm-out --quiet > /dev/null 2>&1
+    echo "$(now) warm-up done" >> "$EV"
+    : > "$RESULTS/robutt-attempts"
+    ok=96
+    k=0
+    while [ "$k" -lt "$ATTEMPTS" ]; do
+        k=$((k + 1))
+        rm -rf /tmp/rs && mkdir -p /tmp/rs
+        candump -L vcan0 > /tmp/rs/bus.log &
+        CAPTURE_PID=$!
+        sleep 0.2
+        for g in a b; do
+            nodes=1; [ "$g" = b ] && nodes=2,3
+            rm -f "/tmp/$g.ready"
+            chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes "$nodes" --ready-file "/tmp/$g.ready" \
+                --setpoints "/tmp/rs/setpoints-$g.jsonl" 2> "/tmp/rs/drives-$g.err" &
+            eval "PID_$g=\$!"
+        done
+        ok=0
+        wait_file /tmp/a.ready 30 || ok=97
+        wait_file /tmp/b.ready 30 || ok=97
+        echo "$(now) attempt $k: drives ready (ok=$ok)" >> "$EV"
+        chrt -f 50 "$SIM" replay "$ENV_XML" --can vcan0 --can-log /tmp/rs/master.log \
+            --out /tmp/rs/out > /tmp/rs/sim.out 2> /tmp/rs/sim.err &
+        SIM_PID=$!
+        # bounded wait (40 s) for RUN_PERIODS TPDO1 of node 1 in operation
+        # enabled (statusword 0x0637 / 0x0237); a quick stop (controlword
+        # 0x0002) before that means the master stopped on its own
+        n=0
+        why=""
+        while [ "$ok" = 0 ]; do
+            n=$((n + 1))
+            if grep -qE ' 20[123]#0200' /tmp/rs/bus.log; then why="master stopped before the kill"; ok=95; break; fi
+            [ "$(grep -cE ' 181#37(06|02)' /tmp/rs/bus.log)" -ge "$RUN_PERIODS" ] && break
+            if ! kill -0 "$SIM_PID" 2>/dev/null; then why="robutt-sim ended before the kill"; ok=98; break; fi
+            [ "$n" -gt 200 ] && { why="no steady run within 40 s"; ok=98; break; }
+            sleep 0.2
+        done
+        echo "$(now) attempt $k: kill node 1 (ok=$ok $why)" >> "$EV"
+        kill -KILL "$PID_a"
+        # the master stops the robot and robutt-sim ends with the recording (bounded: 30 s)
+        n=0
+        while kill -0 "$SIM_PID" 2>/dev/null; do
+            n=$((n + 1))
+            [ "$n" -gt 300 ] && { kill -TERM "$SIM_PID"; ok=99; why="robutt-sim did not end"; break; }
+            sleep 0.1
+        done
+        wait "$SIM_PID"; simrc=$?
+        echo "$(now) attempt $k: robutt-sim exit $simrc" >> "$EV"
+        sleep 0.2
+        stop_job "$PID_b"
+        wait "$PID_a" 2>/dev/null
+        stop_job "$CAPTURE_PID"
+        echo "$k $ok $simrc $(head -n 1 /tmp/rs/sim.err) $why" >> "$RESULTS/robutt-attempts"
+        if [ "$ok" != 95 ]; then
+            break
+        fi
+        # keep the failed attempt's capture for the report, then try again
+        cp /tmp/rs/bus.log "$RESULTS/robutt-attempt$k.log"
     done
-    set -- $D
-    KILLED=$1
-    echo "$(cut -d' ' -f1 /proc/uptime) robutt-sim start" >> "$RESULTS/robutt-events"
-    "$SIM" replay "$ENV_XML" --can vcan0 --can-log "$RESULTS/robutt-master.log" \
-        --out "$RESULTS/robutt-out" > "$RESULTS/robutt-sim.out" 2> "$RESULTS/robutt-sim.err" &
-    SIM_PID=$!
-    # bounded wait (30 s) for 75 TPDO1 in operation enabled (statusword 0x0637 / 0x0237)
-    n=0
-    while [ "$(grep -cE ' 18[123]#3[7](06|02)' "$RESULTS/robutt.log")" -lt 75 ]; do
-        n=$((n + 1))
-        if [ "$n" -gt 300 ] || ! kill -0 "$SIM_PID" 2>/dev/null; then ok=98; break; fi
-        sleep 0.1
-    done
-    echo "$(cut -d' ' -f1 /proc/uptime) kill node 1 (ok=$ok)" >> "$RESULTS/robutt-events"
-    kill -KILL "$KILLED"
-    # the master stops the robot, then robutt-sim ends (bounded: 30 s)
-    n=0
-    while kill -0 "$SIM_PID" 2>/dev/null; do
-        n=$((n + 1))
-        [ "$n" -gt 300 ] && { kill -TERM "$SIM_PID"; ok=99; break; }
-        sleep 0.1
-    done
-    wait "$SIM_PID"; simrc=$?
-    echo "$(cut -d' ' -f1 /proc/uptime) robutt-sim exit $simrc" >> "$RESULTS/robutt-events"
-    sleep 0.2
-    for p in $D; do stop_job "$p"; done
-    stop_job "$CAPTURE_PID"
+    cp /tmp/rs/bus.log "$RESULTS/robutt.log"
+    cp /tmp/rs/master.log "$RESULTS/robutt-master.log" 2>/dev/null
+    cp /tmp/rs/sim.out "$RESULTS/robutt-sim.out"
+    cp /tmp/rs/sim.err "$RESULTS/robutt-sim.err"
+    cp /tmp/rs/setpoints-a.jsonl "$RESULTS/robutt-n1-setpoints.jsonl" 2>/dev/null
+    cp /tmp/rs/setpoints-b.jsonl "$RESULTS/robutt-n23-setpoints.jsonl" 2>/dev/null
+    cat /tmp/rs/drives-a.err /tmp/rs/drives-b.err > "$RESULTS/robutt-drives.err" 2>/dev/null
+    mkdir -p "$RESULTS/robutt-out" && cp /tmp/rs/out/*.xml "$RESULTS/robutt-out/" 2>/dev/null
     phase robutt-run "$ok"
 
     # canplayer: the master's frames only, to fresh drives (all three in one process)
     "$PY" -c "
 import sys; sys.path.insert(0, '$ROBUTT_ROOT/tests/replay'); import canlog
-fr = [f for f in canlog.read_log('$RESULTS/robutt.log') if not canlog.is_drive_frame(f, {1, 2, 3})]
+fr = [f for f in canlog.read_log('/tmp/rs/bus.log') if not canlog.is_drive_frame(f, {1, 2, 3})]
 canlog.write_log('/tmp/master-only.log', fr)
 "
-    start_capture robutt-replay
-    if start_drives robutt-replay --nodes 1,2,3; then
-        timeout 60 canplayer -I /tmp/master-only.log vcan0=vcan0; rc=$?
+    candump -L vcan0 > /tmp/rs/replay.log &
+    CAPTURE_PID=$!
+    sleep 0.2
+    rm -f /tmp/r.ready
+    chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file /tmp/r.ready \
+        --setpoints /tmp/rs/replay-setpoints.jsonl 2> "$RESULTS/robutt-replay-drives.err" &
+    DRIVES_PID=$!
+    if wait_file /tmp/r.ready 30; then
+        echo "$(now) canplayer start" >> "$EV"
+        timeout 60 chrt -f 50 canplayer -I /tmp/master-only.log vcan0=vcan0; rc=$?
+        echo "$(now) canplayer exit $rc" >> "$EV"
     else
         rc=97
     fi
-    sleep 0.2
+    sleep 0.3
     stop_job "$DRIVES_PID"
     stop_job "$CAPTURE_PID"
+    cp /tmp/rs/replay.log "$RESULTS/robutt-replay.log"
+    cp /tmp/rs/replay-setpoints.jsonl "$RESULTS/robutt-replay-setpoints.jsonl" 2>/dev/null
     phase robutt-replay "$rc"
 fi

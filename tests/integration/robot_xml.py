@@ -1,8 +1,13 @@
-"""kinematics.py - wheel velocities of a three-omniwheel robot, computed
-independently of Robutt's fixed-point code (firmware/src/rb_kin.c), in
-floating point straight from robot.xml, so the SocketCAN checks can compare
-the RPDO target velocities on the bus with the kinematics of the crisp
-outputs that robutt-sim wrote (--out DIR, step-NNNNNN.xml).
+"""robot_xml.py - what the SocketCAN checks need from robot.xml, read
+independently of the generator and of Robutt's C code:
+
+  - wheel velocities of the three omniwheels in floating point (not the
+    fixed-point firmware/src/rb_kin.c), to compare the RPDO target
+    velocities on the bus with the kinematics of the crisp outputs that
+    robutt-sim wrote (--out DIR, step-NNNNNN.xml);
+  - the start-up SDO list each drive must get, in order
+    (docs/robot-format.md, "The start-up list each drive gets");
+  - the timing: control period, heartbeat and PDO timeouts.
 
 Conventions (docs/robot-format.md): angles clockwise from the robot's front;
 speed in mm/s along phy (deg), jog in deg/s clockwise; a negative speed is
@@ -27,6 +32,13 @@ class Wheel(NamedTuple):
     polarity: int
 
 
+class Sdo(NamedTuple):
+    index: int
+    sub: int
+    size: int
+    value: int
+
+
 class Robot(NamedTuple):
     wheel_radius: float
     centre_distance: float
@@ -37,6 +49,7 @@ class Robot(NamedTuple):
     wheels: List[Wheel]
     timing: Dict[str, int]      # control_period, environment_timeout (ms)
     canopen: Dict[str, int]     # pdo_timeout, heartbeat/drive_timeout, ... (ms)
+    sdo_template: List[tuple]   # (index, sub, size, value, add_node_id)
 
     @property
     def k(self) -> float:
@@ -55,6 +68,10 @@ class Robot(NamedTuple):
     def node_ids(self) -> List[int]:
         return [w.node_id for w in self.wheels]
 
+    def startup_sdos(self, node: int) -> List[Sdo]:
+        """The expedited downloads the master must make to this drive."""
+        return [Sdo(i, s, z, (v + node) if add else v) for i, s, z, v, add in self.sdo_template]
+
 
 def _num(text: str) -> float:
     t = text.strip()
@@ -70,6 +87,27 @@ def load_robot(path: str) -> Robot:
             raise ValueError(f"{path}: error: no <{p}>")
         return _num(e.text)
 
+    def pdo(kind, comm, mapping):
+        base = int(val(f"canopen/{kind}/cob_id"))
+        maps = [(int(_num(m.findtext("index"))) << 16 | int(_num(m.findtext("subindex"))) << 8
+                 | int(_num(m.findtext("bits")))) for m in root.findall(f"canopen/{kind}/map")]
+        return ([(comm, 1, 4, 0x80000000 + base, True),
+                 (comm, 2, 1, int(val(f"canopen/{kind}/transmission")), False),
+                 (mapping, 0, 1, 0, False)]
+                + [(mapping, k, 4, m, False) for k, m in enumerate(maps, 1)]
+                + [(mapping, 0, 1, len(maps), False), (comm, 1, 4, base, True)])
+
+    lost = {"pre-operational": 0, "no-change": 1, "stopped": 2}
+    drive_lost = {"none": 0, "fault": 1, "disable-voltage": 2, "quick-stop": 3}
+    sdo = [(0x1017, 0, 2, int(val("canopen/heartbeat/drive_period")), False),
+           (0x1016, 1, 4, int(val("canopen/master_node_id")) << 16
+            | int(val("canopen/heartbeat/master_timeout")), False),
+           (0x1029, 1, 1, lost[root.findtext("canopen/heartbeat/on_master_lost/nmt").strip()], False),
+           (0x6007, 0, 2, drive_lost[root.findtext("canopen/heartbeat/on_master_lost/drive").strip()], False)]
+    sdo += pdo("rpdo", 0x1400, 0x1600) + pdo("tpdo", 0x1800, 0x1A00)
+    for e in root.findall("canopen/startup/sdo"):
+        sdo.append((int(_num(e.findtext("index"))), int(_num(e.findtext("subindex"))),
+                    int(_num(e.findtext("size"))), int(_num(e.findtext("value"))), False))
     wheels = []
     for w in root.findall("wheels/wheel"):
         pos = w.findtext("positive", "clockwise").strip()
@@ -89,7 +127,7 @@ def load_robot(path: str) -> Robot:
                  val("geometry/gear_ratio"), root.findtext("drive/velocity_unit").strip(),
                  int(_num(enc)) if enc else 0, val("limits/wheel_speed"), wheels,
                  {"control_period": int(val("timing/control_period")),
-                  "environment_timeout": int(val("timing/environment_timeout"))}, co)
+                  "environment_timeout": int(val("timing/environment_timeout"))}, co, sdo)
 
 
 def wheel_velocities(robot: Robot, speed: float, phy_deg: float, jog: float) -> List[float]:
