@@ -236,6 +236,13 @@ rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_
     m->target = t;
     m->scaled = scaled;
     m->env_fresh = (uint8_t)(valid != 0);
+    if (!valid) {
+        /* as on the board (rb_app): a rejected step zeroes the wheels at
+         * once, it does not ramp down */
+        memset(&t, 0, sizeof t);
+        m->target = t;
+        (void)rb_ramp_reset(&m->ramp, &t);
+    }
     m->last_kin = st;
     return st;
 }

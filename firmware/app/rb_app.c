@@ -169,7 +169,9 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     /* 4. the master sends them with the next RPDOs */
     app->cnt.fresh++;
     app->last_snapshot_ok = 1;
-    (void)rb_co_master_env_fresh(&app->master, now_ms);
+    /* freshness is the snapshot's arrival, not this period's: a silent
+     * perception node then stops the robot env_timeout_ms after its last word */
+    (void)rb_co_master_env_fresh(&app->master, app->link.newest_ms);
     return RB_OK;
 }
 

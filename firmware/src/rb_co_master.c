@@ -53,6 +53,24 @@ rb_ds402_t rb_co_ds402_state(uint16_t sw)
     return RB_DS402_UNKNOWN;
 }
 
+/* Frames still queued when a fault latches carry setpoints chosen before
+ * it. They still go out, in order, but with zero target velocity: a stop
+ * must never be followed by a stale command to move. */
+static void scrub_queued_setpoints(rb_co_master_t *m)
+{
+    const rb_robot_t *r = m->robot;
+    unsigned k;
+    unsigned i;
+    for (k = 0u; k < m->txq_len && k < RB_CO_TXQ_LEN; k++) {
+        rb_can_frame_t *f = &m->txq[(m->txq_head + k) % RB_CO_TXQ_LEN];
+        for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
+            if (f->id == (uint32_t)r->rpdo.cob_base + r->wheel[i].node_id && f->dlc == r->rpdo.dlc) {
+                rb_co_put_u32(f->data, r->rpdo_vel_off, 0u);
+            }
+        }
+    }
+}
+
 void rb_co_latch(rb_co_master_t *m, rb_co_fault_t code, uint8_t node_id, uint32_t detail,
                  uint32_t now_ms)
 {
@@ -65,6 +83,7 @@ void rb_co_latch(rb_co_master_t *m, rb_co_fault_t code, uint8_t node_id, uint32_
     m->fault_ms = now_ms;
     m->phase = (uint8_t)RB_CO_PHASE_STOP;
     m->stop_step = 0u;
+    scrub_queued_setpoints(m);
     {
         unsigned i;
         for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {

@@ -89,7 +89,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     eng->kb = kb;
     for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
-        if ((uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
+        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
             return RB_ERR_KB;
         }
         /* largest quotient: the span, or two turns for a circular output */

@@ -13,7 +13,7 @@ from lxml import etree
 
 from . import FORMAT_VERSION
 from .fixed import Q15_ONE, interp, q4, q15
-from .model import KnowledgeBase, Op, Pred
+from .model import KnowledgeBase, Op, Pred, operands
 
 TNORM = {"min": 0, "product": 1, "lukasiewicz": 2}
 TCONORM = {"max": 0, "probsum": 1, "bounded": 2}
@@ -208,18 +208,12 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     def collect(node):
         if isinstance(node, Pred):
             cellset.add(cell_key(node.cls, [node]))
-        elif node.kind == "and":
-            groups = {}
-            for c in node.children:
-                if isinstance(c, Pred):
-                    groups.setdefault(c.cls, []).append(c)
-                else:
-                    collect(c)
-            for cls, preds in groups.items():
-                cellset.add(cell_key(cls, preds))
-        else:
-            for c in node.children:
-                collect(c)
+            return
+        for op in operands(node):
+            if op[0] == "cell":
+                cellset.add(cell_key(op[1], op[2]))
+            else:
+                collect(op[1])
 
     for b in kb.behaviours:
         if b.trigger is not None:
@@ -251,21 +245,13 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             depth = emit(node.children[0], out)
             out.append(OP_NOT << 12)
             return depth
-        items, depth, groups, order = 0, 0, {}, []
-        for c in node.children:
-            if node.kind == "and" and isinstance(c, Pred):
-                if c.cls not in groups:
-                    groups[c.cls] = []
-                    order.append(("cell", c.cls))
-                groups[c.cls].append(c)
-            else:
-                order.append(("node", c))
-        for kind, x in order:
-            if kind == "cell":
-                out.append((OP_CELL << 12) | cell_id[cell_key(x, groups[x])])
+        items, depth = 0, 0
+        for op in operands(node):
+            if op[0] == "cell":
+                out.append((OP_CELL << 12) | cell_id[cell_key(op[1], op[2])])
                 need = 1
             else:
-                need = emit(x, out)
+                need = emit(op[1], out)
             depth = max(depth, items + need)
             items += 1
         if items >= 2:

@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 
 from .diag import Diagnostics, KbError
-from .model import KnowledgeBase, Op, Pred
+from .model import KnowledgeBase, Op, Pred, operands
 from .reference import centre, set_points
 
 FL_TNORM = {"min": "Minimum", "product": "AlgebraicProduct", "lukasiewicz": "BoundedDifference"}
@@ -139,16 +139,7 @@ class _Lowerer:
                 self.problems.append(f"NOT over an AND/OR needs De Morgan, which is exact only for a dual pair; "
                                      f"'{self.beh.tnorm}'/'{self.beh.tconorm}' is not one")
             return _negate(inner)
-        groups, order = {}, []
-        for c in node.children:
-            if node.kind == "and" and isinstance(c, Pred):
-                if c.cls not in groups:
-                    groups[c.cls] = []
-                    order.append(("cell", c.cls))
-                groups[c.cls].append(c)
-            else:
-                order.append(("node", c))
-        items = [self.cell(x, groups[x]) if kind == "cell" else self.lower(x) for kind, x in order]
+        items = [self.cell(op[1], op[2]) if op[0] == "cell" else self.lower(op[1]) for op in operands(node)]
         return (node.kind, items)
 
 

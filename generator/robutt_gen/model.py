@@ -93,6 +93,24 @@ class Op:
     loc: Loc
 
 
+def operands(node):
+    """The operands of an <and> / <or> as the object maps see them: in an
+    <and>, the direct predicates of one class form ONE cell (the degrees of
+    one object, AND-ed, then OR-ed over the class's objects), placed where
+    the class's first predicate stands; every other child is an operand of
+    its own. Returns [("cell", cls, [Pred, ...]) | ("node", child)]."""
+    groups, order = {}, []
+    for c in node.children:
+        if node.kind == "and" and isinstance(c, Pred):
+            if c.cls not in groups:
+                groups[c.cls] = []
+                order.append(c.cls)
+            groups[c.cls].append(c)
+        else:
+            order.append(c)
+    return [("cell", x, groups[x]) if isinstance(x, str) else ("node", x) for x in order]
+
+
 @dataclass
 class Rule:
     ante: object

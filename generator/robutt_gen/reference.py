@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 
 from .fixed import q4
-from .model import KnowledgeBase, Op, Pred
+from .model import KnowledgeBase, Op, Pred, operands
 
 NEAR = 1.0 / 4096  # a decision closer than this to its threshold is "near"
 
@@ -107,17 +107,8 @@ class Evaluator:
             return self.cell(node.cls, [node], degs)
         if node.kind == "not":
             return 1.0 - self.ante(node.children[0], degs, tn, tc)
-        items, groups, order = [], {}, []
-        for c in node.children:
-            if node.kind == "and" and isinstance(c, Pred):
-                if c.cls not in groups:
-                    groups[c.cls] = []
-                    order.append(("cell", c.cls))
-                groups[c.cls].append(c)
-            else:
-                order.append(("node", c))
-        for kind, x in order:
-            items.append(self.cell(x, groups[x], degs) if kind == "cell" else self.ante(x, degs, tn, tc))
+        items = [self.cell(op[1], op[2], degs) if op[0] == "cell" else self.ante(op[1], degs, tn, tc)
+                 for op in operands(node)]
         if len(items) == 1:
             return items[0]
         return tnorm(tn, items) if node.kind == "and" else tconorm(tc, items)

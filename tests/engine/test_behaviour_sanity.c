@@ -12,8 +12,8 @@
 #include <cmocka.h>
 
 #include "rb_engine.h"
+#include "snapshot_fixture.h"
 
-#define MM(x) ((int32_t)((x) * 16))
 #define SPEED_MAX_Q4 MM(600)
 
 static rb_engine_t eng;
@@ -29,11 +29,7 @@ static int setup(void **state)
 
 static void add(uint8_t cls, double dist_mm, double heading_deg, double radius_mm)
 {
-    rb_object_t *o = &snap.obj[snap.count++];
-    o->cls = cls;
-    o->distance = MM(dist_mm);
-    o->heading = MM(heading_deg);
-    o->radius = MM(radius_mm);
+    snapshot_add(&snap, cls, dist_mm, heading_deg, radius_mm);
 }
 
 /* angular distance in Q4 degrees, 0..180 deg */

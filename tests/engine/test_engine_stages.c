@@ -20,8 +20,8 @@
 
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
+#include "snapshot_fixture.h"
 
-#define MM(x) ((int32_t)((x) * 16))
 #define Q15(x) ((rb_q15_t)((x) * 32768.0 + 0.5))
 
 enum { TOUCH, CLOSE, NEAR, FAR, VERY_FAR, HN, HNE, HE, HSE, HS, HSW, HW, HNW };
@@ -40,11 +40,7 @@ static int setup(void **state)
 
 static void add(uint8_t cls, double dist_mm, double heading_deg, double radius_mm)
 {
-    rb_object_t *o = &snap.obj[snap.count++];
-    o->cls = cls;
-    o->distance = MM(dist_mm);
-    o->heading = MM(heading_deg);
-    o->radius = MM(radius_mm);
+    snapshot_add(&snap, cls, dist_mm, heading_deg, radius_mm);
 }
 
 /* index of the map cell of `cls` made of exactly these mfs */

@@ -368,11 +368,13 @@ static void test_environment_stale_stops_comes_back_with_jump(void **state)
     assert_true(b->app.cnt.stale > 0u);
     int qs = check_frames_after_fault(b, 0);
     assert_int_equal(qs, 2);
-    /* wheels zero once the last snapshot is older than 100 ms, stop once the
-     * master has had no fresh step for 100 ms more */
-    assert_true(b->zero_ms >= 90 && b->zero_ms <= 110); /* the last snapshot is 0..10 ms older than the mark */
-    assert_true(b->stop_ms >= 0 && periods(b->stop_ms) <= 22);
-    assert_true(b->app.master.fault_ms - b->t_mark >= 180u && b->app.master.fault_ms - b->t_mark <= 201u);
+    /* wheels zero once the last snapshot is older than 100 ms, and the
+     * master latches the stale fault on the same clock: env_timeout_ms after
+     * the last snapshot arrived (0..10 ms before the mark), at a period
+     * boundary, then stops the drives within two periods */
+    assert_true(b->zero_ms >= 90 && b->zero_ms <= 110);
+    assert_true(b->app.master.fault_ms - b->t_mark >= 90u && b->app.master.fault_ms - b->t_mark <= 111u);
+    assert_true(b->stop_ms >= 0 && periods(b->stop_ms) <= 13);
     report("environment stops", b, qs);
     /* it comes back with a jump in its sequence numbers and in time: the
      * link accepts it (the old one went stale) but nothing moves */

@@ -12,6 +12,8 @@ seeds=tests/fuzz/corpus/$h
 work=$dir/work/$h
 art=$dir/artifacts/$h/
 log=$dir/log-$h.txt
+# artifacts are this run's findings only: old ones were reported by the run that made them
+rm -rf "$art"
 mkdir -p "$work" "$art"
 if [ "$jobs" -gt 1 ]; then
     extra="-fork=$jobs"

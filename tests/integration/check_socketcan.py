@@ -8,13 +8,17 @@ jitter) are printed and written to build/socketcan/figures.json."""
 import json
 import os
 import statistics
+import struct
 import sys
+import xml.etree.ElementTree as ET
 
 import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "..", "replay"))
 import canlog  # noqa: E402
+import robot_xml  # noqa: E402
 
 RES = os.environ.get("ROBUTT_SC_RESULTS", "")
 NODES = (1, 2, 3)
@@ -97,12 +101,15 @@ class TestSimulatedDrivesAgainstStandInMaster:
         confirms = [f for f in fr if 0x581 <= f.id <= 0x583 and f.data[0] == 0x60]
         assert len(confirms) == 3 * 3 - 1
 
-    def test_one_tpdo_per_node_per_sync_in_steady_state(self):
-        win = per_sync_windows(load("selftest.log"))
-        assert len(win) >= 50
-        for w in win[-20:]:
-            assert sorted(f.id for f in w if 0x181 <= f.id <= 0x183) == [0x181, 0x182, 0x183]
-            assert sorted(f.id for f in w if 0x201 <= f.id <= 0x203) == [0x201, 0x202, 0x203]
+    def test_one_tpdo_and_one_rpdo_per_node_per_sync(self):
+        # counted, not timed: under TCG an answer may land after the next SYNC
+        fr = load("selftest.log")
+        start = max(i for i, f in enumerate(fr) if f.id == 0 and f.data[:1] == b"\x01")
+        syncs = sum(1 for f in fr[start:] if f.id == 0x080)
+        assert syncs >= 50
+        for n in NODES:
+            assert sum(1 for f in fr[start:] if f.id == 0x180 + n) == syncs, f"node {n}: TPDO1 count"
+            assert sum(1 for f in fr[start:] if f.id == 0x200 + n) == syncs, f"node {n}: RPDO1 count"
 
     def test_drives_decoded_the_targets(self):
         with open(res("selftest-setpoints.jsonl")) as f:
@@ -128,6 +135,9 @@ def test_figures():
             figs[name + "_frames"] = len(fr)
             figs[name + "_frames_per_s"] = round(len(fr) / span, 1) if span > 0 else None
         figs[name + "_sync_period"] = sync_stats(fr)
+    if os.path.exists(res("robutt-attempts")):
+        with open(res("robutt-attempts")) as f:
+            figs["robutt_attempts"] = [line.strip() for line in f if line.strip()]
     out = os.path.join(os.path.dirname(RES), "figures.json")
     with open(out, "w") as f:
         json.dump(figs, f, indent=1, sort_keys=True)
@@ -137,13 +147,45 @@ def test_figures():
 
 # ---- Robutt's master (build/host/robutt-sim) ------------------------------------
 
-KILLED = 1
-KILL_DETECT_PERIODS = int(os.environ.get("ROBUTT_SC_DETECT_PERIODS", "3"))
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+ROBOT = robot_xml.load_robot(os.path.join(ROOT, os.environ.get("KB", "knowledge/marmot"), "robot.xml"))
+PERIOD_MS = ROBOT.timing["control_period"]
+KILLED = ROBOT.node_ids[0]
+OTHERS = ROBOT.node_ids[1:]
+CMD = {1: 0x2F, 2: 0x2B, 4: 0x23}          # expedited download of 1 / 2 / 4 bytes
+QUICK_STOP, ENABLE_OP = 0x0002, 0x000F
+STEADY_PERIODS = 20                        # the last periods before the kill
 
 
 def rpdo(f):
-    import struct
     return struct.unpack("<Hi", f.data[:6])
+
+
+def crisp_outputs():
+    """(speed, phy, jog) of every step robutt-sim wrote with --out."""
+    out = []
+    d = res("robutt-out")
+    for name in sorted(os.listdir(d)):
+        root = ET.parse(os.path.join(d, name)).getroot()
+        out.append(tuple(float(root.findtext(k)) for k in ("speed", "phy", "jog")))
+    return out
+
+
+def sync_indices(fr):
+    """Each frame's period: the index of the next SYNC (for a SYNC, its own).
+    The master sends a period's three RPDOs right before that period's SYNC,
+    and reads what the drives sent at the next SYNC."""
+    idx, k = [], 0
+    for f in fr:
+        idx.append(k)
+        if f.id == 0x080:
+            k += 1
+    return idx
+
+
+def squeeze(seq):
+    """Drop immediate repeats (an SDO request retried after a timeout)."""
+    return [x for i, x in enumerate(seq) if i == 0 or x != seq[i - 1]]
 
 
 class TestRobuttMaster:
@@ -154,7 +196,10 @@ class TestRobuttMaster:
             pytest.fail("build/host/robutt-sim is not built (make host): the Robutt checks cannot run")
         with open(res("robutt-sim.err")) as f:
             err = f.read()
-        assert ph["robutt-run"] == "0", f"robutt-run phase rc {ph['robutt-run']}; robutt-sim stderr:\n{err}"
+        with open(res("robutt-attempts")) as f:
+            attempts = f.read()
+        assert ph["robutt-run"] == "0", (f"robutt-run phase rc {ph['robutt-run']}; attempts (k ok simrc ...):\n"
+                                         f"{attempts}robutt-sim stderr:\n{err}")
 
     def frames(self):
         if phases().get("robutt-run") != "0":
@@ -162,60 +207,97 @@ class TestRobuttMaster:
         return load("robutt.log")
 
     def test_boot_sequence_completes_for_every_drive(self):
+        """NMT reset node, boot-up, robot.xml's start-up SDO list in order
+        (each confirmed), NMT start, then the CiA 402 enable sequence
+        0x0006, 0x0007, 0x000F up to operation enabled."""
         fr = self.frames()
-        for n in NODES:
-            i = next((k for k, f in enumerate(fr) if f.id == 0 and len(f.data) == 2
-                      and f.data[0] in (0x81, 0x82) and f.data[1] in (0, n)), None)
-            assert i is not None, f"no NMT reset of node {n}"
+        for n in ROBOT.node_ids:
+            i = next((k for k, f in enumerate(fr) if f.id == 0 and f.data == bytes([0x81, n])), None)
+            assert i is not None, f"no NMT reset node {n}"
             b = next((k for k in range(i, len(fr)) if fr[k].id == 0x700 + n and fr[k].data == b"\0"), None)
             assert b is not None, f"node {n} never booted after its reset"
-            start = next((k for k in range(b, len(fr)) if fr[k].id == 0 and fr[k].data[0] == 0x01
-                          and fr[k].data[1] in (0, n)), None)
+            start = next((k for k in range(b, len(fr)) if fr[k].id == 0 and fr[k].data == bytes([0x01, n])), None)
             assert start is not None, f"node {n} was never started"
-            reqs = [f for f in fr[b:start] if f.id == 0x600 + n]
-            answers = [f for f in fr[b:start] if f.id == 0x580 + n]
-            assert reqs, f"node {n}: no start-up SDO"
-            assert [a.data[0] for a in answers] == [0x60] * len(reqs), f"node {n}: SDO not all confirmed"
-            assert [r.data[1:4] for r in reqs] == [a.data[1:4] for a in answers]
-            enabled = [f for f in fr[start:] if f.id == 0x180 + n and f.data[0] & 0x6F == 0x27]
-            assert enabled, f"node {n} never reached operation enabled"
+            reqs = squeeze([f.data for f in fr[b:start] if f.id == 0x600 + n])
+            want = [bytes([CMD[e.size], e.index & 0xFF, e.index >> 8, e.sub]) + struct.pack("<I", e.value)
+                    for e in ROBOT.startup_sdos(n)]
+            assert [r.hex() for r in reqs] == [w.hex() for w in want], f"node {n}: start-up SDOs"
+            answers = squeeze([f.data for f in fr[b:start + 1] if f.id == 0x580 + n])
+            assert [a.hex() for a in answers] == [(b"\x60" + w[1:4] + bytes(4)).hex() for w in want]
+            cws = []
+            for f in fr[start:]:
+                if f.id == 0x200 + n and (not cws or cws[-1] != rpdo(f)[0]):
+                    cws.append(rpdo(f)[0])
+                if f.id == 0x180 + n and f.data[0] & 0x6F == 0x27:
+                    break
+            else:
+                pytest.fail(f"node {n} never reached operation enabled")
+            assert cws == [0x0000, 0x0006, 0x0007, 0x000F] or cws == [0x0006, 0x0007, 0x000F], \
+                f"node {n}: controlwords {[hex(c) for c in cws]}"
 
-    def run_windows(self):
+    def run_frames(self):
+        """From the first SYNC after all three report operation enabled to
+        node 1's last frame (the kill)."""
         fr = self.frames()
         last1 = max(f.t for f in fr if canlog.is_drive_frame(f, {KILLED}))
         first_all = max(min(f.t for f in fr if f.id == 0x180 + n and f.data[0] & 0x6F == 0x27)
-                        for n in NODES)
-        return [w for w in per_sync_windows([f for f in fr if first_all < f.t <= last1])]
+                        for n in ROBOT.node_ids)
+        return [f for f in fr if first_all < f.t <= last1]
 
-    def test_one_sync_and_three_rpdos_per_period_in_run(self):
-        win = self.run_windows()
-        assert len(win) >= 20
-        for w in win[1:-1]:
-            assert sorted(f.id for f in w if 0x200 < f.id < 0x280) == [0x201, 0x202, 0x203], \
+    def test_one_sync_and_three_rpdos_per_control_period(self):
+        win = per_sync_windows(self.run_frames())
+        assert len(win) >= 100
+        for w in win:
+            assert sorted(f.id for f in w if 0x200 < f.id < 0x280) == [0x200 + n for n in ROBOT.node_ids], \
                 [canlog.describe(f) for f in w]
+        st = sync_stats([f for f in self.run_frames() if f.id == 0x080])
+        assert abs(st["mean_ms"] - PERIOD_MS) < 0.05 * PERIOD_MS, f"SYNC period {st} vs {PERIOD_MS} ms"
 
-    def test_steady_state_setpoints_are_constant_and_moving(self):
-        win = self.run_windows()[-12:-2]
-        per = {n: {rpdo(f) for w in win for f in w if f.id == 0x200 + n} for n in NODES}
-        for n in NODES:
+    def test_steady_state_setpoints_match_the_kinematics_of_the_crisp_outputs(self):
+        fr = self.run_frames()
+        steady = per_sync_windows(fr)[-STEADY_PERIODS:]
+        per = {n: {rpdo(f) for w in steady for f in w if f.id == 0x200 + n} for n in ROBOT.node_ids}
+        for n in ROBOT.node_ids:
             assert len(per[n]) == 1, f"node {n}: setpoints not steady: {sorted(per[n])}"
-            cw, v = next(iter(per[n]))
-            assert cw == 0x000F
-        assert any(next(iter(per[n]))[1] != 0 for n in NODES), "the robot does not move"
+            assert next(iter(per[n]))[0] == ENABLE_OP
+        crisp = set(crisp_outputs())
+        assert len(crisp) == 1, f"the recording's crisp outputs are not constant: {sorted(crisp)}"
+        speed, phy, jog = next(iter(crisp))
+        want = robot_xml.wheel_velocities(ROBOT, speed, phy, jog)
+        got = [next(iter(per[n]))[1] for n in ROBOT.node_ids]
+        assert any(v != 0 for v in got), "the robot does not move"
+        for n, g, w in zip(ROBOT.node_ids, got, want):
+            assert abs(g - w) <= 1.0, (f"node {n}: RPDO target velocity {g}, kinematics of speed {speed} "
+                                       f"phy {phy} jog {jog} give {w:.2f}")
 
     def test_killing_one_drive_stops_the_other_two_within_two_periods(self):
+        """Detection, on the master's clock: it reads the bus once per period,
+        right before it sends the SYNC, so node 1's last TPDO1 (heartbeat) is
+        seen at the next SYNC, and the loss is detected at the first SYNC
+        more than pdo_timeout (heartbeat drive_timeout) after that. By then
+        plus two periods both other drives must have velocity 0, with quick
+        stop (0x0002) from the next period on, and never move again."""
         fr = self.frames()
-        st = sync_stats(fr)
-        period = st["mean_ms"] * 1e-3
-        t_kill = max(f.t for f in fr if canlog.is_drive_frame(f, {KILLED}))
-        bound = t_kill + (KILL_DETECT_PERIODS + 2) * period
-        for n in set(NODES) - {KILLED}:
-            zero = next((f for f in fr if f.t > t_kill and f.id == 0x200 + n and rpdo(f)[1] == 0), None)
+        idx = sync_indices(fr)
+        sync_at = [k for k, f in enumerate(fr) if f.id == 0x080]
+
+        def seen(cob):
+            last = max(k for k, f in enumerate(fr) if f.id == cob)
+            return idx[last]            # index of the first SYNC after it
+
+        tp, hb = ROBOT.canopen["pdo_timeout"], ROBOT.canopen["drive_timeout"]
+        detect = min(seen(0x180 + KILLED) + tp // PERIOD_MS + 1, seen(0x700 + KILLED) + hb // PERIOD_MS + 1)
+        assert detect < len(sync_at), "the capture ends before the loss could be detected"
+        for n in OTHERS:
+            zero = next((k for k, f in enumerate(fr) if f.id == 0x200 + n and idx[k] > seen(0x180 + KILLED)
+                         and rpdo(f)[1] == 0), None)
             assert zero is not None, f"node {n} never got velocity 0 after node {KILLED} died"
-            assert zero.t <= bound, (f"node {n}: velocity 0 only {(zero.t - t_kill) * 1e3:.1f} ms after "
-                                     f"node {KILLED}'s last frame (bound {(bound - t_kill) * 1e3:.1f} ms)")
-            later = [rpdo(f) for f in fr if f.t > zero.t and f.id == 0x200 + n]
-            assert all(v == 0 for _, v in later), f"node {n} was set moving again"
+            late = idx[zero] - detect
+            assert late <= 2, (f"node {n}: velocity 0 in period {idx[zero]}, {late} periods after detection "
+                               f"(period {detect}: pdo_timeout {tp} ms, drive_timeout {hb} ms)")
+            later = [rpdo(f) for k, f in enumerate(fr) if k > zero and f.id == 0x200 + n]
+            assert later and all(v == 0 for _, v in later), f"node {n} was set moving again"
+            assert all(cw == QUICK_STOP for cw, _ in later[1:]), f"node {n}: no quick stop after the zero"
 
     def test_canplayer_replay_decodes_the_same_setpoints(self):
         assert phases().get("robutt-replay") == "0"
@@ -223,11 +305,14 @@ class TestRobuttMaster:
         def seq(path, node):
             with open(path) as f:
                 return [(s["controlword"], s["target"]) for s in map(json.loads, f) if s["node"] == node]
-        for n in NODES:
-            live = seq(res(f"robutt-n{n}-setpoints.jsonl"), n)
+        live = {KILLED: seq(res("robutt-n1-setpoints.jsonl"), KILLED)}
+        for n in OTHERS:
+            live[n] = seq(res("robutt-n23-setpoints.jsonl"), n)
+        for n in ROBOT.node_ids:
             again = seq(res("robutt-replay-setpoints.jsonl"), n)
-            assert live, f"node {n} decoded nothing live"
-            if n == KILLED:
-                assert again[:len(live)] == live
+            assert len(live[n]) >= 100, f"node {n} decoded only {len(live[n])} setpoints live"
+            assert any(v != 0 for _, v in live[n])
+            if n == KILLED:     # killed: its last lines may not have reached the file
+                assert again[:len(live[n])] == live[n]
             else:
-                assert again == live, f"node {n}: replayed setpoints differ from the live ones"
+                assert again == live[n], f"node {n}: replayed setpoints differ from the live ones"

@@ -2,9 +2,10 @@
 # run-suite.sh - the whole SocketCAN suite: fetch/unpack Debian's kernel
 # (cached in build/vm/), build the initramfs when stale, boot the guest
 # once (guest/suite.sh), then make the assertions on its results with
-# pytest (test_socketcan.py). Run from the repository root; `make
+# pytest (check_socketcan.py). Run from the repository root; `make
 # test-socketcan` calls it. Env: BUILD (build), PY (.venv/bin/python),
-# VM_TIMEOUT (seconds, default 240), VM_BOOT_TIMEOUT (default 60).
+# VM_TIMEOUT (seconds, default 170), VM_BOOT_TIMEOUT (default 60),
+# VM_NICE (qemu's nice value when run as root, default -10).
 set -eu
 me=tests/integration/run-suite.sh
 ROOT=$(pwd)
@@ -34,7 +35,7 @@ rc=0
 "$PY" tests/integration/run_vm.py --kernel "$kdir/boot/vmlinuz-$kver" --initrd "$initrd" \
     --kmods "$kdir/lib/modules/$kver" --results "$RES" \
     --script "$ROOT/tests/integration/guest/suite.sh" --quiet \
-    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-240}" || rc=$?
+    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" || rc=$?
 if [ "$rc" != 0 ]; then
     echo "$me:$LINENO: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
     tail -n 30 "$RES/console.log" >&2 || true
@@ -42,7 +43,8 @@ if [ "$rc" != 0 ]; then
 fi
 prc=0
 ROBUTT_SC_RESULTS=$RES "$PY" -m pytest -q -p no:cacheprovider \
-    tests/integration/test_sim_drives.py tests/integration/check_socketcan.py || prc=$?
+    tests/integration/test_sim_drives.py tests/integration/test_robot_xml.py \
+    tests/integration/check_socketcan.py || prc=$?
 [ -f "$BUILD/socketcan/figures.json" ] && echo "test-socketcan figures: $(tr -d '\n' < "$BUILD/socketcan/figures.json")"
 echo "test-socketcan: wall time $(echo "$(date +%s.%N) $T0" | awk '{ printf "%.1f", $1 - $2 }') s (figures: $BUILD/socketcan/figures.json)"
 exit "$prc"

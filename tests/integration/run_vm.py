@@ -58,6 +58,7 @@ def main():
     p.add_argument("--qemu", default="qemu-system-x86_64")
     p.add_argument("--mem", default="512M")
     p.add_argument("--cpu", default="max", help="qemu -cpu model")
+    p.add_argument("--nice", type=int, default=0, help="negative: raise qemu's priority (root only)")
     p.add_argument("--boot-timeout", type=float, default=60.0)
     p.add_argument("--timeout", type=float, default=240.0)
     p.add_argument("--quiet", action="store_true", help="do not echo the console")
@@ -77,8 +78,12 @@ def main():
 
     t0 = time.monotonic()
     try:
+        # a higher priority for qemu (root only) keeps the guest's clock-driven
+        # CANopen traffic steadier when the host is busy
+        nice = a.nice if a.nice < 0 and os.geteuid() == 0 else 0
         proc = subprocess.Popen(qemu_command(a), stdin=subprocess.DEVNULL,
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                preexec_fn=(lambda: os.nice(nice)) if nice else None)
     except OSError as e:
         err(sys._getframe().f_lineno, f"cannot start {a.qemu}: {e}")
         return 2

@@ -131,6 +131,8 @@ class Drive:
         self.latency = cfg.latency_us * 1e-6 + node * 20e-6 if cfg.latency_us >= 0 else 0.0
         self.dead = False
         self.off = False          # not switched on yet (power_on)
+        self._cons = None         # consumers() cache
+        self._lines = 0           # setpoint lines since the last flush
         self.nmt = NMT_INIT
         self.od = od_defaults(node)
         self.state = NOT_READY
@@ -188,6 +190,7 @@ class Drive:
     def _reset(self, t, node_reset):
         if node_reset:
             self.od = od_defaults(self.node)
+            self._cons = None
             self.state = NOT_READY
             self.target = self.velocity = 0
             self.fault_code, self.warning = 0, False
@@ -195,6 +198,7 @@ class Drive:
             for k, v in od_defaults(self.node).items():
                 if k[0] < 0x2000:
                     self.od[k] = v
+            self._cons = None
         self.hb_seen = {}
         self.syncs = 0
         self.nmt = NMT_INIT
@@ -202,14 +206,23 @@ class Drive:
         self.rpdo = None
         self.boot_due = t + self.cfg.reset_ms * 1e-3
 
+    def consumers(self):
+        """[(producer, seconds)] of the active 0x1016 entries, cached: the
+        event loop asks on every frame (a cost that counts under TCG)."""
+        if self._cons is None:
+            self._cons = [((e >> 16) & 0x7F, (e & 0xFFFF) * 1e-3)
+                          for e in (self.od[(0x1016, k)][1] for k in range(1, 5)) if e & 0xFFFF]
+        return self._cons
+
     def next_deadline(self):
+        if self.dead:
+            return None
         ds = [d for d in (self.boot_due, self.hb_due) if d is not None]
-        for k in range(1, 5):
-            e = self.od[(0x1016, k)][1]
-            last = self.hb_seen.get((e >> 16) & 0x7F)
-            if e & 0xFFFF and last is not None:
-                ds.append(last + (e & 0xFFFF) * 1e-3 + 1e-6)
-        return min(ds) if ds and not self.dead else None
+        for prod, sec in self.consumers():
+            last = self.hb_seen.get(prod)
+            if last is not None:
+                ds.append(last + sec + 1e-6)
+        return min(ds) if ds else None
 
     def on_time(self, t):
         out = []
@@ -348,11 +361,15 @@ class Drive:
         self.od[(0x60FF, 0)][1] = tv & 0xFFFFFFFF
         state = canlog.cia402_state(self.statusword())
         if self.cfg.stream is not None:
-            # socketcan: one JSON line at a time (survives kill -9), the keys
-            # of json.dumps(sort_keys=True), without its cost under TCG
+            # socketcan: JSON lines written as they come (a kill -9 loses at
+            # most the unflushed last ones), the keys of
+            # json.dumps(sort_keys=True), without its cost under TCG
             self.cfg.stream.write('{"controlword": %d, "node": %d, "state": "%s", "t": %.6f, "target": %d}\n'
                                   % (cw, self.node, state, t, tv))
-            self.cfg.stream.flush()
+            self._lines += 1
+            if self._lines >= 10:         # a kill -9 loses at most the last 10
+                self.cfg.stream.flush()
+                self._lines = 0
         else:
             self.setpoints.append({"t": round(t, 6), "node": self.node, "controlword": cw,
                                    "target": tv, "state": state})
@@ -360,18 +377,15 @@ class Drive:
 
     # -- heartbeat consumer (0x1016): a lost producer is a fault, EMCY 0x8130
     def _consume_heartbeat(self, t, producer):
-        for k in range(1, 5):
-            e = self.od[(0x1016, k)][1]
-            if (e >> 16) & 0x7F == producer and e & 0xFFFF:
+        for prod, _ in self.consumers():
+            if prod == producer:
                 self.hb_seen[producer] = t
 
     def _check_consumers(self, t):
         out = []
-        for k in range(1, 5):
-            e = self.od[(0x1016, k)][1]
-            prod, ms = (e >> 16) & 0x7F, e & 0xFFFF
+        for prod, sec in self.consumers():
             last = self.hb_seen.get(prod)
-            if ms and last is not None and t - last > ms * 1e-3:
+            if last is not None and t - last > sec:
                 del self.hb_seen[prod]        # one event per loss
                 out += self.fault(t, 0x8130)
         return out
@@ -457,6 +471,8 @@ class Drive:
             if idx == 0x6060 and val not in (0, 3):
                 return abort(0x06090030)              # only profile velocity
             obj[1] = val
+            if idx == 0x1016:
+                self._cons = None
             if idx == 0x6040:
                 self.extra += self.controlword(t, val)
             if idx == 0x60FF:

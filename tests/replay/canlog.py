@@ -159,7 +159,7 @@ def describe(fr: Frame) -> str:
         if len(d) != 2:
             return f"NMT with bad length {len(d)}"
         who = "all nodes" if d[1] == 0 else f"node {d[1]}"
-        return f"NMT {NMT_CS.get(d[0], f'command 0x{d[0]:02X}')} {who}"
+        return f"NMT {NMT_CS.get(d[0], f'command 0x{d[0]:02X}')}: {who}"
     if cid == 0x080:
         return "SYNC" + (f" counter {d[0]}" if d else "")
     if fn == 0x080 and node:

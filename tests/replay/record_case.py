@@ -38,7 +38,7 @@ import compare  # noqa: E402
 
 ME = "tests/replay/record_case.py"
 SIM_DRIVES = os.path.join(HERE, "..", "integration", "sim_drives.py")
-DEFAULT_ENV = os.path.join(HERE, "envs", "target-ahead.xml")
+DEFAULT_ENV = os.path.join(HERE, "envs", "target-near.xml")
 
 
 def die(msg, code=2):
@@ -104,7 +104,7 @@ def main(argv=None):
     p.add_argument("--description", default="")
     p.add_argument("--sim", default="build/host/robutt-sim")
     p.add_argument("--cases", default=os.path.join(HERE, "cases"))
-    p.add_argument("--max-iter", type=int, default=40)
+    p.add_argument("--max-iter", type=int, default=400)
     p.add_argument("--force", action="store_true", help="overwrite an existing case")
     a = p.parse_args(argv)
     if not a.name.replace("-", "").replace("_", "").isalnum():
@@ -139,7 +139,10 @@ def main(argv=None):
         shutil.copyfile(a.env, os.path.join(tmp_case, env_name))
         shutil.copyfile(drives, os.path.join(tmp_case, "drives.log"))
         canlog.write_log(os.path.join(tmp_case, "expected.log"), exp, "can0")
-        merged = sorted(exp + canlog.read_log(drives), key=lambda f: f.t)
+        # equal time stamps: the drive's frame first (the master answers a
+        # frame in the millisecond it reads it; a drive never does)
+        merged = sorted(exp + canlog.read_log(drives),
+                        key=lambda f: (f.t, 0 if canlog.is_drive_frame(f, nodes) else 1))
         with open(os.path.join(tmp_case, "expected.txt"), "w") as f:
             f.write(f"# {a.name}: master (M) and drives (D) in time order, decoded\n")
             t0 = merged[0].t if merged else 0.0

@@ -15,6 +15,10 @@ import canlog  # noqa: E402
 import compare  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
+import robot_xml  # noqa: E402
+
+PERIOD_MS = robot_xml.load_robot(os.path.join(ROOT, "knowledge", "marmot", "robot.xml")).timing["control_period"]
 BUILD = os.path.join(ROOT, os.environ.get("ROBUTT_BUILD", "build"))
 SIM = os.path.join(BUILD, "host", "robutt-sim")
 CASES = os.path.join(HERE, "cases")
@@ -38,8 +42,9 @@ def test_parse_rejects_fd_odd_hex_and_big_ids():
 
 
 @pytest.mark.parametrize("frame,words", [
-    ("000#0102", "NMT start node 2"),
-    ("000#8200", "NMT reset communication all nodes"),
+    ("000#0102", "NMT start: node 2"),
+    ("000#8101", "NMT reset node: node 1"),
+    ("000#8200", "NMT reset communication: all nodes"),
     ("080#", "SYNC"),
     ("083#1023010000000000", "EMCY node 3: error 0x2310 (continuous over-current), register 0x01, vendor 0000000000"),
     ("182#2706F4FFFFFF", "TPDO1 node 2: statusword 0x0627 (operation enabled), velocity actual -12"),
@@ -153,7 +158,7 @@ def test_case_replays_frame_for_frame(name, tmp_path):
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert os.path.exists(master), f"robutt-sim wrote no CAN log (exit {r.returncode}): {r.stderr}"
     nodes = ",".join(map(str, case["nodes"]))
-    period = case.get("period_ms") or case.get("robot_period_ms", 20)
+    period = PERIOD_MS          # time within one control period (robot.xml)
     rc = compare.main([os.path.join(d, case["expected"]), master, "--only", f"master:{nodes}",
                        "--period-ms", str(period)])
     assert rc == 0, f"{name}: replayed master differs from expected.log (see above)"

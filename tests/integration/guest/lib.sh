@@ -33,12 +33,18 @@ start_capture() {
     sleep 0.2
 }
 
-# start_drives NAME ARGS...: the simulated drives in the background.
+# start_drives NAME ARGS...: the simulated drives in the background; their
+# decoded setpoints go to the guest's tmpfs (keep_setpoints copies them).
 start_drives() {
     name=$1; shift
     rm -f "/tmp/$name.ready"
     "$PY" "$HERE/sim_drives.py" --can vcan0 --ready-file "/tmp/$name.ready" \
-        --setpoints "$RESULTS/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
+        --setpoints "/tmp/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
     DRIVES_PID=$!
-    wait_file "/tmp/$name.ready" 20
+    wait_file "/tmp/$name.ready" 30
+}
+
+# keep_setpoints NAME: copy the decoded setpoints to the results share.
+keep_setpoints() {
+    cp "/tmp/$1-setpoints.jsonl" "$RESULTS/$1-setpoints.jsonl" 2>/dev/null
 }

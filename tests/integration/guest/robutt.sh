@@ -16,9 +16,10 @@
 # off, so that TCG's translations are reused; sim_drives.py runs its own code
 # path off the bus), and everything is written to the guest's tmpfs and
 # copied to the results share at the end. When the master stops *before* the
-# kill (a stall of the emulated CPU made it miss TPDOs), the attempt is
-# recorded in robutt-attempts and the run is made again, at most
-# ROBUTT_SC_ATTEMPTS times; check_socketcan.py reports every attempt.
+# kill (start-up or run: a stall of the emulated CPU made it miss TPDOs or a
+# heartbeat), the attempt is recorded in robutt-attempts with robutt-sim's
+# reason and the run is made again, at most ROBUTT_SC_ATTEMPTS times; the
+# checks run on the last attempt and figures.json lists every attempt.
 SIM=$ROBUTT_SIM
 ENV_XML=$ROBUTT_ROOT/tests/replay/envs/target-ahead.xml
 RUN_PERIODS=${ROBUTT_SC_RUN_PERIODS:-150}
@@ -67,7 +68,7 @@ else
             n=$((n + 1))
             if grep -qE ' 20[123]#0200' /tmp/rs/bus.log; then why="master stopped before the kill"; ok=95; break; fi
             [ "$(grep -cE ' 181#37(06|02)' /tmp/rs/bus.log)" -ge "$RUN_PERIODS" ] && break
-            if ! kill -0 "$SIM_PID" 2>/dev/null; then why="robutt-sim ended before the kill"; ok=98; break; fi
+            if ! kill -0 "$SIM_PID" 2>/dev/null; then why="robutt-sim ended before the kill"; ok=95; break; fi
             [ "$n" -gt 200 ] && { why="no steady run within 40 s"; ok=98; break; }
             sleep 0.2
         done

@@ -1,6 +1,6 @@
 # suite.sh - the whole SocketCAN suite in one guest boot (runs as PID 1).
 # Each phase writes its logs to the results share; the host-side pytest
-# (tests/integration/test_socketcan.py) makes the assertions. A phase's
+# (tests/integration/check_socketcan.py) makes the assertions. A phase's
 # exit status is recorded in $RESULTS/phases, one "name rc" a line.
 GUEST=$(dirname "$0")
 . "$GUEST/prelude.sh"
@@ -15,9 +15,10 @@ sleep 0.2
 stop_job "$CAPTURE_PID"
 grep -q " vcan0 123#DEADBEEF\$" "$RESULTS/smoke.log"; phase smoke $?
 
-# 2. the simulated drives against the stand-in master (SDO abort on node 2)
+# 2. the simulated drives (on python-can here) against the stand-in master
+#    (SDO abort on node 2)
 start_capture selftest
-if start_drives selftest --nodes 1,2,3 --abort 2:6083:00:06090030; then
+if start_drives selftest --python-can --nodes 1,2,3 --abort 2:6083:00:06090030; then
     "$PY" "$HERE/fixtures/mini_master.py" --can vcan0 --expect-abort 2:6083 \
         > "$RESULTS/selftest-master.out" 2>&1
     rc=$?
@@ -27,6 +28,7 @@ fi
 sleep 0.1
 stop_job "$DRIVES_PID"
 stop_job "$CAPTURE_PID"
+keep_setpoints selftest
 phase selftest $rc
 
 # 3. Robutt's master (when built): see robutt.sh
