@@ -81,6 +81,7 @@ class Evaluator:
     def __init__(self, kb: KnowledgeBase):
         self.kb = kb
         self.var = {v.name: v for v in kb.inputs}
+        self._cells = {}
 
     def degrees(self, objs):
         """Per object: {(var, set): degree}."""
@@ -96,9 +97,14 @@ class Evaluator:
         return out
 
     def cell(self, cls, preds, degs):
-        vals = [tnorm(self.kb.tnorm, [dg[(p.var, p.set)] for p in preds])
-                for c, dg in degs if c == cls]
-        return tconorm(self.kb.tconorm, vals) if vals else 0.0
+        # the same cell is read by many rules: compute it once per evaluation
+        key = (cls, tuple(sorted((p.var, p.set) for p in preds)))
+        memo = self._cells
+        if key not in memo:
+            vals = [tnorm(self.kb.tnorm, [dg[(p.var, p.set)] for p in preds])
+                    for c, dg in degs if c == cls]
+            memo[key] = tconorm(self.kb.tconorm, vals) if vals else 0.0
+        return memo[key]
 
     def ante(self, node, degs, tn, tc):
         if node is None:
@@ -115,6 +121,7 @@ class Evaluator:
 
     def evaluate(self, objs, prev_active=None) -> Result:
         kb = self.kb
+        self._cells = {}
         degs = self.degrees(objs)
         near = False
         act, active, des = {}, {}, {}

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """sim_drives.py - simulated CiA 402 drives in profile velocity mode, for
-testing Robutt's CANopen master on a real bus (SocketCAN, via python-can)
-or on candump -L logs (no kernel needed).
+testing Robutt's CANopen master on a real bus (SocketCAN: socket.AF_CAN, or
+python-can with --python-can) or on candump -L logs (no kernel needed).
 
 This is a separate, independent drive model: it shares no code with
 Robutt's built-in drive model (host_sim/), so that the two can catch each

@@ -99,6 +99,7 @@ def main(argv=None):
     src.add_argument("--simulate", help="sim_drives.py options (quoted), e.g. \"--late 2@300\"")
     p.add_argument("--env", default=DEFAULT_ENV, help="environment recording or scenario for robutt-sim")
     p.add_argument("--nodes", default="1,2,3")
+    p.add_argument("--master-id", type=int, default=127, help="the master's node id (its boot-up starts the clock)")
     p.add_argument("--period-ms", type=int, default=0, help="robutt-sim --period-ms (0: robot.xml's)")
     p.add_argument("--sim-arg", action="append", default=[], help="extra robutt-sim argument")
     p.add_argument("--description", default="")
@@ -123,6 +124,12 @@ def main(argv=None):
                 bus = canlog.read_log(a.log)
             except (OSError, canlog.LogError) as e:
                 die(str(e))
+            # robutt-sim's clock starts at its power-on: rebase the recording
+            # to the master's boot-up (else the first frame) and leave out
+            # what came before it (drives that were on already)
+            boot = next((f.t for f in bus if f.id == 0x700 + a.master_id and f.data == b"\0"), None)
+            t0 = boot if boot is not None else (bus[0].t if bus else 0.0)
+            bus = [f._replace(t=round(f.t - t0, 6)) for f in bus if f.t >= t0]
             drives = os.path.join(work, "drives.log")
             canlog.write_log(drives, [f for f in bus if canlog.is_drive_frame(f, nodes)], "can0")
             drive_args = []
