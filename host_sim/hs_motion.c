@@ -163,6 +163,21 @@ static void pace(hs_motion_t *m)
         due.tv_sec++;
         due.tv_nsec -= 1000000000L;
     }
+    /* Fallen behind the wall by more than a control period (the process
+     * was not scheduled): re-anchor the simulated clock instead of running
+     * the missed periods back to back, which would put SYNCs a fraction of
+     * a millisecond apart on the bus and starve the drives. */
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    long long behind_ns = (long long)(now.tv_sec - due.tv_sec) * 1000000000LL + (now.tv_nsec - due.tv_nsec);
+    long long period_ns = (long long)(m->robot->control_period_ms ? m->robot->control_period_ms : 1u) * 1000000LL;
+    if (behind_ns > period_ns) {
+        long long shift = start.tv_nsec + behind_ns;
+        start.tv_sec += (time_t)(shift / 1000000000LL);
+        start.tv_nsec = (long)(shift % 1000000000LL);
+        m->reanchored++;
+        return;
+    }
     (void)clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &due, NULL);
 }
 

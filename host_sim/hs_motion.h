@@ -67,6 +67,7 @@ typedef struct {
     rb_status_t last_kin;
     uint32_t startup_ms;
     uint32_t periods;
+    uint32_t reanchored; /* times the SocketCAN pacing fell a period behind and re-anchored */
 } hs_motion_t;
 
 /* Bind everything; nothing sent yet. RB_ERR_IO if the SocketCAN interface
