@@ -142,6 +142,7 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, FILE **can_log)
     }
     cfg.can_log = *can_log;
     cfg.log_rx = o->can_log_rx;
+    cfg.fault_reset_at_ms = o->fault_reset_at_ms;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
         g_node_ids[i] = rb_robot.wheel[i].node_id;
     if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {

@@ -189,7 +189,19 @@ static int at_boundary(const hs_motion_t *m)
 
 static void period_work(hs_motion_t *m)
 {
-    if (m->master.phase == RB_CO_PHASE_RUN) {
+    /* the operator's explicit fault reset (--fault-reset-at): nothing else
+     * ever brings motion back after a fault */
+    if (m->cfg.fault_reset_at_ms != 0u && !m->fault_reset_done && m->now_ms >= m->cfg.fault_reset_at_ms) {
+        m->fault_reset_done = 1u;
+        m->fault_reset_status = rb_co_master_fault_reset(&m->master, m->now_ms);
+    }
+    if (m->master.phase != RB_CO_PHASE_RUN) {
+        /* the drives are stopped: once motion is allowed again it starts
+         * from rest, through the ramp, not at the speed from before */
+        rb_twist_t rest;
+        memset(&rest, 0, sizeof rest);
+        (void)rb_ramp_reset(&m->ramp, &rest);
+    } else {
         rb_twist_t tw;
         uint8_t scaled = 0;
         (void)rb_ramp_step(&m->ramp, &m->target, m->now_ms, &tw);

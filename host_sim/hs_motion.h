@@ -38,6 +38,7 @@ typedef struct {
     const char *can_in;     /* HS_BUS_REPLAY: candump log */
     FILE *can_log;          /* NULL: no log */
     uint8_t log_rx;         /* also log received frames */
+    uint32_t fault_reset_at_ms; /* 0: never; else one explicit fault reset at this master time */
 } hs_motion_cfg_t;
 
 typedef struct {
@@ -68,6 +69,8 @@ typedef struct {
     uint32_t startup_ms;
     uint32_t periods;
     uint32_t reanchored; /* times the SocketCAN pacing fell a period behind and re-anchored */
+    uint8_t fault_reset_done;
+    rb_status_t fault_reset_status; /* what the --fault-reset-at request returned */
 } hs_motion_t;
 
 /* Bind everything; nothing sent yet. RB_ERR_IO if the SocketCAN interface

@@ -25,9 +25,11 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
+            "                  [--fault-reset-at MS]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
-            "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n");
+            "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
+            "                  [--fault-reset-at MS]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -91,6 +93,10 @@ int main(int argc, char **argv)
             o.can_in = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
+        } else if (strcmp(a, "--fault-reset-at") == 0) {
+            NEED_VALUE();
+            if (parse_u32(a, v, 1u, 86400000u, &o.fault_reset_at_ms) != 0)
+                return HS_EXIT_USAGE;
         } else if (!is_run && strcmp(a, "--strict") == 0) {
             o.strict = 1;
         } else if (!is_run && strcmp(a, "--emit-env") == 0) {

@@ -154,6 +154,12 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     if (st == RB_OK) {
         st = rb_kin_limit(app->robot, &tw, NULL);
     }
+    if (st == RB_OK && app->master.phase != (uint8_t)RB_CO_PHASE_RUN) {
+        /* the drives are not running: when they are enabled again, motion
+         * starts from rest through the ramp, not at the speed from before */
+        rb_twist_t rest = { 0, 0, 0 };
+        st = rb_ramp_reset(&app->ramp, &rest);
+    }
     if (st == RB_OK) {
         st = rb_ramp_step(&app->ramp, &tw, now_ms, &tw);
     }
