@@ -14,8 +14,8 @@ PY=${PY:-$ROOT/.venv/bin/python}
 VM=$ROOT/$BUILD/vm
 RES=$ROOT/$BUILD/socketcan/results
 T0=$(date +%s.%N)
-[ -x "$PY" ] || { echo "$me:$LINENO: error: no $PY (make venv)" >&2; exit 2; }
-[ -f tests/integration/guest/suite.sh ] || { echo "$me:$LINENO: error: run me from the repository root" >&2; exit 2; }
+[ -x "$PY" ] || { echo "$me:${LINENO:-0}: error: no $PY (make venv)" >&2; exit 2; }
+[ -f tests/integration/guest/suite.sh ] || { echo "$me:${LINENO:-0}: error: run me from the repository root" >&2; exit 2; }
 
 kver=$(sh tests/integration/vm-kernel.sh "$VM")
 kdir=$VM/kernel
@@ -37,7 +37,7 @@ rc=0
     --script "$ROOT/tests/integration/guest/suite.sh" --quiet \
     --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" || rc=$?
 if [ "$rc" != 0 ]; then
-    echo "$me:$LINENO: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
+    echo "$me:${LINENO:-0}: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
     tail -n 30 "$RES/console.log" >&2 || true
     exit 1
 fi

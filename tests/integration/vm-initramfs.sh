@@ -15,10 +15,10 @@ OUT=${3:?usage: vm-initramfs.sh KDIR KVER OUT}
 MODDIR=$KDIR/lib/modules/$KVER
 BUSYBOX=/bin/busybox
 [ -x "$BUSYBOX" ] && "$BUSYBOX" --list | grep -qx switch_root || {
-    echo "$me:$LINENO: error: $BUSYBOX is not busybox-static with switch_root (apt-get install busybox-static)" >&2
+    echo "$me:${LINENO:-0}: error: $BUSYBOX is not busybox-static with switch_root (apt-get install busybox-static)" >&2
     exit 1
 }
-[ -s "$MODDIR/modules.dep" ] || { echo "$me:$LINENO: error: no $MODDIR/modules.dep (run vm-kernel.sh first)" >&2; exit 1; }
+[ -s "$MODDIR/modules.dep" ] || { echo "$me:${LINENO:-0}: error: no $MODDIR/modules.dep (run vm-kernel.sh first)" >&2; exit 1; }
 
 WANT="virtio_pci 9pnet_virtio 9p overlay can can-raw vcan"
 WORK=$(mktemp -d)

@@ -25,9 +25,9 @@ if [ -z "$pkg" ]; then
     # No apt lists (offline, not root): reuse what the cache holds, if anything.
     if [ -f "$CACHE/kernel.pkg" ]; then
         pkg=$(cat "$CACHE/kernel.pkg")
-        echo "$me:$LINENO: warning: apt-cache cannot name linux-image-amd64's ABI package; reusing cached $pkg" >&2
+        echo "$me:${LINENO:-0}: warning: apt-cache cannot name linux-image-amd64's ABI package; reusing cached $pkg" >&2
     else
-        echo "$me:$LINENO: error: apt-cache cannot name the package behind linux-image-amd64 (run apt-get update as root)" >&2
+        echo "$me:${LINENO:-0}: error: apt-cache cannot name the package behind linux-image-amd64 (run apt-get update as root)" >&2
         exit 1
     fi
 fi
@@ -40,7 +40,7 @@ if [ "$(cat "$CACHE/kernel.pkg" 2>/dev/null || true)" != "$pkg" ] || \
     # apt-get download as root warns that the download is unsandboxed: harmless.
     if ! (cd "$CACHE/dl" && apt-get download -q "$pkg" >/dev/null 2>"$CACHE/dl/apt.err"); then
         cat "$CACHE/dl/apt.err" >&2
-        echo "$me:$LINENO: error: apt-get download $pkg failed" >&2
+        echo "$me:${LINENO:-0}: error: apt-get download $pkg failed" >&2
         exit 1
     fi
     dpkg -x "$CACHE"/dl/*.deb "$CACHE/kernel.tmp"
@@ -50,7 +50,7 @@ if [ "$(cat "$CACHE/kernel.pkg" 2>/dev/null || true)" != "$pkg" ] || \
 fi
 
 kver=$(ls "$CACHE/kernel/lib/modules" | head -n 1)
-[ -n "$kver" ] || { echo "$me:$LINENO: error: no modules in $CACHE/kernel" >&2; exit 1; }
+[ -n "$kver" ] || { echo "$me:${LINENO:-0}: error: no modules in $CACHE/kernel" >&2; exit 1; }
 # Debian runs depmod in postinst, which dpkg -x skips; the host has no kmod.
 [ -s "$CACHE/kernel/lib/modules/$kver/modules.dep" ] || \
     busybox depmod -b "$CACHE/kernel" "$kver"

@@ -37,14 +37,14 @@ start_capture() {
 # decoded setpoints go to the guest's tmpfs (keep_setpoints copies them).
 start_drives() {
     name=$1; shift
-    rm -f "/tmp/$name.ready"
-    "$PY" "$HERE/sim_drives.py" --can vcan0 --ready-file "/tmp/$name.ready" \
-        --setpoints "/tmp/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
+    rm -f "$RBVM_TMP/$name.ready"
+    "$PY" "$HERE/sim_drives.py" --can vcan0 --ready-file "$RBVM_TMP/$name.ready" \
+        --setpoints "$RBVM_TMP/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
     DRIVES_PID=$!
-    wait_file "/tmp/$name.ready" 30
+    wait_file "$RBVM_TMP/$name.ready" 30
 }
 
 # keep_setpoints NAME: copy the decoded setpoints to the results share.
 keep_setpoints() {
-    cp "/tmp/$1-setpoints.jsonl" "$RESULTS/$1-setpoints.jsonl" 2>/dev/null
+    cp "$RBVM_TMP/$1-setpoints.jsonl" "$RESULTS/$1-setpoints.jsonl" 2>/dev/null
 }

@@ -18,7 +18,10 @@ rbvm_finish() {
 mkdir -p /lib/modules && ln -sfn "$RBVM_KMODS" "/lib/modules/$(uname -r)"
 [ -x /sbin/modprobe ] || ln -sf /bin/busybox /sbin/modprobe
 mount -t tmpfs tmpfs /run 2>/dev/null
-mount -t tmpfs tmpfs /tmp 2>/dev/null
+# Scratch space lives under /run, never over /tmp: the project itself may
+# be checked out under /tmp, and a tmpfs there would hide it from the guest.
+export RBVM_TMP=/run/rbvm TMPDIR=/run/rbvm
+mkdir -p "$RBVM_TMP"
 ip link set lo up
 if ! { ip link add dev vcan0 type vcan && ip link set up vcan0; }; then
     echo "RBVM: cannot create vcan0"

@@ -34,30 +34,30 @@ if [ ! -x "$SIM" ]; then
 else
     echo 0 > /proc/sys/kernel/randomize_va_space
     # warm-up: the same binary, the same input, log mode (no bus)
-    "$SIM" replay "$ENV_XML" --out /tmp/warm-out --quiet > /dev/null 2>&1
+    "$SIM" replay "$ENV_XML" --out $RBVM_TMP/warm-out --quiet > /dev/null 2>&1
     echo "$(now) warm-up done" >> "$EV"
     : > "$RESULTS/robutt-attempts"
     ok=96
     k=0
     while [ "$k" -lt "$ATTEMPTS" ]; do
         k=$((k + 1))
-        rm -rf /tmp/rs && mkdir -p /tmp/rs
-        candump -L vcan0 > /tmp/rs/bus.log &
+        rm -rf $RBVM_TMP/rs && mkdir -p $RBVM_TMP/rs
+        candump -L vcan0 > $RBVM_TMP/rs/bus.log &
         CAPTURE_PID=$!
         sleep 0.2
         for g in a b; do
             nodes=1; [ "$g" = b ] && nodes=2,3
-            rm -f "/tmp/$g.ready"
-            chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes "$nodes" --ready-file "/tmp/$g.ready" \
-                --setpoints "/tmp/rs/setpoints-$g.jsonl" 2> "/tmp/rs/drives-$g.err" &
+            rm -f "$RBVM_TMP/$g.ready"
+            chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes "$nodes" --ready-file "$RBVM_TMP/$g.ready" \
+                --setpoints "$RBVM_TMP/rs/setpoints-$g.jsonl" 2> "$RBVM_TMP/rs/drives-$g.err" &
             eval "PID_$g=\$!"
         done
         ok=0
-        wait_file /tmp/a.ready 30 || ok=97
-        wait_file /tmp/b.ready 30 || ok=97
+        wait_file $RBVM_TMP/a.ready 30 || ok=97
+        wait_file $RBVM_TMP/b.ready 30 || ok=97
         echo "$(now) attempt $k: drives ready (ok=$ok)" >> "$EV"
-        chrt -f 50 "$SIM" replay "$ENV_XML" --can vcan0 --can-log /tmp/rs/master.log \
-            --out /tmp/rs/out > /tmp/rs/sim.out 2> /tmp/rs/sim.err &
+        chrt -f 50 "$SIM" replay "$ENV_XML" --can vcan0 --can-log $RBVM_TMP/rs/master.log \
+            --out $RBVM_TMP/rs/out > $RBVM_TMP/rs/sim.out 2> $RBVM_TMP/rs/sim.err &
         SIM_PID=$!
         # bounded wait (40 s) for RUN_PERIODS TPDO1 of node 1 in operation
         # enabled (statusword 0x0637 / 0x0237); a quick stop (controlword
@@ -66,8 +66,8 @@ else
         why=""
         while [ "$ok" = 0 ]; do
             n=$((n + 1))
-            if grep -qE ' 20[123]#0200' /tmp/rs/bus.log; then why="master stopped before the kill"; ok=95; break; fi
-            [ "$(grep -cE ' 181#37(06|02)' /tmp/rs/bus.log)" -ge "$RUN_PERIODS" ] && break
+            if grep -qE ' 20[123]#0200' $RBVM_TMP/rs/bus.log; then why="master stopped before the kill"; ok=95; break; fi
+            [ "$(grep -cE ' 181#37(06|02)' $RBVM_TMP/rs/bus.log)" -ge "$RUN_PERIODS" ] && break
             if ! kill -0 "$SIM_PID" 2>/dev/null; then why="robutt-sim ended before the kill"; ok=95; break; fi
             [ "$n" -gt 200 ] && { why="no steady run within 40 s"; ok=98; break; }
             sleep 0.2
@@ -87,39 +87,39 @@ else
         stop_job "$PID_b"
         wait "$PID_a" 2>/dev/null
         stop_job "$CAPTURE_PID"
-        echo "$k $ok $simrc $(head -n 1 /tmp/rs/sim.err) $why" >> "$RESULTS/robutt-attempts"
+        echo "$k $ok $simrc $(head -n 1 $RBVM_TMP/rs/sim.err) $why" >> "$RESULTS/robutt-attempts"
         if [ "$ok" != 95 ]; then
             break
         fi
         # keep the failed attempt's capture for the report, then try again
-        cp /tmp/rs/bus.log "$RESULTS/robutt-attempt$k.log"
+        cp $RBVM_TMP/rs/bus.log "$RESULTS/robutt-attempt$k.log"
     done
-    cp /tmp/rs/bus.log "$RESULTS/robutt.log"
-    cp /tmp/rs/master.log "$RESULTS/robutt-master.log" 2>/dev/null
-    cp /tmp/rs/sim.out "$RESULTS/robutt-sim.out"
-    cp /tmp/rs/sim.err "$RESULTS/robutt-sim.err"
-    cp /tmp/rs/setpoints-a.jsonl "$RESULTS/robutt-n1-setpoints.jsonl" 2>/dev/null
-    cp /tmp/rs/setpoints-b.jsonl "$RESULTS/robutt-n23-setpoints.jsonl" 2>/dev/null
-    cat /tmp/rs/drives-a.err /tmp/rs/drives-b.err > "$RESULTS/robutt-drives.err" 2>/dev/null
-    mkdir -p "$RESULTS/robutt-out" && cp /tmp/rs/out/*.xml "$RESULTS/robutt-out/" 2>/dev/null
+    cp $RBVM_TMP/rs/bus.log "$RESULTS/robutt.log"
+    cp $RBVM_TMP/rs/master.log "$RESULTS/robutt-master.log" 2>/dev/null
+    cp $RBVM_TMP/rs/sim.out "$RESULTS/robutt-sim.out"
+    cp $RBVM_TMP/rs/sim.err "$RESULTS/robutt-sim.err"
+    cp $RBVM_TMP/rs/setpoints-a.jsonl "$RESULTS/robutt-n1-setpoints.jsonl" 2>/dev/null
+    cp $RBVM_TMP/rs/setpoints-b.jsonl "$RESULTS/robutt-n23-setpoints.jsonl" 2>/dev/null
+    cat $RBVM_TMP/rs/drives-a.err $RBVM_TMP/rs/drives-b.err > "$RESULTS/robutt-drives.err" 2>/dev/null
+    mkdir -p "$RESULTS/robutt-out" && cp $RBVM_TMP/rs/out/*.xml "$RESULTS/robutt-out/" 2>/dev/null
     phase robutt-run "$ok"
 
     # canplayer: the master's frames only, to fresh drives (all three in one process)
     "$PY" -c "
 import sys; sys.path.insert(0, '$ROBUTT_ROOT/tests/replay'); import canlog
-fr = [f for f in canlog.read_log('/tmp/rs/bus.log') if not canlog.is_drive_frame(f, {1, 2, 3})]
-canlog.write_log('/tmp/master-only.log', fr)
+fr = [f for f in canlog.read_log('$RBVM_TMP/rs/bus.log') if not canlog.is_drive_frame(f, {1, 2, 3})]
+canlog.write_log('$RBVM_TMP/master-only.log', fr)
 "
-    candump -L vcan0 > /tmp/rs/replay.log &
+    candump -L vcan0 > $RBVM_TMP/rs/replay.log &
     CAPTURE_PID=$!
     sleep 0.2
-    rm -f /tmp/r.ready
-    chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file /tmp/r.ready \
-        --setpoints /tmp/rs/replay-setpoints.jsonl 2> "$RESULTS/robutt-replay-drives.err" &
+    rm -f $RBVM_TMP/r.ready
+    chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file $RBVM_TMP/r.ready \
+        --setpoints $RBVM_TMP/rs/replay-setpoints.jsonl 2> "$RESULTS/robutt-replay-drives.err" &
     DRIVES_PID=$!
-    if wait_file /tmp/r.ready 30; then
+    if wait_file $RBVM_TMP/r.ready 30; then
         echo "$(now) canplayer start" >> "$EV"
-        timeout 60 chrt -f 50 canplayer -I /tmp/master-only.log vcan0=vcan0; rc=$?
+        timeout 60 chrt -f 50 canplayer -I $RBVM_TMP/master-only.log vcan0=vcan0; rc=$?
         echo "$(now) canplayer exit $rc" >> "$EV"
     else
         rc=97
@@ -127,7 +127,7 @@ canlog.write_log('/tmp/master-only.log', fr)
     sleep 0.3
     stop_job "$DRIVES_PID"
     stop_job "$CAPTURE_PID"
-    cp /tmp/rs/replay.log "$RESULTS/robutt-replay.log"
-    cp /tmp/rs/replay-setpoints.jsonl "$RESULTS/robutt-replay-setpoints.jsonl" 2>/dev/null
+    cp $RBVM_TMP/rs/replay.log "$RESULTS/robutt-replay.log"
+    cp $RBVM_TMP/rs/replay-setpoints.jsonl "$RESULTS/robutt-replay-setpoints.jsonl" 2>/dev/null
     phase robutt-replay "$rc"
 fi
