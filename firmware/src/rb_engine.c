@@ -27,6 +27,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     if (eng == NULL || kb == NULL) {
         return RB_ERR_NULL;
     }
+    eng->kb = NULL; /* set only once every check below has passed */
     /* The tables must be the ones this runtime was compiled against. */
 #if RB_KB_N_MFS > RB_KB_MAX_MFS
 #error "more input sets than the runtime's 64-bit region masks hold"
@@ -86,7 +87,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             return RB_ERR_KB;
         }
     }
-    eng->kb = kb;
     for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
         if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
@@ -96,6 +96,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
         eng->div_bits[o] = (uint8_t)(31u - bits_of(qmax + 1u));
     }
+    eng->kb = kb;
     return rb_engine_reset(eng);
 }
 

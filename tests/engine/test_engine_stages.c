@@ -336,6 +336,8 @@ static void test_init_rejects_mismatched_tables(void **state)
     bad.format = RB_KB_FORMAT_VERSION + 1u;
     rb_engine_t e2;
     assert_int_equal(rb_engine_init(&e2, &bad), RB_ERR_KB);
+    /* an engine whose init failed refuses to step */
+    assert_int_equal(rb_engine_step(&e2, &snap, &out), RB_ERR_NULL);
     bad = rb_kb;
     bad.n_rules = (uint16_t)(bad.n_rules - 1u);
     assert_int_equal(rb_engine_init(&e2, &bad), RB_ERR_KB);
