@@ -22,12 +22,22 @@ def _fail(diags: Diagnostics, err: KbError) -> int:
     return 2
 
 
-def cmd_check(args) -> int:
+def _load(kb_dir):
+    """Stages 1-4 for a command: (kb, robot, fingerprint, diagnostics), or
+    the exit code 2 after every error was printed."""
     diags = Diagnostics()
     try:
-        kb, _robot, fp = pipeline.load(Path(args.kb), diags)
+        kb, robot, fp = pipeline.load(Path(kb_dir), diags)
     except KbError as e:
         return _fail(diags, e)
+    return kb, robot, fp, diags
+
+
+def cmd_check(args) -> int:
+    loaded = _load(args.kb)
+    if isinstance(loaded, int):
+        return loaded
+    kb, _robot, fp, diags = loaded
     diags.print_warnings()
     nrules = sum(len(b.rules) for b in kb.behaviours)
     print(f"{args.kb}: ok: {len(kb.inputs)} inputs, {len(kb.outputs)} outputs, "
@@ -75,11 +85,10 @@ def cmd_build(args) -> int:
 
 def cmd_eval(args) -> int:
     from . import envfile, outxml, reference
-    diags = Diagnostics()
-    try:
-        kb, _robot, _fp = pipeline.load(Path(args.kb), diags)
-    except KbError as e:
-        return _fail(diags, e)
+    loaded = _load(args.kb)
+    if isinstance(loaded, int):
+        return loaded
+    kb = loaded[0]
     ediags = Diagnostics()
     objs = envfile.read_env(Path(args.env), kb.classes, ediags, kb.max_objects)
     if ediags.errors:
@@ -93,13 +102,11 @@ def cmd_eval(args) -> int:
 
 def cmd_export_dbc(args) -> int:
     """The robot's CANopen frames as a DBC file, for decoding candump logs."""
-    from . import dbc, robot, writer
-    diags = Diagnostics()
-    try:
-        pipeline.load(Path(args.kb), diags)  # the whole base must be valid
-    except KbError as e:
-        return _fail(diags, e)
-    rob = robot.load_robot(Path(args.kb), Diagnostics())
+    from . import dbc, writer
+    loaded = _load(args.kb)  # the whole base must be valid
+    if isinstance(loaded, int):
+        return loaded
+    rob = loaded[1]
     if rob is None:
         print(f"{args.kb}/kb.xml:0: error: the knowledge base has no robot description", file=sys.stderr)
         return 2
@@ -114,12 +121,10 @@ def cmd_export_dbc(args) -> int:
 
 def cmd_plot(args) -> int:
     from . import plot
-    diags = Diagnostics()
-    try:
-        kb, _robot, _fp = pipeline.load(Path(args.kb), diags)
-    except KbError as e:
-        return _fail(diags, e)
-    for p in plot.plot_kb(kb, Path(args.output)):
+    loaded = _load(args.kb)
+    if isinstance(loaded, int):
+        return loaded
+    for p in plot.plot_kb(loaded[0], Path(args.output)):
         print(p)
     return 0
 
