@@ -19,6 +19,7 @@ TNORM = {"min": 0, "product": 1, "lukasiewicz": 2}
 TCONORM = {"max": 0, "probsum": 1, "bounded": 2}
 SOURCE = {"clearance": 0, "distance": 1, "heading": 2, "radius": 3}
 OP_CELL, OP_AND, OP_OR, OP_NOT, OP_CONST = 0, 1, 2, 3, 4
+GUARD_NONE = 0xFFFF  # RB_NO_GUARD
 MAX_STACK = 16
 MAX_SHIFT = 12
 
@@ -66,36 +67,6 @@ class Tables:
     max_stack: int = 0
     mf_error: dict = field(default_factory=dict)  # mf name -> worst |LUT - exact|
     notes: list = field(default_factory=list)
-
-
-GUARD_NONE = 0xFFFF
-
-
-def guard_of(code):
-    """A cell bounding the program from above: its only instruction, or a
-    direct operand of a top-level AND (every T-norm is <= min). The operands
-    of the final AND n are the n outermost subexpressions; a CELL that starts
-    one of them and is a complete subexpression on its own qualifies."""
-    if len(code) == 1 and code[0] >> 12 == OP_CELL:
-        return code[0] & 0xFFF
-    if not code or code[-1] >> 12 != OP_AND:
-        return GUARD_NONE
-    # split the body into the top AND's operands by stack depth
-    depth, start, operands = 0, 0, []
-    for i, insn in enumerate(code[:-1]):
-        op, arg = insn >> 12, insn & 0xFFF
-        if op in (OP_CELL, OP_CONST):
-            depth += 1
-        elif op in (OP_AND, OP_OR):
-            depth -= arg - 1
-        if depth == len(operands) + 1:
-            operands.append((start, i + 1))
-            start = i + 1
-        depth = len(operands)
-    for a, b in operands:
-        if b - a == 1 and code[a] >> 12 == OP_CELL:
-            return code[a] & 0xFFF
-    return GUARD_NONE
 
 
 def _hull(s, var):
@@ -270,6 +241,19 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
         t.code.extend(out)
         return dict(code=first, len=len(out))
 
+    def guard(node):
+        """A cell bounding the rule from above: the rule's only cell, or a cell
+        that is a direct operand of its top-level AND (every T-norm is at most
+        the minimum of its operands). Operands under a NOT or an OR never
+        qualify: NOT 0 is 1."""
+        if isinstance(node, Pred):
+            return cell_id[cell_key(node.cls, [node])]
+        if node.kind == "and":
+            for op in operands(node):
+                if op[0] == "cell":
+                    return cell_id[cell_key(op[1], op[2])]
+        return GUARD_NONE
+
     outset_index = {}
     for oi, var in enumerate(kb.outputs):
         first = len(t.outsets)
@@ -305,7 +289,7 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             ante = program(r.ante)
             cons = [outset_index[(o, s)] for (o, s, _l) in r.cons]
             t.rules.append(dict(ante=ante, first_cons=len(t.cons), n_cons=len(cons), line=r.loc.line,
-                                guard=guard_of(t.code[ante["code"]:ante["code"] + ante["len"]])))
+                                guard=guard(r.ante)))
             t.cons.extend(cons)
         t.behaviours.append(dict(name=b.name, trigger=trig, threshold=q15(b.threshold),
                                  hysteresis=q15(b.hysteresis), weight=q15(b.weight),
