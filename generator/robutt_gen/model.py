@@ -243,23 +243,16 @@ class _Builder:
         inputs_el, outputs_el = root.find("inputs"), root.find("outputs")
         inputs = self.variables(inputs_el, disp, "input")
         outputs = self.variables(outputs_el, disp, "output")
-        if set(classes) & {v.name for v in inputs + outputs}:
-            for n in sorted(set(classes) & {v.name for v in inputs + outputs}):
-                self.d.error(disp, class_locs[n].line, f"class '{n}' has the name of a variable")
-        in_root, in_disp = self.load(self.dir / inputs_el.get("file"), "sets.xsd", (inputs_el, disp))
-        if in_root is not None:
-            files.append((in_disp, in_root))
-            self.sets_file(in_root, in_disp, "robot_input", inputs, disp)
-        else:
-            for v in inputs:
-                v.sets_failed = True
-        out_root, out_disp = self.load(self.dir / outputs_el.get("file"), "sets.xsd", (outputs_el, disp))
-        if out_root is not None:
-            files.append((out_disp, out_root))
-            self.sets_file(out_root, out_disp, "robot_output", outputs, disp)
-        else:
-            for v in outputs:
-                v.sets_failed = True
+        for n in sorted(set(classes) & {v.name for v in inputs + outputs}):
+            self.d.error(disp, class_locs[n].line, f"class '{n}' has the name of a variable")
+        for el, variables, root_tag in ((inputs_el, inputs, "robot_input"), (outputs_el, outputs, "robot_output")):
+            sets_root, sets_disp = self.load(self.dir / el.get("file"), "sets.xsd", (el, disp))
+            if sets_root is not None:
+                files.append((sets_disp, sets_root))
+                self.sets_file(sets_root, sets_disp, root_tag, variables, disp)
+            else:
+                for v in variables:
+                    v.sets_failed = True
         kb = KnowledgeBase(
             name=root.get("name"), dir=self.dir, tnorm=tnorm, tconorm=tconorm,
             desirability="scale", arbitration="cooperative", max_objects=max_objects,
