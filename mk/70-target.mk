@@ -104,7 +104,8 @@ TG_HOST_CFLAGS := $(FW_WARN) -g -O1 -fsanitize=address,undefined -fno-sanitize-r
 TG_UNIT := $(TG_DIR)/test_envlink $(TG_DIR)/test_bxcan $(TG_DIR)/test_app
 
 $(TG_DIR)/test_envlink: tests/target/test_envlink.c firmware/src/rb_envlink.c \
-  firmware/include/rb_envlink.h tests/target/fixture/robutt_kb.h
+  firmware/include/rb_envlink.h firmware/include/rb_engine.h firmware/include/rb_kb_format.h \
+  tests/target/fixture/robutt_kb.h
 	@mkdir -p $(@D)
 	gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Itests/target/fixture -o $@ \
 	  tests/target/test_envlink.c firmware/src/rb_envlink.c -lcmocka

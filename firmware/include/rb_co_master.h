@@ -231,6 +231,8 @@ rb_status_t rb_co_master_stop(rb_co_master_t *m, uint32_t reason, uint32_t now_m
  * Clears the latched fault; drives that failed to boot are reset again,
  * every configured drive gets NMT start and a CiA 402 fault reset
  * (controlword 0x0080) if it is in fault, then the normal ENABLE phase.
+ * RB_ERR_FAULT if sending those commands latched a new fault: the master
+ * then stays stopped, with that fault.
  */
 rb_status_t rb_co_master_fault_reset(rb_co_master_t *m, uint32_t now_ms);
 

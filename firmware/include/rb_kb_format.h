@@ -15,7 +15,7 @@
 #include <stdint.h>
 #include "rb_fixed.h"
 
-#define RB_KB_FORMAT_VERSION 1
+#define RB_KB_FORMAT_VERSION 2
 
 /* ---- Operators ------------------------------------------------------- */
 typedef enum { RB_TNORM_MIN = 0, RB_TNORM_PRODUCT = 1, RB_TNORM_LUKASIEWICZ = 2 } rb_tnorm_t;
@@ -49,14 +49,35 @@ typedef struct {
 
 /*
  * Regions: the sorted, distinct breakpoints ("knots") of all of a
- * variable's sets cut its domain into regions where the set of non-zero
- * sets does not change: region 2i is strictly between knot i-1 and knot i,
- * region 2i+1 is knot i itself. masks[first_mask + region] has bit m set
- * for every membership function m (a global rb_kb_t.mfs index) above 0
- * there, so the runtime looks up only the sets that can matter (usually two
- * per variable). Hence the limit of 64 input sets per knowledge base.
+ * variable's sets, and the ends of each set's table, cut its domain into
+ * regions where the set of non-zero sets does not change: region 2i is
+ * strictly between knot i-1 and knot i, region 2i+1 is knot i itself.
+ * masks[first_mask + region] has bit m set for every membership function m
+ * (a global rb_kb_t.mfs index) above 0 there, so the runtime looks up only
+ * the sets that can matter (usually two per variable). Hence the limit of
+ * 64 input sets per knowledge base. The knots of a variable are framed by
+ * INT32_MIN and INT32_MAX (knots[first_knot - 1] and knots[first_knot +
+ * n_knots]) so that the region search needs no bounds tests.
  */
 #define RB_KB_MAX_MFS 64
+
+/*
+ * One set above 0 in one region, and how to read its degree there without
+ * degree()'s tests: the entries are p0 = mf_points[base + g * mul] and
+ * p1 = mf_points[base + g * mul + mul], interpolated at f, where
+ * g = (x - min) >> shift and f = (x - min) & (step - 1). mul = 1 reads the
+ * set's table (a region never straddles a table's ends); mul = 0 reads a
+ * constant (below or beyond the table, or the exact degree at a knot).
+ * Bit for bit what degree() gives.
+ */
+typedef struct {
+    int32_t base;
+    uint16_t mf;   /* the set (a global rb_kb_t.mfs index) */
+    uint8_t mul;   /* 1: table, 0: constant */
+    uint8_t slot;  /* mf - the variable's first_mf + 1: its grid row or column
+                      (n_mfs + 1, the pad slot, for padding) */
+} rb_rset_t;
+
 typedef struct {
     uint8_t source;   /* rb_source_t */
     uint8_t circular; /* 1: values are taken modulo the domain (heading) */
@@ -66,6 +87,18 @@ typedef struct {
     int32_t max;
     uint16_t first_knot; /* into rb_kb_t.knots */
     uint16_t first_mask; /* into rb_kb_t.masks: 2 * n_knots + 1 entries */
+    /* Buckets find x's region without a binary search: bucket i covers
+     * [min + (i << bucket_shift), min + ((i + 1) << bucket_shift)) and
+     * rb_kb_t.buckets[first_bucket + i] counts the knots below its start,
+     * so the runtime steps over at most bucket_knots knots (the generator
+     * makes buckets no wider than the closest two knots, so that is at
+     * most one, unless that would take more than 256 buckets). */
+    uint16_t first_bucket;
+    uint16_t last_bucket;  /* bucket count - 1; x beyond max uses the last */
+    uint8_t bucket_shift;
+    uint8_t bucket_knots;
+    uint8_t first_mf;      /* the variable's sets are mfs[first_mf ...] */
+    uint8_t n_mfs;
 } rb_invar_t;
 
 /*
@@ -85,13 +118,46 @@ typedef struct {
     uint16_t run_end;
 } rb_cell_t;
 
-/* Per object class: which membership functions and which cells to compute. */
+/*
+ * Per object class: which membership functions and which cells to compute.
+ *
+ * Most classes are a "grid": every cell is one set of variable A, one set
+ * of variable B, or the AND of one of each (A < B). Their cells are then
+ * found by table, grid[first_grid + (a + 1) * stride + (b + 1)] with
+ * stride = n_b + 2 (1 when the class has no var_b), a and b the sets'
+ * indices within their variables, -1 for "no term" and n for the pad slot
+ * (rb_rset_t): an object only visits the cells of its sets above 0. Where
+ * the base has no such cell, and in the pad slots, the grid names the
+ * sink, cell n_cells: a scratch cell that nothing reads, so the runtime
+ * needs no test there. Any other class
+ * (three-term cells, more variables, two sets of one variable in a cell) is
+ * mapped by the generic walk over its cell runs.
+ */
+typedef enum { RB_MAP_GENERIC = 0, RB_MAP_GRID = 1 } rb_map_t;
+#define RB_CELLS_B 1u  /* cells of one var_b set alone (grid row 0) */
+#define RB_CELLS_A 2u  /* cells of one var_a set alone (grid column 0) */
+#define RB_CELLS_AB 4u /* cells of one of each */
+#define RB_NO_VAR 0xFFu
 typedef struct {
     uint64_t uses;         /* bit m: the class's cells read membership function m */
-    uint16_t first_mf_use; /* into rb_kb_t.mf_uses: mf indices the class needs */
-    uint16_t n_mf_uses;
+    /* grid: when every cell reads var_a, an object whose var_a value is
+     * outside [gate_lo, gate_hi] (Q4) has no used set above 0 and adds
+     * nothing: most obstacles are beyond every distance set. Otherwise the
+     * whole int32 range. */
+    int32_t gate_lo, gate_hi;
     uint16_t first_cell;   /* cells of one class are contiguous */
     uint16_t n_cells;
+    uint16_t first_grid;   /* grid: into rb_kb_t.grid */
+    /* fast grid: region r of var_a has exactly k_a of the class's sets,
+     * rsets[first_rset_a + r * k_a ...] (likewise var_b), padded with 0s,
+     * and degrees are read from them; otherwise from the region masks */
+    uint16_t first_rset_a, first_rset_b;
+    uint8_t k_a, k_b;
+    uint8_t map;           /* rb_map_t */
+    uint8_t var_a, var_b;  /* grid: its variables (var_b RB_NO_VAR: one only) */
+    uint8_t fast;
+    uint8_t kinds;         /* grid: RB_CELLS_* bits, the kinds of cell it has */
+    uint8_t reserved;
 } rb_class_t;
 
 /*
@@ -129,9 +195,31 @@ typedef struct {
     uint16_t n_cons;
     /* A cell that bounds the rule from above (a direct operand of its top
      * AND, or the rule's only cell): when it is 0 the rule is 0 and its
-     * program is not run. Most rules of a behaviour are 0 at any step. */
+     * program is not run. Most rules of a behaviour are 0 at any step, so
+     * the runtime only visits the rules of the cells above 0
+     * (rb_kb_t.guard_first / guarded) and the unguarded ones. */
     uint16_t guard;
+    /* k > 0: the program is CELL c1 ... CELL ck (then AND k), the plain AND
+     * of k cells, which the runtime folds without the interpreter. */
+    uint8_t flat;
+    uint8_t beh;     /* the behaviour the rule belongs to */
 } rb_rule_t;
+
+/*
+ * A rule as its guard cell lists it. A flat rule of one or two cells whose
+ * first cell is the guard is all here: its strength is the T-norm of the
+ * guard and `other` (the cell that is always 1, n_cells + 1, for a rule of
+ * one cell). Any other rule has other = RB_GUARDED_PROGRAM and its program
+ * runs.
+ */
+#define RB_GUARDED_PROGRAM 0xFFFFu
+typedef struct {
+    uint16_t rule;
+    uint16_t other;
+    uint16_t first_cons; /* the rule's consequents, as in rb_rule_t */
+    uint8_t n_cons;
+    uint8_t beh;         /* the rule's behaviour */
+} rb_guarded_t;
 
 /* Blending forms of paper section V.B (docs/knowledge-format.md). */
 typedef enum {
@@ -165,6 +253,11 @@ typedef struct {
     int32_t centre;
     int16_t cos_q15, sin_q15;
     int64_t c3;
+    /* precomputed for the centroid: L = d - a, rf = r + f, f = d - c, and
+     * sym = 1 when r == f and c3 == 0 (the moment is then L * area / 2) */
+    int32_t len, rf, f;
+    uint8_t sym;
+    uint8_t reserved[3];
 } rb_outset_t;
 
 typedef enum { RB_DEFUZZ_CENTROID = 0, RB_DEFUZZ_HEIGHT = 1 } rb_defuzz_t;
@@ -192,22 +285,28 @@ typedef struct {
      * defaulted direction forces the speed to its default too: a robot
      * must never move in a direction nobody chose. */
     uint8_t role_speed, role_direction, role_rotation;
-    uint16_t n_classes, n_invars, n_mfs, n_mf_uses, n_cells;
+    uint16_t n_classes, n_invars, n_mfs, n_cells;
     uint16_t n_rules, n_behaviours, n_outvars, n_outsets;
     uint16_t max_objects;
     const rb_invar_t *invars;
     const int32_t *knots;
     const uint64_t *masks;
-    uint16_t n_knots, n_masks;
+    const uint8_t *buckets;
+    const rb_rset_t *rsets;
+    uint16_t n_knots, n_masks, n_buckets, n_grid, n_rsets;
     const rb_mf_t *mfs;
     const rb_q15_t *mf_points;
-    const uint16_t *mf_uses;
     const rb_class_t *classes;
     const rb_cell_t *cells;
+    const uint16_t *grid;
     const uint16_t *code;
     uint16_t n_code;
     uint16_t n_cons;
     const rb_rule_t *rules;
+    const uint16_t *guard_first; /* n_cells + 1 offsets into guarded */
+    const rb_guarded_t *guarded; /* grouped by guard cell, rules ascending */
+    const uint32_t *unguarded;   /* bit r: rule r has no guard (always run) */
+    uint16_t n_guarded;
     const uint16_t *cons;
     const rb_behaviour_t *behaviours;
     const rb_outvar_t *outvars;

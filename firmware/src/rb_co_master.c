@@ -614,6 +614,12 @@ rb_status_t rb_co_master_fault_reset(rb_co_master_t *m, uint32_t now_ms)
             rb_co_node_enter(n, RB_CO_NODE_RESET, now_ms);
         }
     }
+    if (m->fault != (uint8_t)RB_CO_FAULT_NONE) {
+        /* a send of the reset itself failed and latched a fault (that
+         * latch set the phase to STOP): the reset did not happen */
+        m->resetting = 0u;
+        return RB_ERR_FAULT;
+    }
     m->phase_ms = now_ms;
     if (started == RB_ROBOT_N_WHEELS) {
         m->phase = (uint8_t)RB_CO_PHASE_ENABLE;

@@ -22,17 +22,15 @@
 
 #define HALF ((uint64_t)1 << 14)
 
-/* Shift num and den right together until den < 2^bits (bounded: at most 8
- * coarse and 8 fine steps), then divide with rounding. den > 0. */
+/* Shift num and den right together until den < 2^bits, then divide with
+ * rounding. den > 0. One shift by the excess bit length: the same as
+ * shifting a bit at a time, since floor shifts compose. */
 static uint32_t div_norm(uint64_t num, uint64_t den, uint8_t bits)
 {
-    for (uint8_t k = 0; k < 8u && (den >> bits) >= 256u; k++) {
-        num >>= 8;
-        den >>= 8;
-    }
-    for (uint8_t k = 0; k < 9u && (den >> bits) != 0u; k++) {
-        num >>= 1;
-        den >>= 1;
+    uint32_t len = den == 0u ? 0u : 64u - (uint32_t)__builtin_clzll(den);
+    if (len > bits) {
+        num >>= len - bits;
+        den >>= len - bits;
     }
     uint32_t d = (uint32_t)den;
     if (d == 0u) {
@@ -41,17 +39,21 @@ static uint32_t div_norm(uint64_t num, uint64_t den, uint8_t bits)
     return ((uint32_t)num + d / 2u) / d;
 }
 
-/* The set whose centre is closest to the weighted mean direction. */
-static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *weight, uint64_t heaviest)
+/* The set whose centre is closest to the weighted mean direction. The
+ * mean only needs the sets with weight; the closest centre is sought over
+ * every set. */
+static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *weight, const uint8_t *act, uint8_t n_act,
+                          uint64_t heaviest)
 {
     uint8_t sh = 0;
-    for (uint8_t k = 0; k < 64u && (heaviest >> sh) >= ((uint64_t)1 << 20); k++) {
-        sh++;
+    if (heaviest >= ((uint64_t)1 << 20)) {
+        sh = (uint8_t)(64u - (uint32_t)__builtin_clzll(heaviest) - 20u); /* heaviest >> sh < 2^20 */
     }
     int64_t vc = 0;
     int64_t vs = 0;
-    for (uint8_t j = 0; j < n; j++) {
-        int64_t w = (int64_t)(weight[j] >> sh);
+    for (uint8_t k = 0; k < n_act; k++) {
+        uint8_t j = act[k];
+        int64_t w = (int64_t)(weight[k] >> sh);
         vc += w * set[j].cos_q15;
         vs += w * set[j].sin_q15;
     }
@@ -75,52 +77,57 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
     const rb_q15_t *alpha = &eng->alpha[ov->first_set];
     const int32_t turn = ov->max - ov->min;
     const uint8_t centroid = ov->defuzz == (uint8_t)RB_DEFUZZ_CENTROID;
+    /* the sets with weight, in order: act[k] is the set, weight[k] its weight */
     uint64_t weight[RB_KB_N_OUTSETS];
+    uint8_t act[RB_KB_N_OUTSETS];
+    uint8_t n_act = 0u;
     rb_q15_t top = 0u;
+    uint64_t heaviest = 0u;
     uint8_t heavy = 0u;
 
-    /* pass 1: the weight of every set, and the heaviest one */
+    /* pass 1: the weight of every set above 0, and the heaviest one */
     for (uint8_t j = 0; j < ov->n_sets; j++) {
         uint64_t h = alpha[j];
-        weight[j] = 0u;
         if (h == 0u) {
             continue;
         }
         if (alpha[j] > top) {
             top = alpha[j];
         }
+        uint64_t w = h;
         if (centroid) {
             uint64_t hh = (h * h + HALF) >> 15;
-            uint64_t L = (uint64_t)((int64_t)set[j].d - set[j].a);
-            uint64_t rf = (uint64_t)((int64_t)set[j].b - set[j].a + set[j].d - set[j].c);
-            uint64_t a2 = 2u * h * L; /* twice the area: exact, no halving */
-            uint64_t cut = hh * rf;
-            weight[j] = a2 > cut ? a2 - cut : 0u;
-        } else {
-            weight[j] = h;
+            uint64_t a2 = 2u * h * (uint64_t)set[j].len; /* twice the area: exact, no halving */
+            uint64_t cut = hh * (uint64_t)set[j].rf;
+            w = a2 > cut ? a2 - cut : 0u;
         }
-        if (weight[j] > weight[heavy]) {
+        if (w == 0u) {
+            continue; /* a singleton under the centroid: no area */
+        }
+        if (w > heaviest) {
+            heaviest = w;
             heavy = j;
         }
+        weight[n_act] = w;
+        act[n_act] = j;
+        n_act++;
     }
-    if (top < kb->min_activation || weight[heavy] == 0u) {
+    if (top < kb->min_activation || heaviest == 0u) {
         *value = ov->default_value;
         return RB_OUT_DEFAULT;
     }
 
     int32_t ref = set[heavy].centre;
     if (ov->circular) {
-        ref = set[window_set(set, ov->n_sets, weight, weight[heavy])].centre;
+        ref = set[window_set(set, ov->n_sets, weight, act, n_act, heaviest)].centre;
     }
 
     /* pass 2: moments about `base`, a point left of every contribution */
     const int64_t base = ov->circular ? (int64_t)ref - turn : (int64_t)ov->min;
     uint64_t sum_w = 0u;
     uint64_t sum_m = 0u;
-    for (uint8_t j = 0; j < ov->n_sets; j++) {
-        if (weight[j] == 0u) {
-            continue;
-        }
+    for (uint8_t k = 0; k < n_act; k++) {
+        uint8_t j = act[k];
         int64_t shift = 0;
         if (ov->circular) {
             int32_t delta = set[j].centre - ref;
@@ -129,8 +136,8 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
                  * equally right, so it counts half at each end, which
                  * places it at the window's centre. Any one-sided choice
                  * would break the mirror symmetry of a symmetric base. */
-                sum_w += weight[j];
-                sum_m += weight[j] * (uint64_t)((int64_t)ref - base);
+                sum_w += weight[k];
+                sum_m += weight[k] * (uint64_t)((int64_t)ref - base);
                 continue;
             }
             if (delta > turn / 2) {
@@ -142,20 +149,27 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
         uint64_t m;
         if (centroid) {
             uint64_t h = alpha[j];
-            uint64_t hh = (h * h + HALF) >> 15;
-            uint64_t hhh = (hh * h + HALF) >> 15;
-            int64_t L = (int64_t)set[j].d - set[j].a;
-            int64_t f = (int64_t)set[j].d - set[j].c;
-            /* twice the moment about a, then moved to base */
-            int64_t m2 = (int64_t)h * L * L - (int64_t)hh * L * f + 2 * (int64_t)hhh * set[j].c3;
+            int64_t L = set[j].len;
+            int64_t f = set[j].f;
             int64_t off = (int64_t)set[j].a + shift - base;
-            m2 += off * (int64_t)weight[j];
+            int64_t m2;
+            if (set[j].sym != 0u) {
+                /* symmetric (r = f): twice the moment about a is exactly
+                 * L * weight / 2, and weight is even */
+                m2 = L * (int64_t)(weight[k] / 2u);
+            } else {
+                uint64_t hh = (h * h + HALF) >> 15;
+                uint64_t hhh = (hh * h + HALF) >> 15;
+                /* twice the moment about a, then moved to base */
+                m2 = (int64_t)h * L * L - (int64_t)hh * L * f + 2 * (int64_t)hhh * set[j].c3;
+            }
+            m2 += off * (int64_t)weight[k];
             m = m2 > 0 ? (uint64_t)m2 : 0u;
         } else {
             int64_t off = (int64_t)set[j].centre + shift - base;
-            m = off > 0 ? (uint64_t)off * weight[j] : 0u;
+            m = off > 0 ? (uint64_t)off * weight[k] : 0u;
         }
-        sum_w += weight[j];
+        sum_w += weight[k];
         sum_m += m;
     }
     /* base + quotient lies within two turns or the span: int32 is enough,

@@ -9,8 +9,6 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
-#define MAX_DISTANCE ((int32_t)RB_CFG_MAX_DISTANCE_MM * RB_FIXED_ONE)
-#define MAX_HEADING ((int32_t)RB_CFG_MAX_HEADING_DEG * RB_FIXED_ONE)
 
 static uint8_t bits_of(uint32_t v)
 {
@@ -20,6 +18,84 @@ static uint8_t bits_of(uint32_t v)
         n++;
     }
     return n;
+}
+
+/* A variable's region tables must be what the fuzzifier assumes: knots
+ * ascending inside their sentinels, each bucket counting the knots below
+ * it and holding no more than bucket_knots of them, and every region set
+ * reading inside mf_points. */
+static rb_status_t check_regions(const rb_kb_t *kb, const rb_invar_t *iv)
+{
+    const int32_t *k = &kb->knots[iv->first_knot];
+    const uint32_t n = iv->n_knots;
+    if (k[-1] != INT32_MIN || k[n] != INT32_MAX) {
+        return RB_ERR_KB;
+    }
+    uint32_t below_min = 0u;
+    for (uint32_t i = 0; i < n; i++) {
+        if ((i > 0u && k[i] <= k[i - 1u]) || k[i] == INT32_MIN || k[i] == INT32_MAX) {
+            return RB_ERR_KB;
+        }
+        below_min += (uint32_t)(k[i] < iv->min);
+    }
+    if (below_min + 1u > iv->bucket_knots) {
+        return RB_ERR_KB;
+    }
+    uint32_t lo = 0u;
+    for (uint32_t b = 0; b <= iv->last_bucket; b++) {
+        int64_t start = (int64_t)iv->min + ((int64_t)b << iv->bucket_shift);
+        while (lo < n && k[lo] < start) { /* bounded: lo only grows, to n */
+            lo++;
+        }
+        if (kb->buckets[iv->first_bucket + b] != lo) {
+            return RB_ERR_KB;
+        }
+        int64_t next = b == iv->last_bucket ? INT64_MAX : start + ((int64_t)1 << iv->bucket_shift);
+        uint32_t in = 0u;
+        while (lo + in < n && k[lo + in] < next) {
+            in++;
+        }
+        if (in > iv->bucket_knots) {
+            return RB_ERR_KB;
+        }
+    }
+    return RB_OK;
+}
+
+/* A class's region sets for one variable (rb_class_t): k per region, in
+ * range, of the variable's own sets (or its pad slot), reading inside
+ * mf_points. */
+static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, uint16_t first_rset, uint8_t k)
+{
+    const int32_t *kn = &kb->knots[iv->first_knot];
+    const uint32_t n = iv->n_knots;
+    if (k == 0u || k > RB_KB_MAX_REGION_SETS || (uint32_t)first_rset + (2u * n + 1u) * k > kb->n_rsets) {
+        return RB_ERR_KB;
+    }
+    for (uint32_t r = 0; r < 2u * n + 1u; r++) {
+        for (uint32_t i = 0; i < k; i++) {
+            const rb_rset_t *rs = &kb->rsets[first_rset + r * k + i];
+            if (rs->mf < iv->first_mf || rs->mf >= (uint32_t)iv->first_mf + iv->n_mfs || rs->mul > 1u ||
+                (rs->slot != rs->mf - iv->first_mf + 1u && rs->slot != iv->n_mfs + 1u)) {
+                return RB_ERR_KB;
+            }
+            int64_t g_lo = 0;
+            int64_t g_hi = 0;
+            if (rs->mul != 0u) {
+                /* a table read: only in an open region with both knots in
+                 * the domain, over the grid steps that region covers */
+                if (r % 2u != 0u || r == 0u || r == 2u * n || kn[r / 2u - 1u] < iv->min) {
+                    return RB_ERR_KB;
+                }
+                g_lo = ((int64_t)kn[r / 2u - 1u] + 1 - iv->min) >> iv->shift;
+                g_hi = ((int64_t)kn[r / 2u] - 1 - iv->min) >> iv->shift;
+            }
+            if ((int64_t)rs->base + g_lo < 0 || (int64_t)rs->base + g_hi + rs->mul >= RB_KB_N_MF_POINTS) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    return RB_OK;
 }
 
 rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
@@ -41,24 +117,77 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= RB_KB_N_OUTPUTS)) {
         return RB_ERR_KB;
     }
+    uint8_t direct = 1u;
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         if (rb_program_verify(kb, &beh->trigger) != RB_OK ||
             (uint32_t)beh->first_rule + beh->n_rules > RB_KB_N_RULES) {
             return RB_ERR_KB;
         }
+        for (uint16_t r = 0; r < beh->n_rules; r++) {
+            if (kb->rules[beh->first_rule + r].beh != b) {
+                return RB_ERR_KB;
+            }
+        }
+        /* max or bounded sum inside the behaviour and across behaviours are
+         * order-free: each rule may then go straight into alpha, in any
+         * order, with the same bits as aggregating behaviour by behaviour */
+        if (beh->tconorm != kb->tconorm || kb->tconorm == (uint8_t)RB_TCONORM_PROBSUM) {
+            direct = 0u;
+        }
     }
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
         const rb_rule_t *rule = &kb->rules[r];
         if (rb_program_verify(kb, &rule->ante) != RB_OK ||
             (uint32_t)rule->first_cons + rule->n_cons > kb->n_cons ||
-            (rule->guard != RB_NO_GUARD && rule->guard >= RB_KB_N_CELLS)) {
+            (rule->guard != RB_NO_GUARD && rule->guard >= RB_KB_N_CELLS) || rule->flat > rule->ante.len ||
+            rule->beh >= RB_KB_N_BEHAVIOURS) {
             return RB_ERR_KB;
+        }
+        /* a flat rule's first instructions are its cells (verified above) */
+        for (uint16_t j = 0; j < rule->flat; j++) {
+            if (RB_OP_CODE(kb->code[rule->ante.code + j]) != RB_OP_CELL) {
+                return RB_ERR_KB;
+            }
         }
         for (uint16_t c = 0; c < rule->n_cons; c++) {
             if (kb->cons[rule->first_cons + c] >= RB_KB_N_OUTSETS) {
                 return RB_ERR_KB;
             }
+        }
+    }
+    if (kb->guard_first[0] != 0u || kb->guard_first[RB_KB_N_CELLS] > kb->n_guarded) {
+        return RB_ERR_KB;
+    }
+    for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
+        if (kb->guard_first[c + 1u] < kb->guard_first[c]) {
+            return RB_ERR_KB;
+        }
+        /* a cell only lists rules that it guards: so a rule is visited only
+         * when its guard is above 0, and never twice */
+        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+            const rb_guarded_t *e = &kb->guarded[g];
+            if (e->rule >= RB_KB_N_RULES) {
+                return RB_ERR_KB;
+            }
+            const rb_rule_t *rule = &kb->rules[e->rule];
+            if (rule->guard != c || e->beh != rule->beh || e->first_cons != rule->first_cons ||
+                (e->n_cons != rule->n_cons && e->other != RB_GUARDED_PROGRAM)) {
+                return RB_ERR_KB;
+            }
+            /* the shortcut must say what the program says */
+            const uint16_t *code = &kb->code[rule->ante.code];
+            if (e->other != RB_GUARDED_PROGRAM &&
+                !(rule->flat == 1u && RB_OP_ARG(code[0]) == c && e->other == RB_KB_N_CELLS + 1u) &&
+                !(rule->flat == 2u && RB_OP_ARG(code[0]) == c && RB_OP_ARG(code[1]) == e->other)) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
+        uint32_t bit = (kb->unguarded[r / 32u] >> (r % 32u)) & 1u;
+        if (bit != (kb->rules[r].guard == RB_NO_GUARD ? 1u : 0u)) {
+            return RB_ERR_KB;
         }
     }
     for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
@@ -75,15 +204,67 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     }
     for (uint16_t v = 0; v < RB_KB_N_INVARS; v++) {
         const rb_invar_t *iv = &kb->invars[v];
-        if ((uint32_t)iv->first_knot + iv->n_knots > kb->n_knots ||
-            (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks) {
+        if (iv->first_knot == 0u || (uint32_t)iv->first_knot + iv->n_knots >= kb->n_knots ||
+            (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks ||
+            (uint32_t)iv->first_bucket + iv->last_bucket >= kb->n_buckets || iv->bucket_shift > 30u ||
+            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u) {
             return RB_ERR_KB;
+        }
+        if (check_regions(kb, iv) != RB_OK) {
+            return RB_ERR_KB;
+        }
+        /* a region may only name the variable's own sets: the grid path
+         * indexes its tables by them */
+        uint64_t own = (iv->n_mfs >= 64u ? ~(uint64_t)0 : (((uint64_t)1 << iv->n_mfs) - 1u)) << iv->first_mf;
+        for (uint32_t r = 0; r < 2u * iv->n_knots + 1u; r++) {
+            if ((kb->masks[iv->first_mask + r] & ~own) != 0u) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        if ((uint32_t)cls->first_cell + cls->n_cells > RB_KB_N_CELLS) {
+            return RB_ERR_KB;
+        }
+        if (cls->map != (uint8_t)RB_MAP_GRID) {
+            continue;
+        }
+        if (cls->var_a >= RB_KB_N_INVARS ||
+            (cls->var_b != RB_NO_VAR && (cls->var_b >= RB_KB_N_INVARS || cls->var_b == cls->var_a))) {
+            return RB_ERR_KB;
+        }
+        if (cls->fast != 0u &&
+            (check_region_sets(kb, &kb->invars[cls->var_a], cls->first_rset_a, cls->k_a) != RB_OK ||
+             (cls->var_b != RB_NO_VAR &&
+              check_region_sets(kb, &kb->invars[cls->var_b], cls->first_rset_b, cls->k_b) != RB_OK))) {
+            return RB_ERR_KB;
+        }
+        /* rows and columns: no term, each set, the pad slot */
+        uint32_t rows = (uint32_t)kb->invars[cls->var_a].n_mfs + 2u;
+        uint32_t cols = cls->var_b == RB_NO_VAR ? 1u : (uint32_t)kb->invars[cls->var_b].n_mfs + 2u;
+        if ((uint32_t)cls->first_grid + rows * cols > kb->n_grid) {
+            return RB_ERR_KB;
+        }
+        for (uint32_t g = 0; g < rows * cols; g++) {
+            uint16_t cell = kb->grid[cls->first_grid + g];
+            if (cell > RB_KB_N_CELLS) { /* RB_KB_N_CELLS itself is the sink */
+                return RB_ERR_KB;
+            }
         }
     }
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
 
         if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
+            return RB_ERR_KB;
+        }
+    }
+    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+        const rb_outset_t *os = &kb->outsets[s];
+        /* the precomputed lengths must be the set's own */
+        if (os->len != os->d - os->a || os->rf != os->b - os->a + os->d - os->c || os->f != os->d - os->c ||
+            os->sym != (os->b - os->a == os->f && os->c3 == 0 ? 1u : 0u)) {
             return RB_ERR_KB;
         }
     }
@@ -96,6 +277,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
         eng->div_bits[o] = (uint8_t)(31u - bits_of(qmax + 1u));
     }
+    eng->direct = direct;
     eng->kb = kb;
     return rb_engine_reset(eng);
 }
@@ -107,24 +289,6 @@ rb_status_t rb_engine_reset(rb_engine_t *eng)
     }
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         eng->active[b] = 0u;
-    }
-    return RB_OK;
-}
-
-static rb_status_t check_snapshot(const rb_kb_t *kb, const rb_snapshot_t *snap)
-{
-    if (snap->count > RB_KB_MAX_OBJECTS) {
-        return RB_ERR_TOO_MANY_OBJECTS;
-    }
-    for (uint16_t k = 0; k < snap->count; k++) {
-        const rb_object_t *o = &snap->obj[k];
-        if (o->cls >= kb->n_classes) {
-            return RB_ERR_BAD_CLASS;
-        }
-        if (o->distance < 0 || o->distance > MAX_DISTANCE || o->radius < 0 || o->radius > MAX_DISTANCE ||
-            o->heading < -MAX_HEADING || o->heading > MAX_HEADING) {
-            return RB_ERR_RANGE;
-        }
     }
     return RB_OK;
 }
@@ -147,39 +311,160 @@ static void output_defaults(const rb_kb_t *kb, rb_output_t *out)
 #endif
 }
 
-/* Run one behaviour's rules and fold its aggregation into eng->alpha. */
-static uint16_t run_behaviour(rb_engine_t *eng, uint16_t b, rb_q15_t des, rb_output_t *out)
+/* One rule's strength: a flat rule folds its cells, left to right as the
+ * interpreter would (x AND 0 is 0, so it may stop at a 0). */
+RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *rule, uint8_t tnorm, uint8_t tconorm)
+{
+    if (rule->flat == 0u) {
+        return rb_program_run(eng, &rule->ante, tnorm, tconorm);
+    }
+    const uint16_t *code = &eng->kb->code[rule->ante.code];
+    rb_q15_t w = eng->cell[RB_OP_ARG(code[0])];
+    for (uint16_t j = 1; j < rule->flat && w != 0u; j++) {
+        w = rb_q15_tnorm(tnorm, w, eng->cell[RB_OP_ARG(code[j])]);
+    }
+    return w;
+}
+
+/* Fold a rule of strength w, from a running behaviour (desirability des),
+ * into agg with the T-conorm tc. */
+RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
+                             rb_q15_t *agg, uint8_t tc, rb_output_t *out)
+{
+#if RB_CFG_TRACE
+    out->rule_strength[ri] = w;
+#endif
+    (void)out;
+    (void)ri;
+    /* desirability: paper V.B, first form (scale) or second (clip) */
+    w = kb->desirability == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
+    if (w == 0u) {
+        return;
+    }
+    const uint16_t *cons = &kb->cons[first_cons];
+    for (uint16_t c = 0; c < n_cons; c++) {
+        agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
+    }
+}
+
+/* Run rule ri of a running behaviour and fold it into agg. */
+RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, rb_q15_t *agg, uint8_t tc, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
-    const rb_behaviour_t *beh = &kb->behaviours[b];
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        eng->beh_alpha[s] = 0u;
-    }
-    for (uint16_t r = 0; r < beh->n_rules; r++) {
-        uint16_t ri = (uint16_t)(beh->first_rule + r);
-        const rb_rule_t *rule = &kb->rules[ri];
-        if (rule->guard != RB_NO_GUARD && eng->cell[rule->guard] == 0u) {
-            continue; /* its guard bounds it: the rule is 0 (trace stays 0) */
+    const rb_rule_t *rule = &kb->rules[ri];
+    const rb_behaviour_t *beh = &kb->behaviours[rule->beh];
+    rb_q15_t w = rule_strength(eng, rule, beh->tnorm, beh->tconorm);
+    fold_rule(kb, ri, w, rule->first_cons, rule->n_cons, des, agg, tc, out);
+}
+
+/* The cells marked this step, in index order, without the sink; returns
+ * how many (at most RB_KB_N_CELLS). */
+RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
+{
+    uint16_t n = 0u;
+    for (uint16_t w = 0; w < RB_KB_N_CELL_WORDS; w++) {
+        uint32_t bits = eng->cell_live[w];
+        for (uint8_t k = 0; k < 32u && bits != 0u; k++) {
+            uint16_t c = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
+            bits &= bits - 1u;
+            if (c >= RB_KB_N_CELLS) {
+                return n; /* the sink, the last bit there is */
+            }
+            out[n++] = c;
         }
-        rb_q15_t w = rb_program_run(eng, &rule->ante, beh->tnorm, beh->tconorm);
-#if RB_CFG_TRACE
-        out->rule_strength[ri] = w;
-#endif
-        /* desirability: paper V.B, first form (scale) or second (clip) */
-        w = kb->desirability == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
-        if (w == 0u) {
+    }
+    return n;
+}
+
+/* The rules that can be above 0 are those guarded by a cell above 0 and
+ * those with no guard; every other rule is 0 and is not run. Order-free
+ * aggregation (eng->direct): run them as they are found, straight into
+ * alpha. */
+static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
+{
+    const rb_kb_t *kb = eng->kb;
+    const uint8_t tc = kb->tconorm;
+    uint8_t tnorm[RB_KB_N_BEHAVIOURS];
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        tnorm[b] = kb->behaviours[b].tnorm;
+    }
+    for (uint16_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+        uint32_t bits = kb->unguarded[w];
+        for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
+            uint16_t ri = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
+            bits &= bits - 1u;
+            uint8_t b = kb->rules[ri].beh;
+            if (running[b] != 0u) {
+                run_rule(eng, ri, des[b], eng->alpha, tc, out);
+            }
+        }
+    }
+    uint16_t live[RB_KB_N_CELLS];
+    const uint16_t n_live = live_cells(eng, live);
+    for (uint16_t i = 0; i < n_live; i++) {
+        const uint16_t c = live[i];
+        const rb_q15_t vc = eng->cell[c];
+        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+            const rb_guarded_t *e = &kb->guarded[g];
+            uint8_t b = e->beh;
+            if (running[b] == 0u) {
+                continue;
+            }
+            if (e->other == RB_GUARDED_PROGRAM) {
+                run_rule(eng, e->rule, des[b], eng->alpha, tc, out);
+            } else { /* the guard AND the other cell: all the rule is */
+                rb_q15_t mu = rb_q15_tnorm(tnorm[b], vc, eng->cell[e->other]);
+                fold_rule(kb, e->rule, mu, e->first_cons, e->n_cons, des[b], eng->alpha, tc, out);
+            }
+        }
+    }
+}
+
+/* Any other aggregation: each behaviour's rules in their order (probsum
+ * rounds differently in another order), aggregated, then blended. */
+static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
+{
+    const rb_kb_t *kb = eng->kb;
+    for (uint16_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+        eng->live_rules[w] = kb->unguarded[w];
+    }
+    uint16_t live[RB_KB_N_CELLS];
+    const uint16_t n_live = live_cells(eng, live);
+    for (uint16_t i = 0; i < n_live; i++) {
+        const uint16_t c = live[i];
+        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+            uint16_t r = kb->guarded[g].rule;
+            eng->live_rules[r / 32u] |= (uint32_t)1 << (r % 32u);
+        }
+    }
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        const rb_behaviour_t *beh = &kb->behaviours[b];
+        if (running[b] == 0u || beh->n_rules == 0u) {
             continue;
         }
-        for (uint16_t c = 0; c < rule->n_cons; c++) {
-            uint16_t s = kb->cons[rule->first_cons + c];
-            eng->beh_alpha[s] = rb_q15_tconorm(beh->tconorm, eng->beh_alpha[s], w);
+        for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+            eng->beh_alpha[s] = 0u;
+        }
+        const uint32_t first = beh->first_rule;
+        const uint32_t end = first + beh->n_rules; /* <= RB_KB_N_RULES, checked at init */
+        for (uint32_t wi = first / 32u; wi <= (end - 1u) / 32u; wi++) {
+            uint32_t bits = eng->live_rules[wi];
+            if (wi == first / 32u) {
+                bits &= ~(uint32_t)0 << (first % 32u);
+            }
+            if (wi == (end - 1u) / 32u && end % 32u != 0u) {
+                bits &= ~(~(uint32_t)0 << (end % 32u));
+            }
+            for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
+                uint16_t ri = (uint16_t)(wi * 32u + (uint32_t)__builtin_ctz(bits));
+                bits &= bits - 1u;
+                run_rule(eng, ri, des[b], eng->beh_alpha, beh->tconorm, out);
+            }
+        }
+        for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+            eng->alpha[s] = rb_q15_tconorm(kb->tconorm, eng->alpha[s], eng->beh_alpha[s]);
         }
     }
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        eng->alpha[s] = rb_q15_tconorm(kb->tconorm, eng->alpha[s], eng->beh_alpha[s]);
-    }
-    (void)out;
-    return beh->n_rules;
 }
 
 rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_output_t *out)
@@ -192,11 +477,10 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
         return RB_ERR_NULL;
     }
     output_defaults(kb, out);
-    rb_status_t st = check_snapshot(kb, snap);
+    rb_status_t st = rb_fuzzify_cells(eng, snap);
     if (st != RB_OK) {
         return st; /* outputs are the defaults: the safe stop */
     }
-    rb_fuzzify_cells(eng, snap);
 
     /* Triggering first (V.A): a behaviour below threshold is skipped whole. */
     rb_q15_t des[RB_KB_N_BEHAVIOURS];
@@ -219,15 +503,20 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
         eng->alpha[s] = 0u;
     }
     uint16_t evaluated = 0u;
+    uint8_t running[RB_KB_N_BEHAVIOURS];
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
-        if (eng->active[b] == 0u) {
-            continue;
+        /* winner takes all: the losers' rules are not evaluated */
+        running[b] = (uint8_t)(eng->active[b] != 0u &&
+                               (kb->arbitration != (uint8_t)RB_ARB_COMPETITIVE || b == winner));
+        out->active[b] = running[b];
+        if (running[b] != 0u) {
+            evaluated = (uint16_t)(evaluated + kb->behaviours[b].n_rules);
         }
-        if (kb->arbitration == (uint8_t)RB_ARB_COMPETITIVE && b != winner) {
-            continue; /* winner takes all: the losers' rules are not evaluated */
-        }
-        out->active[b] = 1u;
-        evaluated = (uint16_t)(evaluated + run_behaviour(eng, b, des[b], out));
+    }
+    if (eng->direct != 0u) {
+        run_direct(eng, running, des, out);
+    } else {
+        run_ordered(eng, running, des, out);
     }
     out->rules_evaluated = evaluated;
 

@@ -8,6 +8,19 @@
 
 #include "rb_engine.h"
 
+/* The step's hot helpers are called from two or three places each, which
+ * is enough for gcc -O2 to keep them out of line; the call costs more than
+ * the work (the engine is built with gcc or clang: __builtin_ctz too). */
+#if defined(__GNUC__)
+#define RB_HOT_INLINE static inline __attribute__((always_inline))
+/* ... and the object loop keeps its one rare heavy path out of line, so
+ * that the loop itself keeps its values in registers */
+#define RB_COLD_PATH static __attribute__((noinline))
+#else
+#define RB_HOT_INLINE static inline
+#define RB_COLD_PATH static
+#endif
+
 /* Degree of one membership function at crisp x (Q4, already normalised). */
 rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
 
@@ -15,8 +28,9 @@ rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
  * distance, heading normalised to [0, 360), radius), clamped to the domain. */
 int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj);
 
-/* Fill eng->cell from a validated snapshot. */
-void rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
+/* Check the snapshot and fill eng->cell (and eng->live) from it. Any status
+ * but RB_OK leaves the cells unusable: the step outputs its defaults. */
+rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
 
 /* Run one antecedent program on eng->cell with the given operators. The
  * program was verified by rb_program_verify at init. */

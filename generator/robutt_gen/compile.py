@@ -5,8 +5,10 @@ tables. Output is a plain dict that the templates render.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
+import operator
 from dataclasses import dataclass, field
 
 from lxml import etree
@@ -20,6 +22,7 @@ TCONORM = {"max": 0, "probsum": 1, "bounded": 2}
 SOURCE = {"clearance": 0, "distance": 1, "heading": 2, "radius": 3}
 OP_CELL, OP_AND, OP_OR, OP_NOT, OP_CONST = 0, 1, 2, 3, 4
 GUARD_NONE = 0xFFFF  # RB_NO_GUARD
+GUARDED_PROGRAM = 0xFFFF  # RB_GUARDED_PROGRAM
 MAX_STACK = 16
 MAX_SHIFT = 12
 
@@ -55,7 +58,14 @@ class Tables:
     masks: list = field(default_factory=list)
     mfs: list = field(default_factory=list)
     points: list = field(default_factory=list)
-    mf_uses: list = field(default_factory=list)
+    buckets: list = field(default_factory=list)
+    grid: list = field(default_factory=list)
+    region_sets: list = field(default_factory=list)   # per variable: its regions' sets, or None
+    rsets: list = field(default_factory=list)         # rb_rset_t
+    consts: dict = field(default_factory=dict)        # constant degree -> its place in points
+    guard_first: list = field(default_factory=list)  # per cell, then one past the end
+    guarded: list = field(default_factory=list)      # rb_guarded_t, by guard cell
+    unguarded: list = field(default_factory=list)    # 32-bit words: rules without a guard
     classes: list = field(default_factory=list)
     cells: list = field(default_factory=list)
     code: list = field(default_factory=list)
@@ -115,10 +125,190 @@ def _mask(var, probes):
     return m
 
 
+MAP_GENERIC, MAP_GRID = 0, 1
+NO_VAR = 0xFF
+INT32_MIN, INT32_MAX = -(1 << 31), (1 << 31) - 1
+MAX_BUCKETS = 256
+
+
+def _buckets(knots, lo, hi):
+    """Region-finding buckets of a variable (rb_invar_t): as wide as the
+    closest two knots allow (so a bucket holds at most one knot), wider only
+    to stay within MAX_BUCKETS. Entry i counts the knots below the start of
+    bucket i."""
+    gaps = [b - a for a, b in zip(knots, knots[1:])]
+    bshift = max(0, min(gaps or [hi - lo + 1]).bit_length() - 1)
+    while ((hi - lo) >> bshift) + 1 > MAX_BUCKETS:
+        bshift += 1
+    n = ((hi - lo) >> bshift) + 1
+    return bshift, [sum(1 for k in knots if k < lo + (i << bshift)) for i in range(n)]
+
+
+def _c_degree(t, mf, x):
+    """rb_fuzzify.c degree(), bit for bit."""
+    m = t.mfs[mf]
+    shift = t.invars[m["var"]]["shift"]
+    pts = t.points[m["offset"]:m["offset"] + m["n"]]
+    if x < m["lo"]:
+        return m["below"]
+    off = x - m["lo"]
+    i, f = off >> shift, off & ((1 << shift) - 1)
+    last = m["n"] - 1
+    if i >= last:
+        return pts[last] if i == last and f == 0 else m["above"]
+    return interp(pts[i], pts[i + 1], f, shift)
+
+
+def _regions(t, v, knots, masks):
+    """A variable's region tables (rb_invar_t): knots, masks, buckets, and
+    for each region the sets above 0 there with how to read their degree
+    without degree()'s tests (rb_rset_t). Every set's table ends become
+    knots too, so that in each open region a set is read either from its
+    table or as a constant; a finer region keeps the mask of the region it
+    was cut from, so the sets taken as above 0 do not change."""
+    var = t.invars[v]
+    lo_d, step = var["min"], 1 << var["shift"]
+    mine = range(var["first_mf"], var["first_mf"] + var["n_mfs"])
+    ends = {e for m in mine for e in (t.mfs[m]["lo"], t.mfs[m]["lo"] + (t.mfs[m]["n"] - 1) * step)}
+    fine = sorted(set(knots) | ends)
+    fast = len(fine) <= 255
+    if not fast:
+        fine = knots
+
+    def parent(x, point):
+        """The mask of the original region holding x (a knot if point)."""
+        import bisect
+        i = bisect.bisect_left(knots, x)
+        if point and i < len(knots) and knots[i] == x:
+            return masks[2 * i + 1]
+        return masks[2 * i]  # strictly between knots[i-1] and knots[i]
+
+    fine_masks, rsets = [], []
+    for i in range(2 * len(fine) + 1):
+        left = fine[i // 2 - 1] if i // 2 > 0 else None
+        if i % 2:  # the knot itself
+            x = fine[i // 2]
+            mask = parent(x, True)
+        else:
+            right = fine[i // 2] if i // 2 < len(fine) else None
+            x = (left + 1) if left is not None else (right - 1)
+            mask = parent(x, False) if left is None or right is None or right - left > 1 else 0
+        fine_masks.append(mask)
+        entries = []
+        for m in mine:
+            if not mask >> m & 1:
+                continue
+            mf = t.mfs[m]
+            table_end = mf["lo"] + (mf["n"] - 1) * step
+            if i % 2:
+                entries.append(("const", m, _c_degree(t, m, x)))
+            elif right is not None and right <= mf["lo"]:
+                entries.append(("const", m, mf["below"]))
+            elif left is not None and left >= table_end:
+                entries.append(("const", m, mf["above"]))
+            elif left is not None and right is not None and left >= lo_d and (mf["lo"] - lo_d) % step == 0:
+                entries.append(("table", m, mf["offset"] - (mf["lo"] - lo_d) // step))
+            else:
+                fast = False  # a table read would need x below the domain
+        rsets.append(entries)
+    bshift, buckets = _buckets(fine, var["min"], var["max"])
+    # the most knots the runtime may have to step over from a bucket's
+    # start: those inside a bucket, all those from the last bucket on (x
+    # beyond max uses it), and those below min (x below min starts at 0)
+    starts = [var["min"] + (i << bshift) for i in range(len(buckets))]
+    inside = [sum(1 for k in fine if b0 <= k < b0 + (1 << bshift)) for b0 in starts[:-1]]
+    inside.append(sum(1 for k in fine if k >= starts[-1]))
+    inside.append(sum(1 for k in fine if k < var["min"]) + 1)
+    gaps_per_bucket = max(inside)
+    var.update(n_knots=len(fine), first_knot=len(t.knots) + 1, first_mask=len(t.masks),
+               first_bucket=len(t.buckets), last_bucket=len(buckets) - 1, bucket_shift=bshift,
+               bucket_knots=gaps_per_bucket)
+    t.knots.extend([INT32_MIN] + fine + [INT32_MAX])  # sentinels: no bounds tests
+    t.masks.extend(fine_masks)
+    t.buckets.extend(buckets)
+    t.region_sets.append(rsets if fast else None)
+
+
+def _class_regions(t, v, uses):
+    """Variable v's region sets (rb_rset_t) that a class reads, k per region
+    (the most any region has), the rest padded with a constant 0 in the
+    variable's pad slot (a grid row or column of sinks): the runtime's loops
+    then run a fixed count, with nothing to mispredict. Returns (first, k)."""
+    var = t.invars[v]
+    lists = [[e for e in entries if uses >> e[1] & 1] for entries in t.region_sets[v]]
+    k = max([len(x) for x in lists] + [1])
+    first = len(t.rsets)
+    pad = ("const", var["first_mf"], 0)
+    for entries in lists:
+        for i, (kind, m, val) in enumerate(entries + [pad] * (k - len(entries))):
+            slot = m - var["first_mf"] + 1 if i < len(entries) else var["n_mfs"] + 1
+            if kind == "table":
+                t.rsets.append(dict(base=val, mf=m, mul=1, slot=slot))
+            else:
+                t.consts.setdefault(val, None)
+                t.rsets.append(dict(base=("const", val), mf=m, mul=0, slot=slot))
+    return first, k
+
+
+def _grid(t, cells):
+    """(var_a, var_b, gate_lo, gate_hi, table) when a class's cells are all
+    one set of var_a, one of var_b, or one of each (rb_class_t); None
+    otherwise. The gate is the whole int32 range unless every cell reads
+    var_a."""
+    var_of = [m["var"] for m in t.mfs]
+    used = sorted({var_of[m] for _, mfs in cells for m in mfs})
+    if not cells or len(used) > 2:
+        return None
+    va = used[0]
+    vb = used[1] if len(used) == 2 else NO_VAR
+    for _, mfs in cells:
+        if len(mfs) > 2 or (len(mfs) == 2 and (var_of[mfs[0]] != va or var_of[mfs[1]] != vb)):
+            return None
+    na = t.invars[va]["n_mfs"]
+    stride = t.invars[vb]["n_mfs"] + 2 if vb != NO_VAR else 1
+    # rows: no var_a term, its sets, the pad slot; columns likewise for
+    # var_b. No such cell, or a pad slot: the sink (rb_class_t).
+    table = [len(t.cells)] * ((na + 2) * stride)
+    for c, mfs in cells:
+        a = b = -1
+        for m in mfs:
+            if var_of[m] == va:
+                a = m - t.invars[va]["first_mf"]
+            else:
+                b = m - t.invars[vb]["first_mf"]
+        table[(a + 1) * stride + (b + 1)] = c
+    gate = all(any(var_of[m] == va for m in mfs) for _, mfs in cells)
+    # which kinds of cell the class has: var_b alone (row 0), var_a alone
+    # (column 0), both; the runtime skips the kinds it has not
+    kinds = (int(any(all(var_of[m] != va for m in mfs) for _, mfs in cells))
+             | int(any(len(mfs) == 1 and var_of[mfs[0]] == va for _, mfs in cells)) << 1
+             | int(any(len(mfs) == 2 for _, mfs in cells)) << 2)
+    lo, hi = _gate_range(t, va, functools.reduce(operator.or_, (1 << m for _, mfs in cells for m in mfs), 0)) if gate else (INT32_MIN, INT32_MAX)
+    return va, vb, lo, hi, table, kinds
+
+
+def _gate_range(t, v, uses):
+    """The values of variable v at which some set in `uses` can be above 0,
+    as one closed range [lo, hi] read off its region masks: outside it an
+    object of a gated grid class adds nothing and is skipped."""
+    var = t.invars[v]
+    knots = t.knots[var["first_knot"]:var["first_knot"] + var["n_knots"]]
+    masks = t.masks[var["first_mask"]:var["first_mask"] + 2 * len(knots) + 1]
+    live = [r for r, m in enumerate(masks) if m & uses]
+    if not live:
+        return INT32_MAX, INT32_MIN  # an empty range: every object is skipped
+    first, last = live[0], live[-1]
+    # region 2i lies strictly between knot i-1 and knot i; region 2i+1 is knot i
+    lo = INT32_MIN if first == 0 else (knots[first // 2 - 1] + 1 if first % 2 == 0 else knots[first // 2])
+    hi = INT32_MAX if last == 2 * len(knots) else (knots[last // 2] - 1 if last % 2 == 0 else knots[last // 2])
+    return lo, hi
+
+
 def lower(kb: KnowledgeBase, fp: str) -> Tables:
     t = Tables(kb_name=kb.name, fingerprint=fp)
     # ---- inputs and their lookup tables ----------------------------------
     mf_index = {}
+    var_regions = []  # per variable: (knots, masks) for the region-set pass below
     for vi, var in enumerate(kb.inputs):
         shift, spans = _lut_for_var(var, kb.resolution)
         knots = sorted({q4(p) for s in var.sets for p in s.pts})
@@ -134,11 +324,9 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             masks.append(_mask(var, probe) << first_mf)
             if k is not None:
                 masks.append(_mask(var, [k]) << first_mf)
+        var_regions.append((knots, masks))
         t.invars.append(dict(name=var.name, source=SOURCE[var.source], circular=int(var.circular),
-                             shift=shift, min=q4(var.lo), max=q4(var.hi), n_knots=len(knots),
-                             first_knot=len(t.knots), first_mask=len(t.masks)))
-        t.knots.extend(knots)
-        t.masks.extend(masks)
+                             shift=shift, min=q4(var.lo), max=q4(var.hi), first_mf=first_mf, n_mfs=len(var.sets)))
         step = 1 << shift
         for s, (h0, n) in zip(var.sets, spans):
             if s.kind == "singleton":
@@ -166,6 +354,8 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
                     v = pts[i] if i >= n - 1 else interp(pts[i], pts[i + 1], f, shift)
                     worst = max(worst, abs(v / Q15_ONE - _mu_raw(s, x)))
             t.mf_error[f"{var.name}.{s.name}"] = worst
+    for vi, (knots, masks) in enumerate(var_regions):
+        _regions(t, vi, knots, masks)
     # ---- antecedent lowering: collect cells first -------------------------
     cls_index = {c: i for i, c in enumerate(kb.classes)}
     var_index = {v.name: i for i, v in enumerate(kb.inputs)}
@@ -202,9 +392,19 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     for ci, cname in enumerate(kb.classes):
         mine = [i for i, (c, _) in enumerate(cells) if c == ci]
         uses = sorted({m for i in mine for m in cells[i][1]})
-        t.classes.append(dict(name=cname, uses=sum(1 << m for m in uses), first_mf_use=len(t.mf_uses), n_mf_uses=len(uses),
-                              first_cell=mine[0] if mine else 0, n_cells=len(mine)))
-        t.mf_uses.extend(uses)
+        cls = dict(name=cname, uses=sum(1 << m for m in uses), first_cell=mine[0] if mine else 0, n_cells=len(mine),
+                   map=MAP_GENERIC, var_a=NO_VAR, var_b=NO_VAR, gate_lo=INT32_MIN, gate_hi=INT32_MAX, first_grid=0,
+                   fast=0, first_rset_a=0, k_a=0, first_rset_b=0, k_b=0, kinds=0)
+        grid = _grid(t, [(i, cells[i][1]) for i in mine])
+        if grid is not None and len(t.grid) + len(grid[4]) <= 0xFFFF:  # first_grid is 16 bits
+            va, vb, lo, hi, table, kinds = grid
+            cls.update(map=MAP_GRID, var_a=va, var_b=vb, gate_lo=lo, gate_hi=hi, first_grid=len(t.grid), kinds=kinds)
+            t.grid.extend(table)
+            if t.region_sets[va] is not None and (vb == NO_VAR or t.region_sets[vb] is not None):
+                first_a, k_a = _class_regions(t, va, cls["uses"])
+                first_b, k_b = _class_regions(t, vb, cls["uses"]) if vb != NO_VAR else (0, 0)
+                cls.update(fast=1, first_rset_a=first_a, k_a=k_a, first_rset_b=first_b, k_b=k_b)
+        t.classes.append(cls)
 
     # ---- emit postfix programs -------------------------------------------
     def emit(node, out):
@@ -254,6 +454,18 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
                     return cell_id[cell_key(op[1], op[2])]
         return GUARD_NONE
 
+    def flat(node):
+        """How many cells the rule is the plain AND of (1 for a lone cell),
+        in program order, or 0: the runtime then folds them without the
+        interpreter."""
+        if isinstance(node, Pred):
+            return 1
+        if node.kind == "and":
+            ops = operands(node)
+            if all(op[0] == "cell" for op in ops):
+                return len(ops)
+        return 0
+
     outset_index = {}
     for oi, var in enumerate(kb.outputs):
         first = len(t.outsets)
@@ -289,17 +501,51 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             ante = program(r.ante)
             cons = [outset_index[(o, s)] for (o, s, _l) in r.cons]
             t.rules.append(dict(ante=ante, first_cons=len(t.cons), n_cons=len(cons), line=r.loc.line,
-                                guard=guard(r.ante)))
+                                guard=guard(r.ante), flat=flat(r.ante), beh=len(t.behaviours)))
             t.cons.extend(cons)
         t.behaviours.append(dict(name=b.name, trigger=trig, threshold=q15(b.threshold),
                                  hysteresis=q15(b.hysteresis), weight=q15(b.weight),
                                  tnorm=TNORM[b.tnorm], tconorm=TCONORM[b.tconorm],
                                  first_rule=first_rule, n_rules=len(b.rules)))
+    # ---- constant degrees for the region sets, after every table ---------
+    for val in t.consts:
+        t.consts[val] = len(t.points)
+        t.points.append(val)
+    for r in t.rsets:
+        if isinstance(r["base"], tuple):
+            r["base"] = t.consts[r["base"][1]]
+    # ---- the rules each cell guards, and the rules nothing guards ---------
+    for c in range(len(t.cells)):
+        t.guard_first.append(len(t.guarded))
+        for i, r in enumerate(t.rules):
+            if r["guard"] != c:
+                continue
+            # the other operand of a flat rule of one or two cells (the
+            # guard is its first): the runtime needs nothing else of it
+            other = GUARDED_PROGRAM
+            first = t.code[r["ante"]["code"]] & 0x0FFF
+            code = t.code[r["ante"]["code"]:r["ante"]["code"] + r["ante"]["len"]]
+            if r["flat"] == 1 and first == c:
+                other = len(t.cells) + 1  # the cell that is always 1
+            elif r["flat"] == 2 and first == c:
+                other = code[1] & 0x0FFF
+            if r["n_cons"] > 0xFF:
+                other = GUARDED_PROGRAM
+            t.guarded.append(dict(rule=i, other=other, first_cons=r["first_cons"], n_cons=min(r["n_cons"], 0xFF),
+                                  beh=r["beh"]))
+    t.guard_first.append(len(t.guarded))
+    words = [0] * ((len(t.rules) + 31) // 32 or 1)
+    for i, r in enumerate(t.rules):
+        if r["guard"] == GUARD_NONE:
+            words[i // 32] |= 1 << (i % 32)
+    t.unguarded = words
     return t
 
 
-SIZES = {"invars": 16, "knots": 4, "masks": 8, "mfs": 16, "points": 2, "mf_uses": 2, "classes": 16, "cells": 12,
-         "code": 2, "rules": 10, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 32}
+SIZES = {"invars": 24, "knots": 4, "masks": 8, "buckets": 1, "rsets": 8, "mfs": 16, "points": 2, "grid": 2, "classes": 24,
+         "cells": 12,
+         "code": 2, "rules": 12, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 56,
+         "guard_first": 2, "guarded": 8, "unguarded": 4}
 
 
 def table_bytes(t: Tables) -> dict:

@@ -16,8 +16,13 @@ from .fixed import q15
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 
+def c_int32(v: int) -> str:
+    """An int32_t literal: INT32_MIN has no literal of its own in C."""
+    return "(-2147483647 - 1)" if v == -(1 << 31) else str(v)
+
+
 def environment() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
@@ -25,6 +30,8 @@ def environment() -> jinja2.Environment:
         lstrip_blocks=True,
         autoescape=False,
     )
+    env.filters["c_int32"] = c_int32
+    return env
 
 
 def _rows(values, per_row):
@@ -48,8 +55,9 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
     counts = [
         ("N_CLASSES", len(t.classes)), ("N_INVARS", len(t.invars)), ("N_MFS", len(t.mfs)),
         ("N_KNOTS", len(t.knots)), ("N_MASKS", len(t.masks)),
-        ("N_MF_POINTS", len(t.points)), ("N_MF_USES", max(1, len(t.mf_uses))),
-        ("N_CELLS", len(t.cells)), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
+        ("N_BUCKETS", len(t.buckets)), ("N_RSETS", max(1, len(t.rsets))), ("N_MF_POINTS", len(t.points)), ("N_GRID", max(1, len(t.grid))),
+        ("N_CELLS", len(t.cells)), ("N_CELL_WORDS", (len(t.cells) + 1 + 31) // 32), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
+        ("N_RULE_WORDS", len(t.unguarded)), ("MAX_REGION_SETS", max([bin(m).count("1") for m in t.masks] + [1])), ("N_GUARDED", max(1, len(t.guarded))),
         ("N_CONS", len(t.cons)), ("N_BEHAVIOURS", len(t.behaviours)),
         ("N_OUTPUTS", len(t.outvars)), ("N_OUTSETS", len(t.outsets)),
         # at least 2: a one-deep stack makes gcc warn about the AND/OR code
@@ -61,6 +69,11 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
     ctx = dict(
         t=t, counts=counts, roles=roles, role_index=role_index, units=[v.unit for v in kb.outputs],
         points=_rows(t.points, 12), masks=[[f"UINT64_C(0x{m:016x})" for m in t.masks[i:i + 6]] for i in range(0, len(t.masks), 6)], code=_rows(t.code, 12), cons=_rows(t.cons, 16),
+        buckets=_rows(t.buckets, 24), knots=[c_int32(k) for k in t.knots],
+        # a C array needs an entry: the empty tables get a harmless one
+        rsets=t.rsets or [dict(base=0, mf=0, mul=0, slot=0)], grid=_rows(t.grid or [0], 16),
+        guard_first=_rows(t.guard_first, 16), guarded=t.guarded or [dict(rule=0, other=0, first_cons=0, n_cons=0, beh=0)],
+        unguarded=[f"0x{w:08x}u" for w in t.unguarded],
         tnorm={"min": 0, "product": 1, "lukasiewicz": 2}[kb.tnorm],
         tconorm={"max": 0, "probsum": 1, "bounded": 2}[kb.tconorm],
         desirability={"scale": 0, "clip": 1}[kb.desirability],

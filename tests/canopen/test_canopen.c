@@ -686,6 +686,28 @@ static void test_fault_reset_brings_motion_back(void **state)
     assert_int_equal(rb_co_master_fault_reset(&b->m, b->now), RB_ERR_STATE);
 }
 
+/* Found by fuzz_master: a reset whose own NMT commands cannot be queued
+ * (every mailbox busy, the transmit queue full) latches a new fault; the
+ * master must stay stopped with it, not go back to ENABLE. */
+static void test_fault_reset_that_cannot_send_stays_stopped(void **state)
+{
+    bench_t *b = fresh();
+    int32_t w[3];
+    (void)state;
+    moving(b, w);
+    assert_int_equal(rb_co_master_stop(&b->m, 7u, b->now), RB_OK);
+    b->fp.busy_sends = 100000u; /* nothing leaves: the queue fills up */
+    bench_run(b, 50u);
+    assert_int_equal(b->m.txq_len, RB_CO_TXQ_LEN);
+    assert_int_equal(rb_co_master_fault_reset(&b->m, b->now), RB_ERR_FAULT);
+    assert_int_equal(b->m.phase, RB_CO_PHASE_STOP);
+    assert_int_equal(b->m.fault, RB_CO_FAULT_TX);
+    b->fp.busy_sends = 0u;
+    bench_run(b, 200u);
+    assert_int_equal(b->m.phase, RB_CO_PHASE_STOP); /* latched until the next reset */
+    assert_true(bench_never_moves_disabled(b));
+}
+
 static void test_fault_reset_refused_when_policy_is_never(void **state)
 {
     static rb_robot_t never;
@@ -785,6 +807,7 @@ int main(void)
         cmocka_unit_test(test_no_bootup_times_out),
         cmocka_unit_test(test_drive_that_ignores_controlwords_times_out),
         cmocka_unit_test(test_fault_reset_brings_motion_back),
+        cmocka_unit_test(test_fault_reset_that_cannot_send_stays_stopped),
         cmocka_unit_test(test_fault_reset_refused_when_policy_is_never),
         cmocka_unit_test(test_unexpected_and_malformed_frames_are_counted_and_ignored),
         cmocka_unit_test(test_bus_load_figure),

@@ -63,13 +63,16 @@ def parse_line(line, kb):
 
 
 def random_env(rng: random.Random, kb, n_obstacles, target=True):
-    """A target anywhere within 4 m, and obstacles spread around the robot."""
+    """A target anywhere within 4 m, and obstacles spread around the robot;
+    in a base with a third class (tests/engine/bases/wide), every other of
+    them is of that class."""
     objs = []
     if target:
         objs.append(reference.Obj("target", rng.uniform(0, 4500), rng.uniform(0, 360), 5.0))
-    for _ in range(n_obstacles):
-        objs.append(reference.Obj("obstacle", rng.uniform(0, 3000), rng.uniform(-180, 540),
-                                  rng.uniform(0, 300)))
+    third = kb.classes[2] if len(kb.classes) > 2 else None
+    for i in range(n_obstacles):
+        objs.append(reference.Obj(third if third and i % 2 else "obstacle", rng.uniform(0, 3000),
+                                  rng.uniform(-180, 540), rng.uniform(0, 300)))
     return objs
 
 

@@ -23,6 +23,8 @@ BASES = {
     "marmot": L.ROOT / "knowledge" / "marmot",
     "product": L.ROOT / "tests" / "engine" / "bases" / "product",
     "lukasiewicz": L.ROOT / "tests" / "engine" / "bases" / "lukasiewicz",
+    # three classes and three-term cells: the generic object-map path
+    "wide": L.ROOT / "tests" / "engine" / "bases" / "wide",
 }
 
 

@@ -351,6 +351,79 @@ static void test_init_rejects_mismatched_tables(void **state)
     assert_int_equal(rb_engine_init(NULL, &rb_kb), RB_ERR_NULL);
 }
 
+/* The tables of format 2 that let the step skip its tests (buckets,
+ * sentinels, region sets, grids, rule shortcuts, precomputed lengths) are
+ * each checked at init: a copy is accepted as it is, and refused with any
+ * one entry changed. */
+static void test_init_rejects_bad_fast_tables(void **state)
+{
+    (void)state;
+    static uint8_t buckets[RB_KB_N_BUCKETS];
+    static int32_t knots[RB_KB_N_KNOTS];
+    static rb_rset_t rsets[RB_KB_N_RSETS];
+    static uint16_t grid[RB_KB_N_GRID];
+    static rb_guarded_t guarded[RB_KB_N_GUARDED];
+    static rb_outset_t outsets[RB_KB_N_OUTSETS];
+    static rb_class_t classes[RB_KB_N_CLASSES];
+    memcpy(buckets, rb_kb.buckets, sizeof buckets);
+    memcpy(knots, rb_kb.knots, sizeof knots);
+    memcpy(rsets, rb_kb.rsets, sizeof rsets);
+    memcpy(grid, rb_kb.grid, sizeof grid);
+    memcpy(guarded, rb_kb.guarded, sizeof guarded);
+    memcpy(outsets, rb_kb.outsets, sizeof outsets);
+    memcpy(classes, rb_kb.classes, sizeof classes);
+    rb_kb_t copy = rb_kb;
+    copy.buckets = buckets;
+    copy.knots = knots;
+    copy.rsets = rsets;
+    copy.grid = grid;
+    copy.guarded = guarded;
+    copy.outsets = outsets;
+    copy.classes = classes;
+    rb_engine_t e2;
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_OK);
+
+    /* the stages base has a fast grid class and a two-cell rule shortcut */
+    uint16_t fast = RB_KB_N_CLASSES;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        if (classes[c].map == RB_MAP_GRID && classes[c].fast != 0u) {
+            fast = c;
+        }
+    }
+    assert_true(fast < RB_KB_N_CLASSES);
+    uint16_t shortcut = RB_KB_N_GUARDED;
+    for (uint16_t g = 0; g < RB_KB_N_GUARDED; g++) {
+        if (guarded[g].other < RB_KB_N_CELLS) {
+            shortcut = g;
+        }
+    }
+    assert_true(shortcut < RB_KB_N_GUARDED);
+
+    buckets[1]++;
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    buckets[1]--;
+    knots[rb_kb.invars[0].first_knot - 1u] = 0; /* the INT32_MIN sentinel */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    knots[rb_kb.invars[0].first_knot - 1u] = INT32_MIN;
+    uint16_t r0 = classes[fast].first_rset_a;
+    rsets[r0].base = RB_KB_N_MF_POINTS; /* reads past the degrees */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    rsets[r0] = rb_kb.rsets[r0];
+    classes[fast].k_a = RB_KB_MAX_REGION_SETS + 1u;
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    classes[fast] = rb_kb.classes[fast];
+    grid[classes[fast].first_grid] = RB_KB_N_CELLS + 1u; /* the constant 1, never a map cell */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    grid[classes[fast].first_grid] = rb_kb.grid[classes[fast].first_grid];
+    guarded[shortcut].other = (uint16_t)((guarded[shortcut].other + 1u) % RB_KB_N_CELLS); /* not the rule's */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    guarded[shortcut] = rb_kb.guarded[shortcut];
+    outsets[0].len++;
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    outsets[0] = rb_kb.outsets[0];
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_OK); /* all restored */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -368,6 +441,7 @@ int main(void)
         cmocka_unit_test_setup(test_no_rule_fired_is_a_status, setup),
         cmocka_unit_test_setup(test_bad_snapshots_get_a_status_and_the_safe_outputs, setup),
         cmocka_unit_test_setup(test_init_rejects_mismatched_tables, setup),
+        cmocka_unit_test_setup(test_init_rejects_bad_fast_tables, setup),
     };
     return cmocka_run_group_tests_name("engine stages", tests, NULL, NULL);
 }

@@ -131,7 +131,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             case 1: (void)rb_co_master_stop(&b->m, op, b->now); break;
             default: {
                 rb_status_t st = rb_co_master_fault_reset(&b->m, b->now);
-                FZ_CHECK(st == RB_OK || st == RB_ERR_STATE);
+                FZ_CHECK(st == RB_OK || st == RB_ERR_STATE || st == RB_ERR_FAULT);
+                FZ_CHECK(st != RB_ERR_FAULT || b->m.phase == RB_CO_PHASE_STOP);
                 break;
             }
             }

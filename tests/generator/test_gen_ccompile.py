@@ -9,6 +9,7 @@ import subprocess
 import pytest
 
 from genlib import HERE, MARMOT, PAPER, ROOT, SMALL, robutt_gen, synthetic_base
+from robutt_gen import FORMAT_VERSION
 
 WARN = ["-std=c11", "-Wall", "-Wextra", "-Wconversion", "-Wshadow", "-Werror", "-pedantic"]
 ARM = ["-mcpu=cortex-m4", "-mthumb", "-Os", "-ffunction-sections", "-fdata-sections"]
@@ -80,8 +81,9 @@ def test_format_mismatch_stops_the_build(tmp_path):
     gen = _generate(SMALL, tmp_path)
     h = gen / "robutt_kb.h"
     text = h.read_text()
-    assert text.count("#define RB_KB_GEN_FORMAT 1\n") == 1
-    h.write_text(text.replace("#define RB_KB_GEN_FORMAT 1\n", "#define RB_KB_GEN_FORMAT 99\n"))
+    line = f"#define RB_KB_GEN_FORMAT {FORMAT_VERSION}\n"
+    assert text.count(line) == 1
+    h.write_text(text.replace(line, "#define RB_KB_GEN_FORMAT 99\n"))
     res = subprocess.run(["gcc", *WARN, *_includes(gen), "-c", str(RUNTIME[0]), "-o", str(tmp_path / "e.o")],
                          capture_output=True, text=True)
     assert res.returncode != 0
