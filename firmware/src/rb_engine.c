@@ -336,11 +336,10 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
 #endif
     (void)out;
     (void)ri;
-    /* desirability: paper V.B, first form (scale) or second (clip) */
+    /* desirability: paper V.B, first form (scale) or second (clip). A rule
+     * at 0 is folded too: x OR 0 == x for every T-conorm, and most rules
+     * that run are 0, in no order a branch could learn. */
     w = kb->desirability == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
-    if (w == 0u) {
-        return;
-    }
     const uint16_t *cons = &kb->cons[first_cons];
     for (uint16_t c = 0; c < n_cons; c++) {
         agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);

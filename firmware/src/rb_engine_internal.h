@@ -10,8 +10,10 @@
 
 /* The step's hot helpers are called from two or three places each, which
  * is enough for gcc -O2 to keep them out of line; the call costs more than
- * the work (the engine is built with gcc or clang: __builtin_ctz too). */
-#if defined(__GNUC__)
+ * the work (the engine is built with gcc or clang: __builtin_ctz too). A
+ * build for size (-Os, the firmware's) leaves the choice to the compiler:
+ * there flash counts more than cycles. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define RB_HOT_INLINE static inline __attribute__((always_inline))
 /* ... and the object loop keeps its one rare heavy path out of line, so
  * that the loop itself keeps its values in registers */
