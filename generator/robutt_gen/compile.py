@@ -515,11 +515,13 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
         if isinstance(r["base"], tuple):
             r["base"] = t.consts[r["base"][1]]
     # ---- the rules each cell guards, and the rules nothing guards ---------
+    by_guard = {}
+    for i, r in enumerate(t.rules):
+        by_guard.setdefault(r["guard"], []).append(i)
     for c in range(len(t.cells)):
         t.guard_first.append(len(t.guarded))
-        for i, r in enumerate(t.rules):
-            if r["guard"] != c:
-                continue
+        for i in by_guard.get(c, []):
+            r = t.rules[i]
             # the other operand of a flat rule of one or two cells (the
             # guard is its first): the runtime needs nothing else of it
             other = GUARDED_PROGRAM
