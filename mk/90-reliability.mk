@@ -127,12 +127,9 @@ LINT_SRC := $(sort $(wildcard firmware/src/*.c firmware/app/*.c firmware/port/st
 LINT_INC := -Ifirmware/include -Ifirmware/src -Ifirmware/app -Ifirmware/port/stm32f4 -I$(GEN) -DRB_CFG_TRACE=0
 # Known clang-tidy findings, one `file:line:check` each, filtered out of the
 # run; anything else fails. Each is reported to the file's owner:
-#  - rb_defuzz.c:106 weight[heavy] read uninitialised when an output has
-#    n_sets == 0 (not emitted by the generator; rb_engine_init does not reject it)
 #  - rb_kin.c:370 32-bit product widened after the multiply; bounded by the
 #    comment above it (rate < 2^24, dt <= 2000 ms), so no loss today
-TIDY_KNOWN := firmware/src/rb_defuzz.c:106:clang-analyzer-core.UndefinedBinaryOperatorResult \
-  firmware/src/rb_kin.c:370:bugprone-misplaced-widening-cast
+TIDY_KNOWN := firmware/src/rb_kin.c:370:bugprone-misplaced-widening-cast
 
 lint: lint-cppcheck lint-clang-tidy ## cppcheck + clang-tidy on firmware/, clean (config .cppcheck, .clang-tidy)
 
