@@ -6,10 +6,12 @@ and the build goes on. Everything is gathered before anything is reported.
 from __future__ import annotations
 
 from .diag import Diagnostics
+from .fixed import q4
 from .model import ROLES, KnowledgeBase, Op, Pred
 
 MAX_RULES = 4095
 MAX_OUT_SETS = 64
+MAX_KNOTS = 255  # rb_invar_t.n_knots is 8 bits
 
 
 def _support(fs, var):
@@ -61,6 +63,14 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
         for s in v.sets:
             if s.kind == "untrapeze" and not v.circular:
                 pass  # on a linear input an untrapeze is two shoulders: fine
+    for v in kb.inputs:
+        # the runtime counts a variable's breakpoints in 8 bits
+        # (rb_invar_t.n_knots, the region buckets); only a base whose one
+        # variable holds nearly all 64 sets, every point distinct, gets here
+        n_pts = len({q4(p) for s in v.sets for p in s.pts})
+        if n_pts > MAX_KNOTS:
+            d.error(v.loc.file, v.loc.line, f"input variable '{v.name}' has {n_pts} distinct set breakpoints; "
+                    f"the limit is {MAX_KNOTS}")
     n_in = sum(len(v.sets) for v in kb.inputs)
     if n_in > 64:
         d.error(kb.loc.file, kb.loc.line, f"{n_in} input sets; the limit is 64 (the runtime keeps one bit per set)")

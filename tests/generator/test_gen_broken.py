@@ -48,6 +48,8 @@ CASES = {
         "robot_input.xml:10: error: set name 'close' is used by input variables 'distance' and 'heading'; "
         "predicates name sets only, so input set names must be unique (first at line 4)"],
     # -- sets ---------------------------------------------------------------
+    "too_many_breakpoints": [  # one variable, 64 sets, 256 distinct points
+        "kb.xml:15: error: input variable 'distance' has 256 distinct set breakpoints; the limit is 255"],
     "set_outside_domain": [
         "robot_input.xml:5: error: set 'far' [100, 1200] lies outside the domain of 'distance' [0, 1000]"],
     "points_not_ascending": [
