@@ -9,7 +9,6 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
-
 static uint8_t bits_of(uint32_t v)
 {
     uint8_t n = 0;
@@ -21,9 +20,8 @@ static uint8_t bits_of(uint32_t v)
 }
 
 /* A variable's region tables must be what the fuzzifier assumes: knots
- * ascending inside their sentinels, each bucket counting the knots below
- * it and holding no more than bucket_knots of them, and every region set
- * reading inside mf_points. */
+ * ascending inside their sentinels, and each bucket counting the knots
+ * below it and holding no more than bucket_knots of them. */
 static rb_status_t check_regions(const rb_kb_t *kb, const rb_invar_t *iv)
 {
     const int32_t *k = &kb->knots[iv->first_knot];
@@ -155,6 +153,11 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
                 return RB_ERR_KB;
             }
         }
+        /* the bitmap of unguarded rules says what the rule says */
+        uint32_t unguarded = (kb->unguarded[r / 32u] >> (r % 32u)) & 1u;
+        if (unguarded != (rule->guard == RB_NO_GUARD ? 1u : 0u)) {
+            return RB_ERR_KB;
+        }
     }
     if (kb->guard_first[0] != 0u || kb->guard_first[RB_KB_N_CELLS] > kb->n_guarded) {
         return RB_ERR_KB;
@@ -182,12 +185,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
                 !(rule->flat == 2u && RB_OP_ARG(code[0]) == c && RB_OP_ARG(code[1]) == e->other)) {
                 return RB_ERR_KB;
             }
-        }
-    }
-    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
-        uint32_t bit = (kb->unguarded[r / 32u] >> (r % 32u)) & 1u;
-        if (bit != (kb->rules[r].guard == RB_NO_GUARD ? 1u : 0u)) {
-            return RB_ERR_KB;
         }
     }
     for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {

@@ -6,9 +6,9 @@
  * Degrees are computed lazily, per object, and only for sets that the
  * variable's region mask says are above 0 there. A grid class (rb_class_t)
  * then visits only the cells of those sets, found by table; an obstacle
- * beyond every distance set costs one bucket lookup. Other classes walk
- * their cell runs, skipping a run whose lead degree is 0 whole (x AND 0 is
- * 0 for every T-norm).
+ * beyond every distance set costs one comparison with its class's gate.
+ * Other classes walk their cell runs, skipping a run whose lead degree is
+ * 0 whole (x AND 0 is 0 for every T-norm).
  */
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
@@ -235,6 +235,7 @@ RB_COLD_PATH void map_grid(rb_engine_t *eng, const rb_class_t *cls, const rb_obj
         }
     }
 }
+
 /* Any other class: every variable's sets, then a walk over the class's
  * cell runs. */
 static void map_generic(rb_engine_t *eng, const rb_class_t *cls, const rb_object_t *obj)

@@ -5,10 +5,9 @@ tables. Output is a plain dict that the templates render.
 """
 from __future__ import annotations
 
-import functools
+import bisect
 import hashlib
 import math
-import operator
 from dataclasses import dataclass, field
 
 from lxml import etree
@@ -177,7 +176,6 @@ def _regions(t, v, knots, masks):
 
     def parent(x, point):
         """The mask of the original region holding x (a knot if point)."""
-        import bisect
         i = bisect.bisect_left(knots, x)
         if point and i < len(knots) and knots[i] == x:
             return masks[2 * i + 1]
@@ -250,11 +248,11 @@ def _class_regions(t, v, uses):
     return first, k
 
 
-def _grid(t, cells):
-    """(var_a, var_b, gate_lo, gate_hi, table) when a class's cells are all
-    one set of var_a, one of var_b, or one of each (rb_class_t); None
-    otherwise. The gate is the whole int32 range unless every cell reads
-    var_a."""
+def _grid(t, cells, uses):
+    """(var_a, var_b, gate_lo, gate_hi, table, kinds) when a class's cells
+    (which read the sets in the mask `uses`) are all one set of var_a, one
+    of var_b, or one of each (rb_class_t); None otherwise. The gate is the
+    whole int32 range unless every cell reads var_a."""
     var_of = [m["var"] for m in t.mfs]
     used = sorted({var_of[m] for _, mfs in cells for m in mfs})
     if not cells or len(used) > 2:
@@ -283,7 +281,7 @@ def _grid(t, cells):
     kinds = (int(any(all(var_of[m] != va for m in mfs) for _, mfs in cells))
              | int(any(len(mfs) == 1 and var_of[mfs[0]] == va for _, mfs in cells)) << 1
              | int(any(len(mfs) == 2 for _, mfs in cells)) << 2)
-    lo, hi = _gate_range(t, va, functools.reduce(operator.or_, (1 << m for _, mfs in cells for m in mfs), 0)) if gate else (INT32_MIN, INT32_MAX)
+    lo, hi = _gate_range(t, va, uses) if gate else (INT32_MIN, INT32_MAX)
     return va, vb, lo, hi, table, kinds
 
 
@@ -395,7 +393,7 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
         cls = dict(name=cname, uses=sum(1 << m for m in uses), first_cell=mine[0] if mine else 0, n_cells=len(mine),
                    map=MAP_GENERIC, var_a=NO_VAR, var_b=NO_VAR, gate_lo=INT32_MIN, gate_hi=INT32_MAX, first_grid=0,
                    fast=0, first_rset_a=0, k_a=0, first_rset_b=0, k_b=0, kinds=0)
-        grid = _grid(t, [(i, cells[i][1]) for i in mine])
+        grid = _grid(t, [(i, cells[i][1]) for i in mine], cls["uses"])
         if grid is not None and len(t.grid) + len(grid[4]) <= 0xFFFF:  # first_grid is 16 bits
             va, vb, lo, hi, table, kinds = grid
             cls.update(map=MAP_GRID, var_a=va, var_b=vb, gate_lo=lo, gate_hi=hi, first_grid=len(t.grid), kinds=kinds)
@@ -490,7 +488,8 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
                 ang = math.radians(round(centre) / 16.0 * 360.0 / (var.hi - var.lo))
                 cs, sn = (max(-32767, min(32767, int(round(32767 * f(ang))))) for f in (math.cos, math.sin))
             t.outsets.append(dict(name=f"{var.name}.{s.name}", a=a, b=b, c=c, d=d,
-                                  centre=int(round(centre)), cos=cs, sin=sn, c3=c3q))
+                                  centre=int(round(centre)), cos=cs, sin=sn, c3=c3q,
+                                  len=L, rf=r + f, f=f, sym=int(r == f and c3q == 0)))
         t.outvars.append(dict(name=var.name, min=q4(var.lo), max=q4(var.hi), default=q4(var.default),
                               first_set=first, n_sets=len(var.sets), circular=int(var.circular),
                               defuzz=0 if var.defuzz == "centroid" else 1, role=var.role))
@@ -525,11 +524,10 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
             # the other operand of a flat rule of one or two cells (the
             # guard is its first): the runtime needs nothing else of it
             other = GUARDED_PROGRAM
-            first = t.code[r["ante"]["code"]] & 0x0FFF
             code = t.code[r["ante"]["code"]:r["ante"]["code"] + r["ante"]["len"]]
-            if r["flat"] == 1 and first == c:
+            if r["flat"] == 1 and code[0] & 0x0FFF == c:
                 other = len(t.cells) + 1  # the cell that is always 1
-            elif r["flat"] == 2 and first == c:
+            elif r["flat"] == 2 and code[0] & 0x0FFF == c:
                 other = code[1] & 0x0FFF
             if r["n_cons"] > 0xFF:
                 other = GUARDED_PROGRAM
