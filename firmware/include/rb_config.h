@@ -36,4 +36,23 @@
 #define RB_CFG_MAX_HEADING_DEG 720
 #endif
 
+/*
+ * RB_CFG_SPEED_COPIES - 1: the hottest loops (object maps, rule folding)
+ * get copies of their own for the usual operators (min and max) and table
+ * shapes (two sets per region, clearance and heading), in which those are
+ * constants: on the default base, 18 % fewer instructions per step at
+ * target + 9 and 30 % at target + 50 (host gcc -O2), for about 1.2 KB
+ * more code (Cortex-M4 -Os). 0: one generic copy of each, bit for bit the
+ * same outputs (make test-engine checks that on every test base).
+ * Default: 1, except in builds for size (-Os, the firmware image's), where
+ * flash counts more.
+ */
+#ifndef RB_CFG_SPEED_COPIES
+#if defined(__OPTIMIZE_SIZE__)
+#define RB_CFG_SPEED_COPIES 0
+#else
+#define RB_CFG_SPEED_COPIES 1
+#endif
+#endif
+
 #endif /* RB_CONFIG_H */

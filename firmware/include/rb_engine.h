@@ -54,18 +54,28 @@ typedef struct {
 #endif
 } rb_output_t;
 
+/* Per object class, set at init from its tables: whether the object maps
+ * need an object at all. x = distance - (radius & rmask) (the clearance
+ * or the distance, before clamping), and the object is mapped when
+ * lo <= x <= hi: the class's gate (rb_class_t) moved before the clamp,
+ * the whole range when the class has none. */
+typedef struct {
+    int32_t lo, hi;
+    int32_t rmask; /* -1: clearance, 0: distance */
+} rb_gate_t;
+
 typedef struct {
     const rb_kb_t *kb;
     uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
     rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
     rb_q15_t cell[RB_KB_N_CELLS + 2];        /* object-map cells, the grid's sink, a 1 */
-    uint32_t cell_live[RB_KB_N_CELL_WORDS];  /* bit c: cell c is above 0 this step */
     uint32_t live_rules[RB_KB_N_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
     uint8_t direct;                          /* every behaviour aggregates by the KB's own
                                                 order-free T-conorm (set at init) */
     rb_q15_t alpha[RB_KB_N_OUTSETS];         /* aggregated output-set activation */
     rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
     uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
+    rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the

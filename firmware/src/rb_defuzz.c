@@ -69,7 +69,90 @@ static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *wei
     return best;
 }
 
-uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
+/* The weight of set j at activation h > 0: its clipped area (twice it,
+ * exactly) under the centroid, h itself for the height method. */
+static inline uint64_t set_weight(const rb_outset_t *set, uint64_t h, uint8_t centroid)
+{
+    if (!centroid) {
+        return h;
+    }
+    uint64_t hh = (h * h + HALF) >> 15;
+    uint64_t a2 = 2u * h * (uint64_t)set->len; /* twice the area: exact, no halving */
+    uint64_t cut = hh * (uint64_t)set->rf;
+    return a2 > cut ? a2 - cut : 0u;
+}
+
+/* The moment of set j (weight w, activation h) about base, shifted by
+ * `shift` (an unwrapped circular set): twice the clipped set's moment
+ * under the centroid, w times its centre for the height method. */
+static inline uint64_t set_moment(const rb_outset_t *set, uint64_t h, uint64_t w, int64_t shift, int64_t base,
+                                  uint8_t centroid)
+{
+    if (!centroid) {
+        int64_t off = (int64_t)set->centre + shift - base;
+        return off > 0 ? (uint64_t)off * w : 0u;
+    }
+    int64_t L = set->len;
+    int64_t f = set->f;
+    int64_t off = (int64_t)set->a + shift - base;
+    int64_t m2;
+    if (set->sym != 0u) {
+        /* symmetric (r = f): twice the moment about a is exactly
+         * L * weight / 2, and weight is even */
+        m2 = L * (int64_t)(w / 2u);
+    } else {
+        uint64_t hh = (h * h + HALF) >> 15;
+        uint64_t hhh = (hh * h + HALF) >> 15;
+        /* twice the moment about a, then moved to base */
+        m2 = (int64_t)h * L * L - (int64_t)hh * L * f + 2 * (int64_t)hhh * set->c3;
+    }
+    m2 += off * (int64_t)w;
+    return m2 > 0 ? (uint64_t)m2 : 0u;
+}
+
+/* A linear output: one pass, moments about the domain's min. */
+static uint8_t defuzz_linear(const rb_engine_t *eng, uint16_t o, int32_t *value)
+{
+    const rb_kb_t *kb = eng->kb;
+    const rb_outvar_t *ov = &kb->outvars[o];
+    const rb_outset_t *set = &kb->outsets[ov->first_set];
+    const rb_q15_t *alpha = &eng->alpha[ov->first_set];
+    const uint8_t centroid = ov->defuzz == (uint8_t)RB_DEFUZZ_CENTROID;
+    const int64_t base = ov->min;
+    rb_q15_t top = 0u;
+    uint64_t sum_w = 0u;
+    uint64_t sum_m = 0u;
+    for (uint8_t j = 0; j < ov->n_sets; j++) {
+        const uint64_t h = alpha[j];
+        if (h == 0u) {
+            continue;
+        }
+        top = alpha[j] > top ? alpha[j] : top;
+        const uint64_t w = set_weight(&set[j], h, centroid);
+        if (w == 0u) {
+            continue; /* a singleton under the centroid: no area */
+        }
+        sum_w += w;
+        sum_m += set_moment(&set[j], h, w, 0, base, centroid);
+    }
+    if (top < kb->min_activation || sum_w == 0u) {
+        *value = ov->default_value;
+        return RB_OUT_DEFAULT;
+    }
+    /* base + quotient lies within the span: int32 is enough */
+    int32_t v = (int32_t)(base + (int64_t)div_norm(sum_m, sum_w, eng->div_bits[o]));
+    if (v < ov->min) {
+        v = ov->min;
+    } else if (v > ov->max) {
+        v = ov->max;
+    }
+    *value = v;
+    return RB_OUT_FIRED;
+}
+
+/* A circular output: the weights first, then the unwrap window, then the
+ * moments of the sets unwrapped into it. */
+static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *value)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_outvar_t *ov = &kb->outvars[o];
@@ -83,7 +166,6 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
     uint8_t n_act = 0u;
     rb_q15_t top = 0u;
     uint64_t heaviest = 0u;
-    uint8_t heavy = 0u;
 
     /* pass 1: the weight of every set above 0, and the heaviest one */
     for (uint8_t j = 0; j < ov->n_sets; j++) {
@@ -94,20 +176,11 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
         if (alpha[j] > top) {
             top = alpha[j];
         }
-        uint64_t w = h;
-        if (centroid) {
-            uint64_t hh = (h * h + HALF) >> 15;
-            uint64_t a2 = 2u * h * (uint64_t)set[j].len; /* twice the area: exact, no halving */
-            uint64_t cut = hh * (uint64_t)set[j].rf;
-            w = a2 > cut ? a2 - cut : 0u;
-        }
+        const uint64_t w = set_weight(&set[j], h, centroid);
         if (w == 0u) {
             continue; /* a singleton under the centroid: no area */
         }
-        if (w > heaviest) {
-            heaviest = w;
-            heavy = j;
-        }
+        heaviest = w > heaviest ? w : heaviest;
         weight[n_act] = w;
         act[n_act] = j;
         n_act++;
@@ -117,75 +190,46 @@ uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
         return RB_OUT_DEFAULT;
     }
 
-    int32_t ref = set[heavy].centre;
-    if (ov->circular) {
-        ref = set[window_set(set, ov->n_sets, weight, act, n_act, heaviest)].centre;
-    }
+    const int32_t ref = set[window_set(set, ov->n_sets, weight, act, n_act, heaviest)].centre;
 
     /* pass 2: moments about `base`, a point left of every contribution */
-    const int64_t base = ov->circular ? (int64_t)ref - turn : (int64_t)ov->min;
+    const int64_t base = (int64_t)ref - turn;
     uint64_t sum_w = 0u;
     uint64_t sum_m = 0u;
     for (uint8_t k = 0; k < n_act; k++) {
         uint8_t j = act[k];
         int64_t shift = 0;
-        if (ov->circular) {
-            int32_t delta = set[j].centre - ref;
-            if (delta == turn / 2 || delta == -(turn / 2)) {
-                /* exactly opposite the window: half a turn either way is
-                 * equally right, so it counts half at each end, which
-                 * places it at the window's centre. Any one-sided choice
-                 * would break the mirror symmetry of a symmetric base. */
-                sum_w += weight[k];
-                sum_m += weight[k] * (uint64_t)((int64_t)ref - base);
-                continue;
-            }
-            if (delta > turn / 2) {
-                shift = -turn;
-            } else if (delta < -(turn / 2)) {
-                shift = turn;
-            }
+        const int32_t delta = set[j].centre - ref;
+        if (delta == turn / 2 || delta == -(turn / 2)) {
+            /* exactly opposite the window: half a turn either way is
+             * equally right, so it counts half at each end, which places
+             * it at the window's centre. Any one-sided choice would break
+             * the mirror symmetry of a symmetric base. */
+            sum_w += weight[k];
+            sum_m += weight[k] * (uint64_t)((int64_t)ref - base);
+            continue;
         }
-        uint64_t m;
-        if (centroid) {
-            uint64_t h = alpha[j];
-            int64_t L = set[j].len;
-            int64_t f = set[j].f;
-            int64_t off = (int64_t)set[j].a + shift - base;
-            int64_t m2;
-            if (set[j].sym != 0u) {
-                /* symmetric (r = f): twice the moment about a is exactly
-                 * L * weight / 2, and weight is even */
-                m2 = L * (int64_t)(weight[k] / 2u);
-            } else {
-                uint64_t hh = (h * h + HALF) >> 15;
-                uint64_t hhh = (hh * h + HALF) >> 15;
-                /* twice the moment about a, then moved to base */
-                m2 = (int64_t)h * L * L - (int64_t)hh * L * f + 2 * (int64_t)hhh * set[j].c3;
-            }
-            m2 += off * (int64_t)weight[k];
-            m = m2 > 0 ? (uint64_t)m2 : 0u;
-        } else {
-            int64_t off = (int64_t)set[j].centre + shift - base;
-            m = off > 0 ? (uint64_t)off * weight[k] : 0u;
+        if (delta > turn / 2) {
+            shift = -turn;
+        } else if (delta < -(turn / 2)) {
+            shift = turn;
         }
+        const uint64_t m = set_moment(&set[j], alpha[j], weight[k], shift, base, centroid);
         sum_w += weight[k];
         sum_m += m;
     }
-    /* base + quotient lies within two turns or the span: int32 is enough,
-     * and 32-bit modulo keeps 64-bit division helpers out of the image */
+    /* base + quotient lies within two turns: int32 is enough, and 32-bit
+     * modulo keeps 64-bit division helpers out of the image */
     int32_t v = (int32_t)(base + (int64_t)div_norm(sum_m, sum_w, eng->div_bits[o]));
-    if (ov->circular) {
-        v = (v - ov->min) % turn;
-        if (v < 0) {
-            v += turn;
-        }
-        v += ov->min;
-    } else if (v < ov->min) {
-        v = ov->min;
-    } else if (v > ov->max) {
-        v = ov->max;
+    v = (v - ov->min) % turn;
+    if (v < 0) {
+        v += turn;
     }
-    *value = v;
+    *value = v + ov->min;
     return RB_OUT_FIRED;
+}
+
+uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
+{
+    return eng->kb->outvars[o].circular != 0u ? defuzz_circular(eng, o, value) : defuzz_linear(eng, o, value);
 }

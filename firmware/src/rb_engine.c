@@ -276,6 +276,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     }
     eng->direct = direct;
     eng->kb = kb;
+    rb_fuzzify_plan(eng);
     return rb_engine_reset(eng);
 }
 
@@ -326,7 +327,7 @@ RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *ru
 /* Fold a rule of strength w, from a running behaviour (desirability des),
  * into agg with the T-conorm tc. */
 RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
-                             rb_q15_t *agg, uint8_t tc, rb_output_t *out)
+                             uint8_t des_form, rb_q15_t *agg, uint8_t tc, rb_output_t *out)
 {
 #if RB_CFG_TRACE
     out->rule_strength[ri] = w;
@@ -336,7 +337,7 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
     /* desirability: paper V.B, first form (scale) or second (clip). A rule
      * at 0 is folded too: x OR 0 == x for every T-conorm, and most rules
      * that run are 0, in no order a branch could learn. */
-    w = kb->desirability == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
+    w = des_form == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
     const uint16_t *cons = &kb->cons[first_cons];
     for (uint16_t c = 0; c < n_cons; c++) {
         agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
@@ -344,30 +345,37 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
 }
 
 /* Run rule ri of a running behaviour and fold it into agg. */
-RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, rb_q15_t *agg, uint8_t tc, rb_output_t *out)
+RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t des_form, rb_q15_t *agg, uint8_t tc,
+                            rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_rule_t *rule = &kb->rules[ri];
     const rb_behaviour_t *beh = &kb->behaviours[rule->beh];
     rb_q15_t w = rule_strength(eng, rule, beh->tnorm, beh->tconorm);
-    fold_rule(kb, ri, w, rule->first_cons, rule->n_cons, des, agg, tc, out);
+    fold_rule(kb, ri, w, rule->first_cons, rule->n_cons, des, des_form, agg, tc, out);
 }
 
-/* The cells marked this step, in index order, without the sink; returns
- * how many (at most RB_KB_N_CELLS). */
+/* The cells above 0 this step, in index order; returns how many. A scan
+ * of the cells, four at a time (most are 0), costs less than marking each
+ * cell as the objects are mapped; a cell at 0 has nothing for its rules
+ * (they would be 0). */
 RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
 {
+    const rb_q15_t *cell = eng->cell;
     uint16_t n = 0u;
-    for (uint16_t w = 0; w < RB_KB_N_CELL_WORDS; w++) {
-        uint32_t bits = eng->cell_live[w];
-        for (uint8_t k = 0; k < 32u && bits != 0u; k++) {
-            uint16_t c = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
-            bits &= bits - 1u;
-            if (c >= RB_KB_N_CELLS) {
-                return n; /* the sink, the last bit there is */
-            }
-            out[n++] = c;
+    uint16_t c = 0u;
+    for (; c + 4u <= RB_KB_N_CELLS; c = (uint16_t)(c + 4u)) {
+        if ((cell[c] | cell[c + 1u] | cell[c + 2u] | cell[c + 3u]) == 0u) {
+            continue;
         }
+        for (uint16_t i = c; i < c + 4u; i++) {
+            out[n] = i;
+            n = (uint16_t)(n + (cell[i] != 0u ? 1u : 0u));
+        }
+    }
+    for (; c < RB_KB_N_CELLS; c++) {
+        out[n] = c;
+        n = (uint16_t)(n + (cell[c] != 0u ? 1u : 0u));
     }
     return n;
 }
@@ -375,11 +383,12 @@ RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
 /* The rules that can be above 0 are those guarded by a cell above 0 and
  * those with no guard; every other rule is 0 and is not run. Order-free
  * aggregation (eng->direct): run them as they are found, straight into
- * alpha. */
-static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
+ * alpha. The T-conorm and the desirability form are parameters so that
+ * run_direct can pass constants. */
+RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
+                                   uint8_t tc, uint8_t des_form)
 {
     const rb_kb_t *kb = eng->kb;
-    const uint8_t tc = kb->tconorm;
     uint8_t tnorm[RB_KB_N_BEHAVIOURS];
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         tnorm[b] = kb->behaviours[b].tnorm;
@@ -391,7 +400,7 @@ static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t 
             bits &= bits - 1u;
             uint8_t b = kb->rules[ri].beh;
             if (running[b] != 0u) {
-                run_rule(eng, ri, des[b], eng->alpha, tc, out);
+                run_rule(eng, ri, des[b], des_form, eng->alpha, tc, out);
             }
         }
     }
@@ -407,12 +416,28 @@ static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t 
                 continue;
             }
             if (e->other == RB_GUARDED_PROGRAM) {
-                run_rule(eng, e->rule, des[b], eng->alpha, tc, out);
+                run_rule(eng, e->rule, des[b], des_form, eng->alpha, tc, out);
             } else { /* the guard AND the other cell: all the rule is */
                 rb_q15_t mu = rb_q15_tnorm(tnorm[b], vc, eng->cell[e->other]);
-                fold_rule(kb, e->rule, mu, e->first_cons, e->n_cons, des[b], eng->alpha, tc, out);
+                fold_rule(kb, e->rule, mu, e->first_cons, e->n_cons, des[b], des_form, eng->alpha, tc, out);
             }
         }
+    }
+}
+
+/* max, the usual T-conorm, in copies of its own for each desirability
+ * form; any other order-free T-conorm shares one. */
+static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
+{
+    const rb_kb_t *kb = eng->kb;
+    if (RB_CFG_SPEED_COPIES != 0 && kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
+        if (kb->desirability == (uint8_t)RB_DES_SCALE) {
+            run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
+        } else {
+            run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_CLIP);
+        }
+    } else {
+        run_direct_with(eng, running, des, out, kb->tconorm, kb->desirability);
     }
 }
 
@@ -454,7 +479,7 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
             for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
                 uint16_t ri = (uint16_t)(wi * 32u + (uint32_t)__builtin_ctz(bits));
                 bits &= bits - 1u;
-                run_rule(eng, ri, des[b], eng->beh_alpha, beh->tconorm, out);
+                run_rule(eng, ri, des[b], kb->desirability, eng->beh_alpha, beh->tconorm, out);
             }
         }
         for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {

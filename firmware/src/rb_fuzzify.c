@@ -3,13 +3,18 @@
  * object maps of paper section IV: for each class, a cell is the AND of one
  * object's degrees, then the OR over every object of that class.
  *
- * Degrees are computed lazily, per object, and only for sets that the
- * variable's region mask says are above 0 there. A grid class (rb_class_t)
- * then visits only the cells of those sets, found by table; an obstacle
- * beyond every distance set costs one comparison with its class's gate.
- * Other classes walk their cell runs, skipping a run whose lead degree is
- * 0 whole (x AND 0 is 0 for every T-norm).
+ * One pass checks the snapshot and lists the objects inside their class's
+ * gate (eng->gate): an obstacle beyond every distance set costs no more.
+ * The maps then run class by class. Degrees are computed lazily, per
+ * object, and only for sets that the variable's region says are above 0
+ * there. A grid class (rb_class_t) visits only the cells of those sets,
+ * found by table, in straight-line code when each region has two sets of
+ * each variable (map_grid_2x2, the usual case). Other classes walk their
+ * cell runs, skipping a run whose lead degree is 0 whole (x AND 0 is 0 for
+ * every T-norm).
  */
+#include <stddef.h>
+
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
@@ -52,10 +57,12 @@ rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x)
     return degree(kb, mf, x);
 }
 
-RB_HOT_INLINE int32_t source_of(const rb_invar_t *var, const rb_object_t *obj)
+/* What an input variable reads from an object (rb_insrc_t), clamped to
+ * [min, max]; headings are normalised to [0, 360) and not clamped. */
+RB_HOT_INLINE int32_t source_value(uint8_t source, int32_t min, int32_t max, const rb_object_t *obj)
 {
     int32_t x;
-    switch (var->source) {
+    switch (source) {
     case RB_SRC_CLEARANCE:
         x = obj->distance - obj->radius;
         if (x < 0) {
@@ -85,13 +92,18 @@ RB_HOT_INLINE int32_t source_of(const rb_invar_t *var, const rb_object_t *obj)
         x = obj->radius;
         break;
     }
-    if (x < var->min) {
-        x = var->min;
+    if (x < min) {
+        x = min;
     }
-    if (x > var->max) {
-        x = var->max;
+    if (x > max) {
+        x = max;
     }
     return x;
+}
+
+RB_HOT_INLINE int32_t source_of(const rb_invar_t *var, const rb_object_t *obj)
+{
+    return source_value(var->source, var->min, var->max, obj);
 }
 
 int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj)
@@ -142,13 +154,11 @@ static inline uint64_t degrees(const rb_kb_t *kb, rb_q15_t *restrict deg, uint64
 
 /* OR one object's value into a cell. 0 OR v == v and x OR 0 == x for every
  * T-conorm, so there is nothing to test: this runs without a branch for
- * max, the usual T-conorm. The cell is marked in eng->cell_live, which is
- * how the rules guarded by it are found; a cell marked but left at 0 (a
- * value that rounded to 0) only makes its rules run to 0. */
+ * max, the usual T-conorm. The rules find the cells above 0 by a scan
+ * after the maps (rb_engine.c: live_cells). */
 RB_HOT_INLINE void cell_or(rb_engine_t *eng, uint8_t tconorm, uint32_t c, rb_q15_t v)
 {
     eng->cell[c] = rb_q15_tconorm(tconorm, eng->cell[c], v);
-    eng->cell_live[c / 32u] |= (uint32_t)1 << (c % 32u);
 }
 
 /* One set of a grid variable above 0 for an object: its degree, and where
@@ -194,20 +204,18 @@ RB_HOT_INLINE uint32_t grid_terms(const rb_kb_t *kb, const rb_invar_t *var, int3
 }
 
 /* An object of a grid class (rb_class_t) inside its gate, xa its var_a
- * value: only the cells of its sets above 0 are visited, found by table. */
-RB_COLD_PATH void map_grid(rb_engine_t *eng, const rb_class_t *cls, const rb_object_t *obj, int32_t xa)
+ * value: only the cells of its sets above 0 are visited, found by table.
+ * The operators are parameters so that map_class can pass constants. */
+RB_HOT_INLINE void map_grid(rb_engine_t *eng, const rb_class_t *cls, const rb_invar_t *va, const rb_invar_t *vb,
+                            uint8_t has_b, const rb_object_t *obj, int32_t xa, uint8_t tnorm, uint8_t tconorm)
 {
     const rb_kb_t *kb = eng->kb;
-    const rb_invar_t *va = &kb->invars[cls->var_a];
-    const uint8_t tnorm = kb->tnorm;
-    const uint8_t tconorm = kb->tconorm;
     grid_term_t ta[RB_KB_MAX_REGION_SETS];
     grid_term_t tb[RB_KB_MAX_REGION_SETS];
     uint32_t nb = 0u;
     uint32_t na;
     uint32_t stride = 1u; /* n_b + 2 */
-    if (cls->var_b != RB_NO_VAR) {
-        const rb_invar_t *vb = &kb->invars[cls->var_b];
+    if (has_b != 0u) {
         int32_t xb = source_of(vb, obj);
         stride = (uint32_t)vb->n_mfs + 2u;
         nb = cls->fast != 0u ? grid_terms_fast(kb, vb, xb, cls->first_rset_b, cls->k_b, 1u, tb)
@@ -234,6 +242,182 @@ RB_COLD_PATH void map_grid(rb_engine_t *eng, const rb_class_t *cls, const rb_obj
             cell_or(eng, tconorm, row[tb[j].at], rb_q15_tnorm(tnorm, di, tb[j].d));
         }
     }
+}
+
+/* One grid variable of one class, copied into locals once per class: the
+ * object loop stores into eng->cell, and the compiler
+ * must assume that such a store may change any byte of the tables' records
+ * it would otherwise read again for every object. */
+typedef struct {
+    const int32_t *knots;    /* the variable's knots, framed by sentinels */
+    const uint8_t *buckets;  /* its region buckets */
+    const rb_rset_t *rsets;  /* the class's region sets of the variable */
+    int32_t min, max;
+    uint32_t last_bucket;
+    uint32_t shift;          /* table step */
+    uint32_t bucket_shift;
+    uint32_t bucket_knots;
+    uint8_t source;
+} grid_axis_t;
+
+RB_HOT_INLINE void axis_init(grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_t *var, uint16_t first_rset)
+{
+    ax->knots = &kb->knots[var->first_knot];
+    ax->buckets = &kb->buckets[var->first_bucket];
+    ax->rsets = &kb->rsets[first_rset];
+    ax->min = var->min;
+    ax->max = var->max;
+    ax->last_bucket = var->last_bucket;
+    ax->shift = var->shift;
+    ax->bucket_shift = var->bucket_shift;
+    ax->bucket_knots = var->bucket_knots;
+    ax->source = var->source;
+}
+
+/* region_of() on an axis: the first of x's k region sets. steps is
+ * ax->bucket_knots, or that as a constant. */
+RB_HOT_INLINE const rb_rset_t *axis_sets(const grid_axis_t *ax, int32_t x, uint32_t k, uint32_t steps)
+{
+    const int32_t *knots = ax->knots;
+    uint32_t lo = 0u;
+    if (x > ax->min) {
+        uint32_t b = (uint32_t)(x - ax->min) >> ax->bucket_shift;
+        lo = ax->buckets[b < ax->last_bucket ? b : ax->last_bucket];
+    }
+    for (uint32_t step = 0; step < steps; step++) {
+        lo += (uint32_t)(knots[lo] <= x);
+    }
+    return &ax->rsets[(size_t)(2u * lo - (uint32_t)(knots[(int32_t)lo - 1] == x)) * k];
+}
+
+/* One region set's degree at x (rb_rset_t), g and f x's table step and
+ * fraction. */
+RB_HOT_INLINE rb_q15_t rset_degree(const rb_q15_t *points, const rb_rset_t *e, uint32_t g, uint32_t f, uint32_t shift)
+{
+    const rb_q15_t *p = &points[e->base + (int32_t)(g * e->mul)];
+    return interp(p[0], p[e->mul], f, shift);
+}
+
+/* x's two region sets on the axis of a 2x2 class, and their degrees into
+ * d[0] and d[1]. steps as for axis_sets. */
+RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const grid_axis_t *ax, int32_t x, uint32_t steps,
+                                         rb_q15_t *d)
+{
+    const rb_rset_t *e = axis_sets(ax, x, 2u, steps);
+    const uint32_t off = (uint32_t)(x - ax->min);
+    const uint32_t g = off >> ax->shift;
+    const uint32_t f = off & ((1u << ax->shift) - 1u);
+    d[0] = rset_degree(points, &e[0], g, f, ax->shift);
+    d[1] = rset_degree(points, &e[1], g, f, ax->shift);
+    return e;
+}
+
+/* The shape of a 2x2 class that map_class gives a copy of its own: the
+ * paper's (clearance and heading, one knot per bucket at most). */
+typedef struct {
+    uint8_t src_a, src_b;     /* the variables' sources */
+    uint32_t steps_a, steps_b; /* their bucket_knots */
+} grid_shape_t;
+
+/* A fast grid class with two region sets per region of each variable (sets
+ * that overlap pairwise, as most partitions do), one object inside the
+ * gate: straight-line code. The cells and their order are map_grid's. */
+RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const grid_axis_t *a, const grid_axis_t *b, grid_shape_t sh,
+                                const uint16_t *grid, uint32_t stride, uint32_t kinds, const rb_object_t *obj,
+                                uint8_t tnorm, uint8_t tconorm)
+{
+    const rb_q15_t *points = eng->kb->mf_points;
+    rb_q15_t db[2];
+    rb_q15_t da[2];
+    const rb_rset_t *eb = axis_pair(points, b, source_value(sh.src_b, b->min, b->max, obj), sh.steps_b, db);
+    const rb_rset_t *ea = axis_pair(points, a, source_value(sh.src_a, a->min, a->max, obj), sh.steps_a, da);
+    const rb_q15_t db0 = db[0];
+    const rb_q15_t db1 = db[1];
+    const rb_q15_t da0 = da[0];
+    const rb_q15_t da1 = da[1];
+    const uint32_t sb0 = eb[0].slot;
+    const uint32_t sb1 = eb[1].slot;
+    const uint16_t *row0 = &grid[(size_t)ea[0].slot * stride];
+    const uint16_t *row1 = &grid[(size_t)ea[1].slot * stride];
+    if ((kinds & RB_CELLS_B) != 0u) {
+        cell_or(eng, tconorm, grid[sb0], db0);
+        cell_or(eng, tconorm, grid[sb1], db1);
+    }
+    if ((kinds & RB_CELLS_A) != 0u) {
+        cell_or(eng, tconorm, row0[0], da0);
+    }
+    if ((kinds & RB_CELLS_AB) != 0u) {
+        cell_or(eng, tconorm, row0[sb0], rb_q15_tnorm(tnorm, da0, db0));
+        cell_or(eng, tconorm, row0[sb1], rb_q15_tnorm(tnorm, da0, db1));
+    }
+    if ((kinds & RB_CELLS_A) != 0u) {
+        cell_or(eng, tconorm, row1[0], da1);
+    }
+    if ((kinds & RB_CELLS_AB) != 0u) {
+        cell_or(eng, tconorm, row1[sb0], rb_q15_tnorm(tnorm, da1, db0));
+        cell_or(eng, tconorm, row1[sb1], rb_q15_tnorm(tnorm, da1, db1));
+    }
+}
+
+/* Every object of grid class c inside its gate (todo: the snapshot's
+ * objects inside their gates, in snapshot order, so that a cell's OR sees
+ * its objects in that order: probsum rounds by it). */
+RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+                             uint16_t n_todo, uint8_t tnorm, uint8_t tconorm)
+{
+    const rb_kb_t *kb = eng->kb;
+    const rb_class_t *cls = &kb->classes[c];
+    const rb_invar_t *va = &kb->invars[cls->var_a];
+    const uint8_t has_b = cls->var_b != RB_NO_VAR ? 1u : 0u;
+    const rb_invar_t *vb = &kb->invars[has_b != 0u ? cls->var_b : cls->var_a]; /* read only if has_b */
+    if (RB_CFG_SPEED_COPIES != 0 && has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u) {
+        grid_axis_t ax_a;
+        grid_axis_t ax_b;
+        axis_init(&ax_a, kb, va, cls->first_rset_a);
+        axis_init(&ax_b, kb, vb, cls->first_rset_b);
+        const uint16_t *grid = &kb->grid[cls->first_grid];
+        const uint32_t stride = (uint32_t)vb->n_mfs + 2u;
+        const uint32_t kinds = cls->kinds;
+        const grid_shape_t paper = {(uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, 1u, 1u};
+        const grid_shape_t any = {ax_a.source, ax_b.source, ax_a.bucket_knots, ax_b.bucket_knots};
+        if (any.src_a == paper.src_a && any.src_b == paper.src_b && any.steps_a == paper.steps_a &&
+            any.steps_b == paper.steps_b) {
+            for (uint16_t i = 0; i < n_todo; i++) {
+                const rb_object_t *obj = &snap->obj[todo[i]];
+                if (obj->cls == c) {
+                    map_grid_2x2(eng, &ax_a, &ax_b, paper, grid, stride, kinds, obj, tnorm, tconorm);
+                }
+            }
+        } else {
+            for (uint16_t i = 0; i < n_todo; i++) {
+                const rb_object_t *obj = &snap->obj[todo[i]];
+                if (obj->cls == c) {
+                    map_grid_2x2(eng, &ax_a, &ax_b, any, grid, stride, kinds, obj, tnorm, tconorm);
+                }
+            }
+        }
+        return;
+    }
+    for (uint16_t i = 0; i < n_todo; i++) {
+        const rb_object_t *obj = &snap->obj[todo[i]];
+        if (obj->cls == c) {
+            map_grid(eng, cls, va, vb, has_b, obj, source_of(va, obj), tnorm, tconorm);
+        }
+    }
+}
+
+/* min and max, most bases' operators, get a copy of their own in which
+ * the operators are constants; any other pair shares one. */
+RB_COLD_PATH void map_class_min_max(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+                                    uint16_t n_todo)
+{
+    map_class(eng, c, snap, todo, n_todo, (uint8_t)RB_TNORM_MIN, (uint8_t)RB_TCONORM_MAX);
+}
+
+RB_COLD_PATH void map_class_any(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+                                uint16_t n_todo)
+{
+    map_class(eng, c, snap, todo, n_todo, eng->kb->tnorm, eng->kb->tconorm);
 }
 
 /* Any other class: every variable's sets, then a walk over the class's
@@ -270,6 +454,48 @@ static void map_generic(rb_engine_t *eng, const rb_class_t *cls, const rb_object
     }
 }
 
+void rb_fuzzify_plan(rb_engine_t *eng)
+{
+    const rb_kb_t *kb = eng->kb;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        rb_gate_t *g = &eng->gate[c];
+        g->lo = INT32_MIN; /* mapped whatever its values */
+        g->hi = INT32_MAX;
+        g->rmask = 0;
+        if (cls->map != (uint8_t)RB_MAP_GRID) {
+            if (cls->n_cells == 0u) {
+                g->lo = INT32_MAX; /* never: x <= RB_CFG_MAX_DISTANCE_MM */
+                g->hi = INT32_MIN;
+            }
+            continue;
+        }
+        const rb_invar_t *va = &kb->invars[cls->var_a];
+        if (va->source != (uint8_t)RB_SRC_CLEARANCE && va->source != (uint8_t)RB_SRC_DISTANCE) {
+            continue;
+        }
+        /* source_of clamps the clearance at 0, then both to [min, max] */
+        int32_t mn = va->min;
+        const int32_t mx = va->max;
+        if (va->source == (uint8_t)RB_SRC_CLEARANCE) {
+            g->rmask = -1;
+            mn = mn > 0 ? mn : 0;
+        }
+        if (mn > mx) {
+            continue; /* the clamp gives one value: map the object, as is safe */
+        }
+        if (cls->gate_lo > cls->gate_hi || cls->gate_lo > mx || cls->gate_hi < mn) {
+            g->lo = INT32_MAX; /* no clamped value is inside the gate */
+            g->hi = INT32_MIN;
+            continue;
+        }
+        /* clamp(x) >= gate_lo exactly when x >= gate_lo, or always when
+         * gate_lo <= mn; likewise at the top */
+        g->lo = cls->gate_lo <= mn ? INT32_MIN : cls->gate_lo;
+        g->hi = cls->gate_hi >= mx ? INT32_MAX : cls->gate_hi;
+    }
+}
+
 /* The snapshot's limits (rb_engine.h): unsigned compares catch negatives. */
 #define MAX_DISTANCE ((uint32_t)RB_CFG_MAX_DISTANCE_MM * RB_FIXED_ONE)
 #define MAX_HEADING ((uint32_t)RB_CFG_MAX_HEADING_DEG * RB_FIXED_ONE)
@@ -284,13 +510,13 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         eng->cell[c] = 0u; /* OR over no object is 0 */
     }
     eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE; /* x AND 1 == x: one-cell rules (rb_guarded_t) */
-    for (uint16_t w = 0; w < RB_KB_N_CELL_WORDS; w++) {
-        eng->cell_live[w] = 0u;
-    }
 
-    /* One pass checks each object and maps it: a bad object anywhere makes
-     * the step fail (the caller then outputs the defaults), so what the
-     * objects before it left in the cells is never read. */
+    /* One pass checks every object before any is mapped (a bad object
+     * anywhere makes the step fail: the caller then outputs the defaults)
+     * and lists those inside their class's gate (eng->gate); most
+     * obstacles are beyond every distance set and cost no more than this. */
+    uint16_t todo[RB_KB_MAX_OBJECTS];
+    uint16_t n_todo = 0u;
     for (uint16_t k = 0; k < snap->count; k++) {
         const rb_object_t *obj = &snap->obj[k];
         if (obj->cls >= RB_KB_N_CLASSES) {
@@ -300,14 +526,30 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
             (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
             return RB_ERR_RANGE;
         }
-        const rb_class_t *cls = &kb->classes[obj->cls];
+        const rb_gate_t *g = &eng->gate[obj->cls];
+        const int32_t x = obj->distance - (obj->radius & g->rmask);
+        const uint32_t in = (uint32_t)(x >= g->lo) & (uint32_t)(x <= g->hi);
+        todo[n_todo] = k;
+        n_todo = (uint16_t)(n_todo + in);
+    }
+    /* Then class by class, so that each class's loop keeps its tables in
+     * registers. */
+    const uint8_t min_max = (uint8_t)(RB_CFG_SPEED_COPIES != 0 && kb->tnorm == (uint8_t)RB_TNORM_MIN &&
+                                      kb->tconorm == (uint8_t)RB_TCONORM_MAX);
+    for (uint8_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
         if (cls->map == (uint8_t)RB_MAP_GRID) {
-            int32_t xa = source_of(&kb->invars[cls->var_a], obj);
-            if (xa >= cls->gate_lo && xa <= cls->gate_hi) { /* most obstacles are beyond every distance set */
-                map_grid(eng, cls, obj, xa);
+            if (min_max != 0u) {
+                map_class_min_max(eng, c, snap, todo, n_todo);
+            } else {
+                map_class_any(eng, c, snap, todo, n_todo);
             }
-        } else if (cls->n_cells != 0u) {
-            map_generic(eng, cls, obj);
+        } else {
+            for (uint16_t i = 0; i < n_todo; i++) {
+                if (snap->obj[todo[i]].cls == c) {
+                    map_generic(eng, cls, &snap->obj[todo[i]]);
+                }
+            }
         }
     }
     return RB_OK;

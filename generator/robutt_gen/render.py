@@ -56,7 +56,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
         ("N_CLASSES", len(t.classes)), ("N_INVARS", len(t.invars)), ("N_MFS", len(t.mfs)),
         ("N_KNOTS", len(t.knots)), ("N_MASKS", len(t.masks)),
         ("N_BUCKETS", len(t.buckets)), ("N_RSETS", max(1, len(t.rsets))), ("N_MF_POINTS", len(t.points)), ("N_GRID", max(1, len(t.grid))),
-        ("N_CELLS", len(t.cells)), ("N_CELL_WORDS", (len(t.cells) + 1 + 31) // 32), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
+        ("N_CELLS", len(t.cells)), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
         ("N_RULE_WORDS", len(t.unguarded)), ("MAX_REGION_SETS", max([bin(m).count("1") for m in t.masks] + [1])), ("N_GUARDED", max(1, len(t.guarded))),
         ("N_CONS", len(t.cons)), ("N_BEHAVIOURS", len(t.behaviours)),
         ("N_OUTPUTS", len(t.outvars)), ("N_OUTSETS", len(t.outsets)),

@@ -424,6 +424,85 @@ static void test_init_rejects_bad_fast_tables(void **state)
     assert_int_equal(rb_engine_init(&e2, &copy), RB_OK); /* all restored */
 }
 
+/* Which objects the maps need (eng->gate, set at init) is exactly the
+ * class's gate applied to the clamped value, for the stages base and for
+ * copies whose domains and gates make the clamp matter. A class whose
+ * var_a reads neither clearance nor distance maps every object. */
+static void check_gates(const rb_kb_t *kb)
+{
+    rb_engine_t e2;
+    memset(&e2, 0, sizeof e2);
+    e2.kb = kb;
+    rb_fuzzify_plan(&e2);
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        const rb_gate_t *g = &e2.gate[c];
+        for (int32_t r = 0; r <= 400 * 16; r += 100 * 16 + 5) {
+            for (int32_t d = 0; d <= 3000 * 16; d++) {
+                rb_object_t obj = {.cls = (uint8_t)c, .distance = d, .heading = 0, .radius = r};
+                int32_t x = d - (r & g->rmask);
+                int listed = x >= g->lo && x <= g->hi;
+                if (cls->map != RB_MAP_GRID) {
+                    assert_int_equal(listed, cls->n_cells != 0u);
+                    continue;
+                }
+                const rb_invar_t *va = &kb->invars[cls->var_a];
+                int32_t xa = rb_fuzzify_source(va, &obj);
+                int in_gate = xa >= cls->gate_lo && xa <= cls->gate_hi;
+                if (va->source == RB_SRC_CLEARANCE || va->source == RB_SRC_DISTANCE) {
+                    if (listed != in_gate) {
+                        fail_msg("class %u d=%d r=%d: listed %d, gate %d", (unsigned)c, (int)d, (int)r, listed, in_gate);
+                    }
+                } else {
+                    assert_true(listed);
+                }
+            }
+        }
+    }
+}
+
+static void test_gates_are_exact(void **state)
+{
+    (void)state;
+    static rb_invar_t invars[RB_KB_N_INVARS];
+    static rb_class_t classes[RB_KB_N_CLASSES];
+    memcpy(invars, rb_kb.invars, sizeof invars);
+    memcpy(classes, rb_kb.classes, sizeof classes);
+    rb_kb_t copy = rb_kb;
+    copy.invars = invars;
+    copy.classes = classes;
+    check_gates(&copy);
+    uint16_t grid = RB_KB_N_CLASSES;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        if (classes[c].map == RB_MAP_GRID && invars[classes[c].var_a].source == RB_SRC_CLEARANCE &&
+            classes[c].gate_hi < INT32_MAX) {
+            grid = c;
+        }
+    }
+    assert_true(grid < RB_KB_N_CLASSES); /* a gated clearance class to vary */
+    rb_invar_t *va = &invars[classes[grid].var_a];
+    const rb_invar_t va0 = *va;
+    const rb_class_t cl0 = classes[grid];
+    va->min = 200 * 16; /* a domain that starts above 0: the clamp lifts */
+    check_gates(&copy);
+    va->min = -100 * 16; /* ... below 0: the clearance's own clamp at 0 counts */
+    check_gates(&copy);
+    va->min = va0.min;
+    va->max = cl0.gate_hi - 50 * 16; /* a domain that ends inside the gate */
+    check_gates(&copy);
+    va->max = va0.max;
+    classes[grid].gate_lo = 300 * 16; /* a gate that starts above the domain's min */
+    check_gates(&copy);
+    classes[grid].gate_lo = va0.max + 16; /* a gate beyond the domain: nothing is mapped */
+    classes[grid].gate_hi = va0.max + 32;
+    check_gates(&copy);
+    classes[grid] = cl0;
+    va->source = RB_SRC_DISTANCE;
+    check_gates(&copy);
+    va->source = RB_SRC_RADIUS; /* no gate from the distance: every object is mapped */
+    check_gates(&copy);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -442,6 +521,7 @@ int main(void)
         cmocka_unit_test_setup(test_bad_snapshots_get_a_status_and_the_safe_outputs, setup),
         cmocka_unit_test_setup(test_init_rejects_mismatched_tables, setup),
         cmocka_unit_test_setup(test_init_rejects_bad_fast_tables, setup),
+        cmocka_unit_test_setup(test_gates_are_exact, setup),
     };
     return cmocka_run_group_tests_name("engine stages", tests, NULL, NULL);
 }

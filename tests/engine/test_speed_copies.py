@@ -1,0 +1,69 @@
+"""RB_CFG_SPEED_COPIES (firmware/include/rb_config.h) changes speed, never
+results: the runtime built with its copies for the usual operators and
+table shapes (the host default) and built without them (the firmware
+image's -Os default) give the same outputs, statuses, activations and rule
+strengths, bit for bit, on every test base and on environments from 0 to
+50 obstacles, with hysteresis state carried from step to step."""
+from __future__ import annotations
+
+import random
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import enginelib as L
+
+N_ENVS = 20000
+BASES = {
+    "marmot": L.ROOT / "knowledge" / "marmot",
+    "product": L.ROOT / "tests" / "engine" / "bases" / "product",
+    "lukasiewicz": L.ROOT / "tests" / "engine" / "bases" / "lukasiewicz",
+    "stages": L.ROOT / "tests" / "engine" / "bases" / "stages",
+    "wide": L.ROOT / "tests" / "engine" / "bases" / "wide",
+    "marmot-clip": None,  # max with the second desirability form: its own copy
+}
+
+
+def _base(name: str, tmp: Path) -> Path:
+    if BASES[name] is not None:
+        return BASES[name]
+    kb_dir = tmp / "marmot-clip"
+    shutil.copytree(BASES["marmot"], kb_dir)
+    rules = kb_dir / "rules.xml"
+    text = rules.read_text()
+    scale = '<blending desirability="scale"'
+    assert text.count(scale) == 1
+    rules.write_text(text.replace(scale, '<blending desirability="clip"', 1))
+    return kb_dir
+
+
+def _build(kb_dir: Path, out: Path, copies: int) -> Path:
+    exe = L.build_driver(kb_dir, out, trace=True)
+    flagged = out / f"engine_cli_copies{copies}"
+    gen = out / "gen"
+    srcs = sorted(str(p) for p in (L.ROOT / "firmware" / "src").glob("rb_engine*.c")) + \
+        [str(L.ROOT / "firmware" / "src" / n) for n in ("rb_fuzzify.c", "rb_program.c", "rb_defuzz.c")]
+    subprocess.run(["gcc", *L.CFLAGS, "-DRB_CFG_TRACE=1", f"-DRB_CFG_SPEED_COPIES={copies}",
+                    f"-I{L.ROOT / 'firmware' / 'include'}", f"-I{gen}", *sorted(set(srcs)), str(gen / "robutt_kb.c"),
+                    str(L.ROOT / "tests" / "engine" / "engine_cli.c"), "-o", str(flagged)], check=True)
+    assert exe.exists()
+    return flagged
+
+
+@pytest.mark.parametrize("name", sorted(BASES))
+def test_speed_copies_change_no_output(name, tmp_path):
+    kb_dir = _base(name, tmp_path)
+    kb = L.load(kb_dir)
+    if name == "marmot-clip":
+        assert kb.desirability == "clip"
+    rng = random.Random(20261212)
+    lines = [L.env_line(L.random_env(rng, kb, rng.randint(0, 50), target=(i % 10 != 9)), kb) for i in range(N_ENVS)]
+    fast = L.run_driver(_build(kb_dir, tmp_path / "copies", 1), lines, stateful=True)
+    plain = L.run_driver(_build(kb_dir, tmp_path / "plain", 0), lines, stateful=True)
+    assert len(fast) == len(plain) == N_ENVS
+    fired = sum(1 for ln in plain if ln.split()[0] == "0")
+    assert fired > N_ENVS // 2, "too few steps fired for the comparison to mean much"
+    for i, (a, b) in enumerate(zip(fast, plain)):
+        assert a == b, f"env {i}: with copies {a!r}, without {b!r}"
