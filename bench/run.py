@@ -2,7 +2,9 @@
 
 Per step, for the default base with a target alone, + 5, + 9 and + 50
 obstacles (bench/envgen.h: 256 random environments, cycled):
-  * Robutt's ns/step (median of batches of warm steps, -O2) and
+  * Robutt's ns/step (median of batches of warm steps, -O2; the lowest of
+    TIME_RUNS such medians, each engine's runs interleaved with the
+    others', since other work on a shared machine only ever adds time) and
     instructions/step (valgrind callgrind, counting rb_engine_step only);
   * fuzzylite 6 on the exported engine, in the same run: centroid
     resolution 100 (its default) and a cheaper setting (resolution 20);
@@ -42,6 +44,7 @@ CFLAGS = ["-std=c11", "-O2", "-Wall", "-Wextra", "-Wconversion", "-Wshadow", "-W
 CXXFLAGS = ["-std=c++14", "-O2", "-Wall", "-Wextra", "-Wshadow", "-Werror"]
 ENGINE_SRC = ["rb_engine.c", "rb_fuzzify.c", "rb_program.c", "rb_defuzz.c"]
 CASES = (0, 5, 9, 50)
+TIME_RUNS = 5  # timed runs per engine and case: the lowest median is reported
 CHEAP = 20
 EXACT = 10000
 
@@ -161,14 +164,19 @@ def main(argv=None) -> int:
     rows = []
     for n in CASES:
         print(f"bench: target + {n} obstacles", flush=True)
-        rb = sh([B / "default" / "bench_rb", "time", n]).split()
-        rbf = sh([B / "flat" / "bench_rb", "time", n]).split()
-        rb_ns, rb_rules = float(rb[0]), float(rb[1])
-        rb_ir = callgrind([B / "default" / "bench_rb", "count", n, 2000], "rb_engine_step", B, f"rb{n}", 2000)
         f1, f2, f3 = ffiles[n]
-        fl100 = float(sh([B / "flat" / "bench_fl", "time", f1, n, 100]))
-        flc = float(sh([B / "flat" / "bench_fl", "time", f1, n, CHEAP]))
-        flk = float(sh([B / "flat" / "bench_fl", "time", f3, n, 100]))
+        runs = {"rb": [], "rbf": [], "fl100": [], "flc": [], "flk": []}
+        for _ in range(TIME_RUNS):
+            rb = sh([B / "default" / "bench_rb", "time", n]).split()
+            rbf = sh([B / "flat" / "bench_rb", "time", n]).split()
+            runs["rb"].append(float(rb[0]))
+            runs["rbf"].append(float(rbf[0]))
+            runs["fl100"].append(float(sh([B / "flat" / "bench_fl", "time", f1, n, 100])))
+            runs["flc"].append(float(sh([B / "flat" / "bench_fl", "time", f1, n, CHEAP])))
+            runs["flk"].append(float(sh([B / "flat" / "bench_fl", "time", f3, n, 100])))
+        rb_ns, rb_rules = min(runs["rb"]), float(rb[1])
+        fl100, flc, flk = min(runs["fl100"]), min(runs["flc"]), min(runs["flk"])
+        rb_ir = callgrind([B / "default" / "bench_rb", "count", n, 2000], "rb_engine_step", B, f"rb{n}", 2000)
         steps = 10 if n >= 50 else 30
         fl100_ir = callgrind([B / "flat" / "bench_fl", "count", f1, n, 100, steps], "fl::Engine::process()", B,
                              f"fl{n}", steps)
@@ -179,7 +187,8 @@ def main(argv=None) -> int:
             lines = sh([B / "flat" / "bench_fl", "agree", f1, f2, n, res]).splitlines()
             agree[res] = {ln.split()[0]: float(ln.split()[1]) for ln in lines if not ln.startswith("compared")}
             agree[res]["_counts"] = lines[-1]
-        rows.append(dict(n=n, rb_ns=rb_ns, rb_rules=rb_rules, rb_ok=float(rb[2]), rbf_ns=float(rbf[0]),
+        rows.append(dict(n=n, rb_ns=rb_ns, rb_rules=rb_rules, rb_ok=float(rb[2]), rbf_ns=min(runs["rbf"]),
+                         rb_spread=(min(runs["rb"]), max(runs["rb"])),
                          rbf_rules=float(rbf[1]), rb_ir=rb_ir, fl100=fl100, flc=flc, fl100_ir=fl100_ir, flc_ir=flc_ir, flk=flk,
                          agree=agree))
 
@@ -224,7 +233,7 @@ def main(argv=None) -> int:
     L = [f"# Robutt benchmark", "", f"{now}, {machine()}.", "",
          f"Default base `{kb_dir.name}`: {n_rules} rules in {len(kb.behaviours)} behaviours. "
          "Environments: a target within 4.5 m, obstacles within 3 m (bench/envgen.h), 256 cycled. "
-         "ns/step: median of batches of warm steps. Instructions: valgrind callgrind, "
+         f"ns/step: the lowest of {TIME_RUNS} medians of batches of warm steps, each engine's runs interleaved with the others' (other work on this shared machine only ever adds time; Robutt's spread is listed below). Instructions: valgrind callgrind, "
          "inside `rb_engine_step` / `fl::Engine::process()` only.", "",
          "fuzzylite runs the FLL that `robutt-gen export-fll` writes for the base (object maps flattened for "
          "the case's object count, rules merged per output set, UnboundedSum, Centroid). FLL cannot express "
@@ -245,7 +254,10 @@ def main(argv=None) -> int:
     L += ["", "c100 / c20: centroid resolution 100 (fuzzylite's default) / 20 (the cheaper setting). `compact`: "
           "`export-fll --compact`, one FLL rule per Robutt rule with Maximum aggregation, the usual Mamdani "
           "program a fuzzylite user would write: about 3x fewer propositions than the exact export (which "
-          "repeats each rule once per output it names) but NOT Robutt's semantics, so cost only.", ""]
+          "repeats each rule once per output it names) but NOT Robutt's semantics, so cost only.", "",
+          f"Robutt ns over the {TIME_RUNS} runs (lowest - highest median): " +
+          "; ".join(f"target + {r['n']}: {fmt_ns(r['rb_spread'][0])} - {fmt_ns(r['rb_spread'][1])}" for r in rows) +
+          ".", ""]
     L += ["", "Goals: Robutt <= 300 ns at target + 9 and <= 500 ns at target + 50; fuzzylite (centroid 100) "
           ">= 100x slower in every case.", ""]
     r9 = next(r for r in rows if r["n"] == 9)

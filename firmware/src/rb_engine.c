@@ -419,7 +419,12 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
                 run_rule(eng, e->rule, des[b], des_form, eng->alpha, tc, out);
             } else { /* the guard AND the other cell: all the rule is */
                 rb_q15_t mu = rb_q15_tnorm(tnorm[b], vc, eng->cell[e->other]);
-                fold_rule(kb, e->rule, mu, e->first_cons, e->n_cons, des[b], des_form, eng->alpha, tc, out);
+                /* most such rules are 0 here (the other cell is empty), and
+                 * a rule at 0 adds nothing: skipping it saves more than
+                 * the branch costs (about 6 % of a step at target + 9) */
+                if (mu != 0u) {
+                    fold_rule(kb, e->rule, mu, e->first_cons, e->n_cons, des[b], des_form, eng->alpha, tc, out);
+                }
             }
         }
     }
