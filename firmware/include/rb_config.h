@@ -40,12 +40,13 @@
  * RB_CFG_SPEED_COPIES - 1: the hottest loops (object maps, rule folding)
  * get copies of their own for the usual operators (min and max) and table
  * shapes (two sets per region, clearance and heading), in which those are
- * constants: on the default base, 18 % fewer instructions per step at
- * target + 9 and 30 % at target + 50 (host gcc -O2), for about 1.2 KB
- * more code (Cortex-M4 -Os). 0: one generic copy of each, bit for bit the
- * same outputs (make test-engine checks that on every test base).
- * Default: 1, except in builds for size (-Os, the firmware image's), where
- * flash counts more.
+ * constants, and each grid class is resolved at init into
+ * rb_engine_t.plan. On the default base, host gcc -O2: 21 % fewer
+ * instructions per step at target + 9 and 31 % at target + 50 (25 % less
+ * time), for about 1.2 KB more code (Cortex-M4 -Os) and 96 B of RAM per
+ * object class. 0: one generic copy of each, bit for bit the same outputs
+ * (make test-engine checks that on six bases). Default: 1, except in
+ * builds for size (-Os, the firmware image's), where flash counts more.
  */
 #ifndef RB_CFG_SPEED_COPIES
 #if defined(__OPTIMIZE_SIZE__)

@@ -64,6 +64,32 @@ typedef struct {
     int32_t rmask; /* -1: clearance, 0: distance */
 } rb_gate_t;
 
+#if RB_CFG_SPEED_COPIES
+/* One variable of a grid class, resolved from the tables at init for the
+ * object maps' straight-line copy (rb_fuzzify.c). Only 32-bit fields and
+ * pointers: the maps' stores into rb_engine_t.cell cannot alias them. */
+typedef struct {
+    const int32_t *knots;       /* the variable's knots, framed by sentinels */
+    const uint8_t *buckets;     /* its region buckets */
+    const rb_rset_t *rsets;     /* the class's region sets of the variable */
+    int32_t min, max;
+    uint32_t last_bucket;
+    uint32_t shift;             /* table step */
+    uint32_t bucket_shift;
+    uint32_t bucket_knots;
+    uint32_t source;            /* rb_insrc_t */
+} rb_grid_axis_t;
+
+/* A grid class as the maps' straight-line copy reads it (set at init). */
+typedef struct {
+    rb_grid_axis_t a, b;
+    const uint16_t *grid;       /* the class's grid */
+    uint32_t stride;            /* var_b's sets + 2 */
+    uint32_t kinds;             /* RB_CELLS_* */
+    uint32_t shape;             /* RB_PLAN_*: which copy maps the class */
+} rb_grid_plan_t;
+#endif
+
 typedef struct {
     const rb_kb_t *kb;
     uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
@@ -76,6 +102,9 @@ typedef struct {
     rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
     uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
     rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
+#if RB_CFG_SPEED_COPIES
+    rb_grid_plan_t plan[RB_KB_N_CLASSES];    /* set at init */
+#endif
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the

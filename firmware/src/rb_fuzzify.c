@@ -9,7 +9,8 @@
  * object, and only for sets that the variable's region says are above 0
  * there. A grid class (rb_class_t) visits only the cells of those sets,
  * found by table, in straight-line code when each region has two sets of
- * each variable (map_grid_2x2, the usual case). Other classes walk their
+ * each variable (map_grid_2x2, the usual case, with RB_CFG_SPEED_COPIES:
+ * eng->plan). Other classes walk their
  * cell runs, skipping a run whose lead degree is 0 whole (x AND 0 is 0 for
  * every T-norm).
  */
@@ -244,23 +245,17 @@ RB_HOT_INLINE void map_grid(rb_engine_t *eng, const rb_class_t *cls, const rb_in
     }
 }
 
-/* One grid variable of one class, copied into locals once per class: the
- * object loop stores into eng->cell, and the compiler
- * must assume that such a store may change any byte of the tables' records
- * it would otherwise read again for every object. */
-typedef struct {
-    const int32_t *knots;    /* the variable's knots, framed by sentinels */
-    const uint8_t *buckets;  /* its region buckets */
-    const rb_rset_t *rsets;  /* the class's region sets of the variable */
-    int32_t min, max;
-    uint32_t last_bucket;
-    uint32_t shift;          /* table step */
-    uint32_t bucket_shift;
-    uint32_t bucket_knots;
-    uint8_t source;
-} grid_axis_t;
+#if RB_CFG_SPEED_COPIES
+/* The straight-line copy of the maps (RB_CFG_SPEED_COPIES), for the grid
+ * classes with two sets per region of each variable. It reads each class
+ * from eng->plan, resolved from the tables at init: table pointers and
+ * 32-bit fields that its stores into eng->cell cannot alias, so they stay
+ * in registers instead of being read again for every object. */
+#define RB_PLAN_GENERIC 0u /* map_grid, as without the copies */
+#define RB_PLAN_2X2 1u     /* map_grid_2x2 */
+#define RB_PLAN_PAPER 2u   /* map_grid_2x2 with the paper's shape as constants */
 
-RB_HOT_INLINE void axis_init(grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_t *var, uint16_t first_rset)
+static void axis_init(rb_grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_t *var, uint16_t first_rset)
 {
     ax->knots = &kb->knots[var->first_knot];
     ax->buckets = &kb->buckets[var->first_bucket];
@@ -276,7 +271,7 @@ RB_HOT_INLINE void axis_init(grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_
 
 /* region_of() on an axis: the first of x's k region sets. steps is
  * ax->bucket_knots, or that as a constant. */
-RB_HOT_INLINE const rb_rset_t *axis_sets(const grid_axis_t *ax, int32_t x, uint32_t k, uint32_t steps)
+RB_HOT_INLINE const rb_rset_t *axis_sets(const rb_grid_axis_t *ax, int32_t x, uint32_t k, uint32_t steps)
 {
     const int32_t *knots = ax->knots;
     uint32_t lo = 0u;
@@ -300,7 +295,7 @@ RB_HOT_INLINE rb_q15_t rset_degree(const rb_q15_t *points, const rb_rset_t *e, u
 
 /* x's two region sets on the axis of a 2x2 class, and their degrees into
  * d[0] and d[1]. steps as for axis_sets. */
-RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const grid_axis_t *ax, int32_t x, uint32_t steps,
+RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const rb_grid_axis_t *ax, int32_t x, uint32_t steps,
                                          rb_q15_t *d)
 {
     const rb_rset_t *e = axis_sets(ax, x, 2u, steps);
@@ -318,14 +313,19 @@ typedef struct {
     uint8_t src_a, src_b;     /* the variables' sources */
     uint32_t steps_a, steps_b; /* their bucket_knots */
 } grid_shape_t;
+static const grid_shape_t PAPER_SHAPE = {(uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, 1u, 1u};
 
 /* A fast grid class with two region sets per region of each variable (sets
  * that overlap pairwise, as most partitions do), one object inside the
  * gate: straight-line code. The cells and their order are map_grid's. */
-RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const grid_axis_t *a, const grid_axis_t *b, grid_shape_t sh,
-                                const uint16_t *grid, uint32_t stride, uint32_t kinds, const rb_object_t *obj,
+RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const rb_grid_plan_t *plan, grid_shape_t sh, const rb_object_t *obj,
                                 uint8_t tnorm, uint8_t tconorm)
 {
+    const rb_grid_axis_t *a = &plan->a;
+    const rb_grid_axis_t *b = &plan->b;
+    const uint16_t *grid = plan->grid;
+    const uint32_t stride = plan->stride;
+    const uint32_t kinds = plan->kinds;
     const rb_q15_t *points = eng->kb->mf_points;
     rb_q15_t db[2];
     rb_q15_t da[2];
@@ -359,45 +359,42 @@ RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const grid_axis_t *a, const gr
     }
 }
 
+#endif /* RB_CFG_SPEED_COPIES */
+
 /* Every object of grid class c inside its gate (todo: the snapshot's
  * objects inside their gates, in snapshot order, so that a cell's OR sees
  * its objects in that order: probsum rounds by it). */
 RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
                              uint16_t n_todo, uint8_t tnorm, uint8_t tconorm)
 {
+#if RB_CFG_SPEED_COPIES
+    const rb_grid_plan_t *plan = &eng->plan[c];
+    if (plan->shape == RB_PLAN_PAPER) {
+        for (uint16_t i = 0; i < n_todo; i++) {
+            const rb_object_t *obj = &snap->obj[todo[i]];
+            if (obj->cls == c) {
+                map_grid_2x2(eng, plan, PAPER_SHAPE, obj, tnorm, tconorm);
+            }
+        }
+        return;
+    }
+    if (plan->shape == RB_PLAN_2X2) {
+        const grid_shape_t any = {(uint8_t)plan->a.source, (uint8_t)plan->b.source, plan->a.bucket_knots,
+                                  plan->b.bucket_knots};
+        for (uint16_t i = 0; i < n_todo; i++) {
+            const rb_object_t *obj = &snap->obj[todo[i]];
+            if (obj->cls == c) {
+                map_grid_2x2(eng, plan, any, obj, tnorm, tconorm);
+            }
+        }
+        return;
+    }
+#endif
     const rb_kb_t *kb = eng->kb;
     const rb_class_t *cls = &kb->classes[c];
     const rb_invar_t *va = &kb->invars[cls->var_a];
     const uint8_t has_b = cls->var_b != RB_NO_VAR ? 1u : 0u;
     const rb_invar_t *vb = &kb->invars[has_b != 0u ? cls->var_b : cls->var_a]; /* read only if has_b */
-    if (RB_CFG_SPEED_COPIES != 0 && has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u) {
-        grid_axis_t ax_a;
-        grid_axis_t ax_b;
-        axis_init(&ax_a, kb, va, cls->first_rset_a);
-        axis_init(&ax_b, kb, vb, cls->first_rset_b);
-        const uint16_t *grid = &kb->grid[cls->first_grid];
-        const uint32_t stride = (uint32_t)vb->n_mfs + 2u;
-        const uint32_t kinds = cls->kinds;
-        const grid_shape_t paper = {(uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, 1u, 1u};
-        const grid_shape_t any = {ax_a.source, ax_b.source, ax_a.bucket_knots, ax_b.bucket_knots};
-        if (any.src_a == paper.src_a && any.src_b == paper.src_b && any.steps_a == paper.steps_a &&
-            any.steps_b == paper.steps_b) {
-            for (uint16_t i = 0; i < n_todo; i++) {
-                const rb_object_t *obj = &snap->obj[todo[i]];
-                if (obj->cls == c) {
-                    map_grid_2x2(eng, &ax_a, &ax_b, paper, grid, stride, kinds, obj, tnorm, tconorm);
-                }
-            }
-        } else {
-            for (uint16_t i = 0; i < n_todo; i++) {
-                const rb_object_t *obj = &snap->obj[todo[i]];
-                if (obj->cls == c) {
-                    map_grid_2x2(eng, &ax_a, &ax_b, any, grid, stride, kinds, obj, tnorm, tconorm);
-                }
-            }
-        }
-        return;
-    }
     for (uint16_t i = 0; i < n_todo; i++) {
         const rb_object_t *obj = &snap->obj[todo[i]];
         if (obj->cls == c) {
@@ -457,6 +454,28 @@ static void map_generic(rb_engine_t *eng, const rb_class_t *cls, const rb_object
 void rb_fuzzify_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
+#if RB_CFG_SPEED_COPIES
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        rb_grid_plan_t *p = &eng->plan[c];
+        p->shape = RB_PLAN_GENERIC;
+        if (cls->map != (uint8_t)RB_MAP_GRID || cls->var_b == RB_NO_VAR || cls->fast == 0u || cls->k_a != 2u ||
+            cls->k_b != 2u) {
+            continue;
+        }
+        const rb_invar_t *va = &kb->invars[cls->var_a];
+        const rb_invar_t *vb = &kb->invars[cls->var_b];
+        axis_init(&p->a, kb, va, cls->first_rset_a);
+        axis_init(&p->b, kb, vb, cls->first_rset_b);
+        p->grid = &kb->grid[cls->first_grid];
+        p->stride = (uint32_t)vb->n_mfs + 2u;
+        p->kinds = cls->kinds;
+        p->shape = (p->a.source == PAPER_SHAPE.src_a && p->b.source == PAPER_SHAPE.src_b &&
+                    p->a.bucket_knots == PAPER_SHAPE.steps_a && p->b.bucket_knots == PAPER_SHAPE.steps_b)
+                       ? RB_PLAN_PAPER
+                       : RB_PLAN_2X2;
+    }
+#endif
     for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
         rb_gate_t *g = &eng->gate[c];
