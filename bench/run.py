@@ -224,8 +224,11 @@ def main(argv=None) -> int:
         size_txt = sh(["arm-none-eabi-size", "-A", elf]) if shutil.which("arm-none-eabi-size") else None
         fw = ROOT / "tests" / "target" / "fw_size.py"
         if fw.exists():
+            # the same attribution as make size: ram_sizes.o (written by make size) names each module's RAM
+            ram = ROOT / "build" / "firmware" / "ram_sizes.o"
+            extra = ["--sizes-obj", ram, "--nm", "arm-none-eabi-nm"] if ram.exists() else []
             r = subprocess.run([sys.executable, fw, "--map", mp, "--ci-dir", ROOT / "build" / "firmware" / "obj",
-                                "--flash-budget", "32768", "--ram-budget", "8192"], capture_output=True, text=True)
+                                *extra, "--flash-budget", "32768", "--ram-budget", "8192"], capture_output=True, text=True)
             size_txt = (size_txt or "") + "\n" + r.stdout + r.stderr
 
     # ---- report ------------------------------------------------------------------------
