@@ -45,7 +45,7 @@
  * instructions per step at target + 9 and 31 % at target + 50 (25 % less
  * time), for about 1.2 KB more code (Cortex-M4 -Os) and 96 B of RAM per
  * object class. 0: one generic copy of each, bit for bit the same outputs
- * (make test-engine checks that on six bases). Default: 1, except in
+ * (make test-engine checks that on seven bases). Default: 1, except in
  * builds for size (-Os, the firmware image's), where flash counts more.
  */
 #ifndef RB_CFG_SPEED_COPIES

@@ -23,19 +23,25 @@ BASES = {
     "stages": L.ROOT / "tests" / "engine" / "bases" / "stages",
     "wide": L.ROOT / "tests" / "engine" / "bases" / "wide",
     "marmot-clip": None,  # max with the second desirability form: its own copy
+    "marmot-distance": None,  # centre distance, not clearance: the 2x2 map without the paper's constants
 }
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert text.count(old) == 1, f"{path.name}: {old!r}"
+    path.write_text(text.replace(old, new, 1))
 
 
 def _base(name: str, tmp: Path) -> Path:
     if BASES[name] is not None:
         return BASES[name]
-    kb_dir = tmp / "marmot-clip"
+    kb_dir = tmp / name
     shutil.copytree(BASES["marmot"], kb_dir)
-    rules = kb_dir / "rules.xml"
-    text = rules.read_text()
-    scale = '<blending desirability="scale"'
-    assert text.count(scale) == 1
-    rules.write_text(text.replace(scale, '<blending desirability="clip"', 1))
+    if name == "marmot-clip":
+        _edit(kb_dir / "rules.xml", '<blending desirability="scale"', '<blending desirability="clip"')
+    else:
+        _edit(kb_dir / "kb.xml", 'source="clearance"', 'source="distance"')
     return kb_dir
 
 
