@@ -27,8 +27,13 @@ FW_M4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=soft
 FW_M0 := -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft
 FW_OPT := -Os -g -ffunction-sections -fdata-sections -fno-common
 FW_INC := -Ifirmware/include -Ifirmware/app -I$(FW_GEN)
+# The image's runtime configuration (firmware/include/rb_config.h): no rule
+# trace, and no speed copies (1.2 KB of flash and 96 B of RAM per object
+# class for 4-15 % fewer instructions). Every target build uses it, so that
+# the tests run what is flashed.
+FW_CONFIG := -DRB_CFG_TRACE=0 -DRB_CFG_SPEED_COPIES=0
 FW_BOARD_FLAGS ?=
-FW_CFLAGS = $(FW_M4) $(FW_OPT) $(FW_WARN) $(FW_INC) -Ifirmware/port/stm32f4 -DRB_CFG_TRACE=0 \
+FW_CFLAGS = $(FW_M4) $(FW_OPT) $(FW_WARN) $(FW_INC) -Ifirmware/port/stm32f4 $(FW_CONFIG) \
   $(FW_BOARD_FLAGS) -MMD -MP -fstack-usage -fcallgraph-info=su
 
 # The portable core: everything in firmware/src except the simulated drive.
@@ -152,14 +157,14 @@ $(TG_DIR)/bitexact-host: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h
 	  -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC)
 $(TG_DIR)/bitexact-m4.elf: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h $(TG_MPS2)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(TG_MPS2_FLAGS) -DRB_CFG_TRACE=0 $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
+	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
 
 # Cortex-M0+: the portable core must not need float or 64-bit division helpers.
 TG_M0_SRC = $(FW_CORE_SRC) $(FW_APP_SRC) $(FW_GEN_SRC)
 target-m0plus: deps $(FW_GEN_DEP)
 	@rm -rf $(TG_DIR)/m0plus && mkdir -p $(TG_DIR)/m0plus
 	@for f in $(TG_M0_SRC); do \
-	  $(ARM_CC) $(FW_M0) $(FW_OPT) $(FW_WARN) $(FW_INC) -DRB_CFG_TRACE=0 -c $$f \
+	  $(ARM_CC) $(FW_M0) $(FW_OPT) $(FW_WARN) $(FW_INC) $(FW_CONFIG) -c $$f \
 	    -o $(TG_DIR)/m0plus/$$(basename $$f .c).o || exit 1; done
 	@sh tests/target/check_helpers.sh $(ARM_NM) $(TG_DIR)/m0plus/*.o
 	@$(ARM_CC) $(FW_M0) $(FW_OPT) $(FW_WARN) -c tests/target/canary_helpers.c -o $(TG_DIR)/canary.o
@@ -174,7 +179,7 @@ target-noheap: firmware
 # ---- Figures: instructions per step on the Cortex-M4 (QEMU trace count) ------
 $(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(TG_MPS2_FLAGS) -DRB_CFG_TRACE=0 $(TG_BX_INC) -o $@ tests/target/icount_main.c \
+	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
 	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
 bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz
 	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf

@@ -45,15 +45,13 @@
  * instructions per step at target + 9 and 31 % at target + 50 (25 % less
  * time), for about 1.2 KB more code (Cortex-M4 -Os) and 96 B of RAM per
  * object class. 0: one generic copy of each, bit for bit the same outputs
- * (make test-engine checks that on seven bases). Default: 1, except in
- * builds for size (-Os, the firmware image's), where flash counts more.
+ * (make test-engine checks that on seven bases). Default: 1; the
+ * firmware image sets 0 (mk/70-target.mk: FW_CONFIG), where flash counts
+ * more. Like RB_CFG_TRACE it changes rb_engine_t: every file that
+ * includes rb_engine.h must be built with the same value.
  */
 #ifndef RB_CFG_SPEED_COPIES
-#if defined(__OPTIMIZE_SIZE__)
-#define RB_CFG_SPEED_COPIES 0
-#else
 #define RB_CFG_SPEED_COPIES 1
-#endif
 #endif
 
 #endif /* RB_CONFIG_H */
