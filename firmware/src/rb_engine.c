@@ -335,8 +335,9 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
     (void)out;
     (void)ri;
     /* desirability: paper V.B, first form (scale) or second (clip). A rule
-     * at 0 is folded too: x OR 0 == x for every T-conorm, and most rules
-     * that run are 0, in no order a branch could learn. */
+     * at 0 is folded too, without a branch here: x OR 0 == x for every
+     * T-conorm. (run_direct_with tests the two-cell rules before folding
+     * them: there the test measured cheaper than the fold.) */
     w = des_form == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
     const uint16_t *cons = &kb->cons[first_cons];
     for (uint16_t c = 0; c < n_cons; c++) {

@@ -115,20 +115,26 @@ int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj)
 /* x's region (see rb_invar_t): x's bucket gives the knots below it, then
  * a fixed number of steps over the knots inside the bucket; the sentinel
  * knots make every step and the final test safe without bounds tests. */
-RB_HOT_INLINE uint32_t region_of(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
+RB_HOT_INLINE uint32_t region_in(const int32_t *k, const uint8_t *buckets, int32_t min, uint32_t last_bucket,
+                                 uint32_t bucket_shift, uint32_t steps, int32_t x)
 {
-    const int32_t *k = &kb->knots[var->first_knot];
     uint32_t lo = 0u;
-    if (x > var->min) {
-        uint32_t b = (uint32_t)(x - var->min) >> var->bucket_shift;
-        lo = kb->buckets[var->first_bucket + (b < var->last_bucket ? b : var->last_bucket)];
+    if (x > min) {
+        uint32_t b = (uint32_t)(x - min) >> bucket_shift;
+        lo = buckets[b < last_bucket ? b : last_bucket];
     }
-    for (uint8_t step = 0; step < var->bucket_knots; step++) {
+    for (uint32_t step = 0; step < steps; step++) {
         lo += (uint32_t)(k[lo] <= x); /* k[n_knots] is INT32_MAX: stops there */
     }
     /* lo = number of knots <= x; on a knot, its own region. k[-1] is
      * INT32_MIN, never a clamped value. */
     return 2u * lo - (uint32_t)(k[(int32_t)lo - 1] == x);
+}
+
+RB_HOT_INLINE uint32_t region_of(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
+{
+    return region_in(&kb->knots[var->first_knot], &kb->buckets[var->first_bucket], var->min, var->last_bucket,
+                     var->bucket_shift, var->bucket_knots, x);
 }
 
 /* Which of a variable's sets are above 0 at x. */
@@ -169,6 +175,14 @@ typedef struct {
     uint16_t at;
 } grid_term_t;
 
+/* One region set's degree at x (rb_rset_t), g and f x's table step and
+ * fraction. */
+RB_HOT_INLINE rb_q15_t rset_degree(const rb_q15_t *points, const rb_rset_t *e, uint32_t g, uint32_t f, uint32_t shift)
+{
+    const rb_q15_t *p = &points[e->base + (int32_t)(g * e->mul)];
+    return interp(p[0], p[e->mul], f, shift);
+}
+
 /* The class's region sets of `var` at x, exactly k of them (rb_class_t:
  * padded with 0s), without degree()'s tests: a fixed-count loop. */
 RB_HOT_INLINE uint32_t grid_terms_fast(const rb_kb_t *kb, const rb_invar_t *var, int32_t x, uint16_t first_rset, uint32_t k,
@@ -179,8 +193,7 @@ RB_HOT_INLINE uint32_t grid_terms_fast(const rb_kb_t *kb, const rb_invar_t *var,
     const uint32_t f = off & ((1u << var->shift) - 1u);
     const rb_rset_t *e = &kb->rsets[first_rset + region_of(kb, var, x) * k];
     for (uint32_t i = 0; i < k; i++) {
-        const rb_q15_t *p = &kb->mf_points[e[i].base + (int32_t)(g * e[i].mul)];
-        out[i].d = interp(p[0], p[e[i].mul], f, var->shift);
+        out[i].d = rset_degree(kb->mf_points, &e[i], g, f, var->shift);
         out[i].at = (uint16_t)(e[i].slot * scale);
     }
     return k;
@@ -273,24 +286,8 @@ static void axis_init(rb_grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_t *v
  * ax->bucket_knots, or that as a constant. */
 RB_HOT_INLINE const rb_rset_t *axis_sets(const rb_grid_axis_t *ax, int32_t x, uint32_t k, uint32_t steps)
 {
-    const int32_t *knots = ax->knots;
-    uint32_t lo = 0u;
-    if (x > ax->min) {
-        uint32_t b = (uint32_t)(x - ax->min) >> ax->bucket_shift;
-        lo = ax->buckets[b < ax->last_bucket ? b : ax->last_bucket];
-    }
-    for (uint32_t step = 0; step < steps; step++) {
-        lo += (uint32_t)(knots[lo] <= x);
-    }
-    return &ax->rsets[(size_t)(2u * lo - (uint32_t)(knots[(int32_t)lo - 1] == x)) * k];
-}
-
-/* One region set's degree at x (rb_rset_t), g and f x's table step and
- * fraction. */
-RB_HOT_INLINE rb_q15_t rset_degree(const rb_q15_t *points, const rb_rset_t *e, uint32_t g, uint32_t f, uint32_t shift)
-{
-    const rb_q15_t *p = &points[e->base + (int32_t)(g * e->mul)];
-    return interp(p[0], p[e->mul], f, shift);
+    const uint32_t r = region_in(ax->knots, ax->buckets, ax->min, ax->last_bucket, ax->bucket_shift, steps, x);
+    return &ax->rsets[(size_t)r * k];
 }
 
 /* x's two region sets on the axis of a 2x2 class, and their degrees into
@@ -359,6 +356,19 @@ RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const rb_grid_plan_t *plan, gr
     }
 }
 
+/* map_grid_2x2 over the listed objects of class c; sh constant or not. */
+RB_HOT_INLINE void map_list_2x2(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+                                uint16_t n_todo, const rb_grid_plan_t *plan, grid_shape_t sh, uint8_t tnorm,
+                                uint8_t tconorm)
+{
+    for (uint16_t i = 0; i < n_todo; i++) {
+        const rb_object_t *obj = &snap->obj[todo[i]];
+        if (obj->cls == c) {
+            map_grid_2x2(eng, plan, sh, obj, tnorm, tconorm);
+        }
+    }
+}
+
 #endif /* RB_CFG_SPEED_COPIES */
 
 /* Every object of grid class c inside its gate (todo: the snapshot's
@@ -370,23 +380,13 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
 #if RB_CFG_SPEED_COPIES
     const rb_grid_plan_t *plan = &eng->plan[c];
     if (plan->shape == RB_PLAN_PAPER) {
-        for (uint16_t i = 0; i < n_todo; i++) {
-            const rb_object_t *obj = &snap->obj[todo[i]];
-            if (obj->cls == c) {
-                map_grid_2x2(eng, plan, PAPER_SHAPE, obj, tnorm, tconorm);
-            }
-        }
+        map_list_2x2(eng, c, snap, todo, n_todo, plan, PAPER_SHAPE, tnorm, tconorm);
         return;
     }
     if (plan->shape == RB_PLAN_2X2) {
         const grid_shape_t any = {(uint8_t)plan->a.source, (uint8_t)plan->b.source, plan->a.bucket_knots,
                                   plan->b.bucket_knots};
-        for (uint16_t i = 0; i < n_todo; i++) {
-            const rb_object_t *obj = &snap->obj[todo[i]];
-            if (obj->cls == c) {
-                map_grid_2x2(eng, plan, any, obj, tnorm, tconorm);
-            }
-        }
+        map_list_2x2(eng, c, snap, todo, n_todo, plan, any, tnorm, tconorm);
         return;
     }
 #endif

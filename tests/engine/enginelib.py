@@ -21,7 +21,9 @@ def load(kb_dir):
     return kb
 
 
-def build_driver(kb_dir, out_dir: Path, sanitize=False, trace=False) -> Path:
+def build_driver(kb_dir, out_dir: Path, sanitize=False, trace=False, defines=()) -> Path:
+    """Tables for kb_dir and engine_cli built against them in out_dir;
+    defines: more -D options (rb_config.h knobs)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     gen = out_dir / "gen"
     pipeline.build(Path(kb_dir), gen, Diagnostics())
@@ -30,6 +32,7 @@ def build_driver(kb_dir, out_dir: Path, sanitize=False, trace=False) -> Path:
         [str(ROOT / "firmware" / "src" / n) for n in ("rb_fuzzify.c", "rb_program.c", "rb_defuzz.c")]
     srcs = sorted(set(srcs))
     cmd = ["gcc", *CFLAGS, *(SANITIZE if sanitize else []), f"-DRB_CFG_TRACE={1 if trace else 0}",
+           *(f"-D{d}" for d in defines),
            f"-I{ROOT / 'firmware' / 'include'}", f"-I{gen}", *srcs, str(gen / "robutt_kb.c"),
            str(ROOT / "tests" / "engine" / "engine_cli.c"), "-o", str(exe)]
     subprocess.run(cmd, check=True)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import random
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -46,16 +45,7 @@ def _base(name: str, tmp: Path) -> Path:
 
 
 def _build(kb_dir: Path, out: Path, copies: int) -> Path:
-    exe = L.build_driver(kb_dir, out, trace=True)
-    flagged = out / f"engine_cli_copies{copies}"
-    gen = out / "gen"
-    srcs = sorted(str(p) for p in (L.ROOT / "firmware" / "src").glob("rb_engine*.c")) + \
-        [str(L.ROOT / "firmware" / "src" / n) for n in ("rb_fuzzify.c", "rb_program.c", "rb_defuzz.c")]
-    subprocess.run(["gcc", *L.CFLAGS, "-DRB_CFG_TRACE=1", f"-DRB_CFG_SPEED_COPIES={copies}",
-                    f"-I{L.ROOT / 'firmware' / 'include'}", f"-I{gen}", *sorted(set(srcs)), str(gen / "robutt_kb.c"),
-                    str(L.ROOT / "tests" / "engine" / "engine_cli.c"), "-o", str(flagged)], check=True)
-    assert exe.exists()
-    return flagged
+    return L.build_driver(kb_dir, out, trace=True, defines=[f"RB_CFG_SPEED_COPIES={copies}"])
 
 
 @pytest.mark.parametrize("name", sorted(BASES))
