@@ -29,7 +29,7 @@ FW_OPT := -Os -g -ffunction-sections -fdata-sections -fno-common
 FW_INC := -Ifirmware/include -Ifirmware/app -I$(FW_GEN)
 # The image's runtime configuration (firmware/include/rb_config.h): no rule
 # trace, and no speed copies (1.2 KB of flash and 96 B of RAM per object
-# class for 4-15 % fewer instructions). Every target build uses it, so that
+# class for up to 9 % fewer instructions). Every target build uses it, so that
 # the tests run what is flashed.
 FW_CONFIG := -DRB_CFG_TRACE=0 -DRB_CFG_SPEED_COPIES=0
 FW_BOARD_FLAGS ?=
