@@ -61,10 +61,23 @@ typedef struct {
  * the whole range when the class has none. */
 typedef struct {
     int32_t lo, hi;
-    int32_t rmask; /* -1: clearance, 0: distance */
+    uint32_t span;  /* hi - lo, 0 when the gate is empty (lo is INT32_MAX
+                       then, which no x reaches): lo <= x <= hi exactly when
+                       (uint32_t)x - lo <= span, one compare */
+    int32_t rmask;  /* -1: clearance, 0: distance */
 } rb_gate_t;
 
 #if RB_CFG_SPEED_COPIES
+/* The two region sets of one variable over one open table step, as one
+ * multiply gives both degrees (rb_fuzzify.c: axis_pair): lane i (bits
+ * 32i..32i+31) of k + d * f holds in its top 16 bits set i's degree at
+ * fraction f of the step, bit for bit interp()'s. Set at init from the
+ * tables. */
+typedef struct {
+    uint64_t k;
+    uint64_t d;
+} rb_map_step_t;
+
 /* One variable of a grid class, resolved from the tables at init for the
  * object maps' straight-line copy (rb_fuzzify.c). Only 32-bit fields and
  * pointers: the maps' stores into rb_engine_t.cell cannot alias them. */
@@ -78,6 +91,15 @@ typedef struct {
     uint32_t bucket_shift;
     uint32_t bucket_knots;
     uint32_t source;            /* rb_insrc_t */
+    /* The variable's table steps inside the class's range, when
+     * RB_CFG_MAP_STEPS had room for them (rb_map_step_t): x in the open
+     * step g, step_lo + g * 2^shift < x < step_lo + (g + 1) * 2^shift,
+     * reads steps[g] and step_at[g]. n_steps is 0 otherwise. */
+    const rb_map_step_t *steps;
+    const uint32_t *step_at;    /* the two sets' grid offsets, first | second << 16 */
+    int32_t step_lo;
+    uint32_t n_steps;
+    uint32_t step_mask;         /* 2^shift - 1 */
 } rb_grid_axis_t;
 
 /* A grid class as the maps' straight-line copy reads it (set at init). */
@@ -104,6 +126,10 @@ typedef struct {
     rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
 #if RB_CFG_SPEED_COPIES
     rb_grid_plan_t plan[RB_KB_N_CLASSES];    /* set at init */
+#if RB_CFG_MAP_STEPS > 0
+    rb_map_step_t step[RB_CFG_MAP_STEPS];    /* the plans' table steps, set at init */
+    uint32_t step_at[RB_CFG_MAP_STEPS];
+#endif
 #endif
 } rb_engine_t;
 

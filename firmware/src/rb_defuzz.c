@@ -221,9 +221,14 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
     /* base + quotient lies within two turns: int32 is enough, and 32-bit
      * modulo keeps 64-bit division helpers out of the image */
     int32_t v = (int32_t)(base + (int64_t)div_norm(sum_m, sum_w, eng->div_bits[o]));
-    v = (v - ov->min) % turn;
-    if (v < 0) {
-        v += turn;
+    v -= ov->min;
+    /* v is within a turn of [0, turn): a turn added or taken, as selects,
+     * costs less than a division; % only if that did not do */
+    v += v < 0 ? turn : 0;
+    v -= v >= turn ? turn : 0;
+    if (v < 0 || v >= turn) {
+        v %= turn;
+        v += v < 0 ? turn : 0;
     }
     *value = v + ov->min;
     return RB_OUT_FIRED;

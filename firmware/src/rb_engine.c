@@ -159,7 +159,8 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             return RB_ERR_KB;
         }
     }
-    if (kb->guard_first[0] != 0u || kb->guard_first[RB_KB_N_CELLS] > kb->n_guarded) {
+    if (kb->guard_first[0] != 0u || kb->guard_first[RB_KB_N_CELLS] > kb->n_guarded ||
+        kb->n_guarded > RB_KB_N_GUARDED) {
         return RB_ERR_KB;
     }
     for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {

@@ -10,9 +10,10 @@
  * there. A grid class (rb_class_t) visits only the cells of those sets,
  * found by table, in straight-line code when each region has two sets of
  * each variable (map_grid_2x2, the usual case, with RB_CFG_SPEED_COPIES:
- * eng->plan). Other classes walk their
- * cell runs, skipping a run whose lead degree is 0 whole (x AND 0 is 0 for
- * every T-norm).
+ * eng->plan, and with RB_CFG_MAP_STEPS the variables' table steps resolved
+ * at init, so that most objects need no region search: axis_pair_at).
+ * Other classes walk their cell runs, skipping a run whose lead degree is
+ * 0 whole (x AND 0 is 0 for every T-norm).
  */
 #include <stddef.h>
 
@@ -20,6 +21,8 @@
 #include "rb_q15.h"
 
 #define HEADING_TURN ((int32_t)360 * RB_FIXED_ONE)
+/* whole turns that make any validated heading positive */
+#define HEADING_UP (((int32_t)RB_CFG_MAX_HEADING_DEG + 359) / 360 * HEADING_TURN)
 #define BIT(m) ((uint64_t)1 << (m))
 
 /* Interpolate between two table entries with unsigned arithmetic (no
@@ -75,8 +78,17 @@ RB_HOT_INLINE int32_t source_value(uint8_t source, int32_t min, int32_t max, con
         break;
     case RB_SRC_HEADING:
         x = obj->heading;
-        /* validated to +-RB_CFG_MAX_HEADING_DEG (two turns by default):
-         * a turn or two added or taken, as selects, then a division only
+#if RB_CFG_SPEED_COPIES
+        /* validated to +-RB_CFG_MAX_HEADING_DEG: made positive by whole
+         * turns, then reduced by a constant divisor, which compilers turn
+         * into multiplies. Headings come in any quadrant, so the selects
+         * below are compiled to branches that miss for one object in
+         * four on the host. */
+        if (x >= -HEADING_UP && x <= INT32_MAX - HEADING_UP) {
+            return (int32_t)((uint32_t)(x + HEADING_UP) % (uint32_t)HEADING_TURN);
+        }
+#endif
+        /* a turn or two added or taken, as selects, then a division only
          * beyond that */
         x += x < 0 ? HEADING_TURN : 0;
         x += x < 0 ? HEADING_TURN : 0;
@@ -167,6 +179,19 @@ RB_HOT_INLINE void cell_or(rb_engine_t *eng, uint8_t tconorm, uint32_t c, rb_q15
 {
     eng->cell[c] = rb_q15_tconorm(tconorm, eng->cell[c], v);
 }
+
+/* The objects the maps need (rb_fuzzify_cells lists them): pointers with
+ * the speed copies (a load fewer per object in the maps' loops), snapshot
+ * indices without (half the stack, on the target). */
+#if RB_CFG_SPEED_COPIES
+typedef const rb_object_t *todo_t;
+#define TODO_ENTRY(obj, k) (obj)
+#define TODO_OBJ(snap, t) (t)
+#else
+typedef uint16_t todo_t;
+#define TODO_ENTRY(obj, k) ((uint16_t)(k))
+#define TODO_OBJ(snap, t) (&(snap)->obj[t])
+#endif
 
 /* One set of a grid variable above 0 for an object: its degree, and where
  * its row (var_a) or column (var_b) starts in the class's grid. */
@@ -280,6 +305,11 @@ static void axis_init(rb_grid_axis_t *ax, const rb_kb_t *kb, const rb_invar_t *v
     ax->bucket_shift = var->bucket_shift;
     ax->bucket_knots = var->bucket_knots;
     ax->source = var->source;
+    ax->steps = NULL;
+    ax->step_at = NULL;
+    ax->step_lo = var->min;
+    ax->n_steps = 0u;
+    ax->step_mask = (1u << var->shift) - 1u;
 }
 
 /* region_of() on an axis: the first of x's k region sets. steps is
@@ -304,13 +334,207 @@ RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const rb_grid_a
     return e;
 }
 
+/* In rb_grid_axis_t.step_at: the step's entry holds at its first value
+ * too (f = 0), where a knot may list other sets (grid offsets are below
+ * 2^15). */
+#define STEP_START 0x8000u
+#define STEP_AT(at) ((at) & 0x7FFFu)
+
+/* axis_pair, with its grid offsets packed (rb_grid_axis_t.step_at) and
+ * scale the axis's (stride for var_a, 1 for var_b): from the axis's table
+ * steps when x is inside one (most objects: two loads and one multiply for
+ * both degrees), else as axis_pair finds them (x on a step's end, where a
+ * knot may change the sets, or outside the steps). */
+RB_HOT_INLINE uint32_t axis_pair_at(const rb_engine_t *eng, const rb_grid_axis_t *ax, int32_t x, uint32_t steps,
+                                    uint32_t scale, rb_q15_t *d)
+{
+    const uint32_t off = (uint32_t)x - (uint32_t)ax->step_lo;
+    const uint32_t g = off >> ax->shift;
+    const uint32_t f = off & ax->step_mask;
+    if (g < ax->n_steps) {
+        const uint32_t at = ax->step_at[g];
+        if ((f | (at & STEP_START)) != 0u) {
+            const rb_map_step_t *st = &ax->steps[g];
+            const uint64_t t = st->k + st->d * f;
+            d[0] = (rb_q15_t)((uint32_t)t >> 16);
+            d[1] = (rb_q15_t)(t >> 48);
+            return at;
+        }
+    }
+    const rb_rset_t *e = axis_pair(eng->kb->mf_points, ax, x, steps, d);
+    return (uint32_t)e[0].slot * scale | ((uint32_t)e[1].slot * scale) << 16;
+}
+
+#if RB_CFG_MAP_STEPS > 0
+/* The values of an axis's variable that the maps may read for a listed
+ * object, [*lo, *hi]: var_a's clamp inside the class's gate, a heading's
+ * normalised turn, else the clamp. Returns 0 when there are none. */
+static uint32_t axis_range(const rb_class_t *cls, const rb_invar_t *var, uint32_t is_a, int32_t *lo, int32_t *hi)
+{
+    int32_t mn = var->min;
+    int32_t mx = var->max;
+    if (var->source == (uint8_t)RB_SRC_HEADING) {
+        mn = mn > 0 ? mn : 0;
+        mx = mx < HEADING_TURN - 1 ? mx : HEADING_TURN - 1;
+    } else if (var->source == (uint8_t)RB_SRC_CLEARANCE) {
+        mn = mn > 0 ? mn : 0;
+    }
+    if (is_a != 0u && (var->source == (uint8_t)RB_SRC_CLEARANCE || var->source == (uint8_t)RB_SRC_DISTANCE)) {
+        mn = cls->gate_lo > mn ? cls->gate_lo : mn;
+        mx = cls->gate_hi < mx ? cls->gate_hi : mx;
+    }
+    /* a step is only built where its open inside starts below max: that is
+     * where the tables are read from */
+    mx = mx < var->max - 1 ? mx : var->max - 1;
+    *lo = mn;
+    *hi = mx;
+    return mn <= mx ? 1u : 0u;
+}
+
+/* How many table steps cover [lo, hi], the first at *step_lo; 0 if the
+ * axis cannot have them: a step of one raw unit has no inside, one above
+ * 2^16 would overflow a lane (rb_map_step_t), and a knot inside a step
+ * would change the region sets within it. */
+static uint32_t axis_steps_needed(const rb_grid_axis_t *ax, const rb_invar_t *var, int32_t lo, int32_t hi,
+                                  int32_t *step_lo)
+{
+    const uint32_t s = ax->shift;
+    if (s < 1u || s > 16u) {
+        return 0u;
+    }
+    const uint32_t mask = (1u << s) - 1u;
+    const uint32_t first = ((uint32_t)lo - (uint32_t)ax->min) & ~mask;
+    const uint32_t n = (((uint32_t)hi - (uint32_t)ax->min - first) >> s) + 1u;
+    for (uint16_t i = 0; i < var->n_knots; i++) {
+        const uint32_t k = (uint32_t)ax->knots[i] - (uint32_t)ax->min; /* one below min wraps: never inside */
+        if (k > first && k - first < (n << s) && (k & mask) != 0u) {
+            return 0u;
+        }
+    }
+    *step_lo = (int32_t)((uint32_t)ax->min + first);
+    return n;
+}
+
+/* Whether both region sets at e read inside the tables at table step g. */
+static uint32_t rsets_in_tables(const rb_rset_t *e, uint32_t g)
+{
+    for (uint32_t i = 0; i < 2u; i++) {
+        const int64_t at = (int64_t)e[i].base + (int64_t)g * e[i].mul;
+        if (at < 0 || at + e[i].mul >= RB_KB_N_MF_POINTS) {
+            return 0u;
+        }
+    }
+    return 1u;
+}
+
+/* Resolve n table steps of an axis from step_lo into st[] and at[]
+ * (rb_map_step_t), scale as for axis_pair_at. In each open step the region
+ * is one (no knot inside), so its two sets and table entries are those of
+ * the step's first value inside. Returns 0 if a read would leave the
+ * tables. */
+static uint32_t axis_steps_fill(rb_grid_axis_t *ax, const rb_q15_t *points, rb_map_step_t *st, uint32_t *at,
+                                int32_t step_lo, uint32_t n, uint32_t scale)
+{
+    const uint32_t s = ax->shift;
+    for (uint32_t g = 0; g < n; g++) {
+        const int32_t x = (int32_t)((uint32_t)step_lo + (g << s) + 1u);
+        const rb_rset_t *e = axis_sets(ax, x, 2u, ax->bucket_knots);
+        const uint32_t tg = ((uint32_t)x - (uint32_t)ax->min) >> s;
+        /* what the maps would read for x, and for the step's first value:
+         * rb_engine_init has checked that it lies in the tables, and this
+         * checks it again, since it is read here for every step in range,
+         * not only for the objects that come */
+        if (rsets_in_tables(e, tg) == 0u || rsets_in_tables(axis_sets(ax, x - 1, 2u, ax->bucket_knots), tg) == 0u) {
+            return 0u;
+        }
+        uint64_t lane[2][2]; /* k, d of each set */
+        for (uint32_t i = 0; i < 2u; i++) {
+            const rb_q15_t *p = &points[e[i].base + (int32_t)(tg * e[i].mul)];
+            const uint32_t p0 = p[0];
+            const uint32_t p1 = p[e[i].mul];
+            if (p1 >= p0) { /* p0 + floor((p1 - p0) f / 2^s) */
+                lane[i][0] = (uint64_t)p0 << s;
+                lane[i][1] = (uint64_t)(p1 - p0);
+            } else { /* p0 - floor(m f / 2^s) == p1 + ceil(m (2^s - f) / 2^s), m = p0 - p1 */
+                lane[i][0] = ((uint64_t)p0 << s) + ((1u << s) - 1u);
+                lane[i][1] = 0u - (uint64_t)(p0 - p1);
+            }
+        }
+        /* lane 1's d is shifted as an integer: k + d * f is linear, so each
+         * lane comes out exact as long as its own value stays in
+         * [0, 2^32), which p <= 2^15 and s <= 16 make sure. Both are scaled
+         * by 2^(16 - s), so that the degrees are each lane's top 16 bits
+         * whatever the step: floor(v 2^(16 - s) / 2^16) = floor(v / 2^s). */
+        st[g].k = (lane[0][0] + (lane[1][0] << 32)) << (16u - s);
+        st[g].d = (lane[0][1] + (lane[1][1] << 32)) << (16u - s);
+        at[g] = (uint32_t)e[0].slot * scale | ((uint32_t)e[1].slot * scale) << 16;
+        /* At the step's first value (f = 0) the entry gives its sets'
+         * table values there. Where that value is a knot, its region may
+         * list other sets. It is still exact when both give the same sets
+         * above 0 with the same degrees: a set at 0 adds nothing to any
+         * cell (x AND 0 is 0, y OR 0 is y, for every operator), and an
+         * object ORs into each cell once, so the order does not matter. */
+        rb_q15_t dt[2];
+        const rb_rset_t *et = axis_pair(points, ax, x - 1, ax->bucket_knots, dt);
+        const rb_q15_t de[2] = {(rb_q15_t)((uint32_t)st[g].k >> 16), (rb_q15_t)(st[g].k >> 48)};
+        uint32_t same = 1u;
+        for (uint32_t i = 0; i < 2u; i++) { /* each set above 0 on one side is on the other, alike */
+            const uint32_t in_e =
+                (de[0] == dt[i] && e[0].slot == et[i].slot) || (de[1] == dt[i] && e[1].slot == et[i].slot);
+            const uint32_t in_t =
+                (dt[0] == de[i] && et[0].slot == e[i].slot) || (dt[1] == de[i] && et[1].slot == e[i].slot);
+            same &= (dt[i] == 0u || in_e != 0u) && (de[i] == 0u || in_t != 0u) ? 1u : 0u;
+        }
+        at[g] |= same != 0u ? STEP_START : 0u;
+    }
+    return 1u;
+}
+
+/* Give a 2x2 class's two axes their table steps, if both fit in the
+ * RB_CFG_MAP_STEPS - *used left; returns the steps taken. */
+static uint32_t plan_steps(rb_engine_t *eng, rb_grid_plan_t *p, const rb_class_t *cls, uint32_t used)
+{
+    const rb_kb_t *kb = eng->kb;
+    const rb_invar_t *va = &kb->invars[cls->var_a];
+    const rb_invar_t *vb = &kb->invars[cls->var_b];
+    int32_t lo_a, hi_a, lo_b, hi_b, at_a = 0, at_b = 0;
+    if (axis_range(cls, va, 1u, &lo_a, &hi_a) == 0u || axis_range(cls, vb, 0u, &lo_b, &hi_b) == 0u) {
+        return 0u;
+    }
+    const uint32_t na = axis_steps_needed(&p->a, va, lo_a, hi_a, &at_a);
+    const uint32_t nb = axis_steps_needed(&p->b, vb, lo_b, hi_b, &at_b);
+    if (na == 0u || nb == 0u || na > (uint32_t)RB_CFG_MAP_STEPS - used ||
+        nb > (uint32_t)RB_CFG_MAP_STEPS - used - na) {
+        return 0u;
+    }
+    if (axis_steps_fill(&p->a, kb->mf_points, &eng->step[used], &eng->step_at[used], at_a, na, p->stride) == 0u ||
+        axis_steps_fill(&p->b, kb->mf_points, &eng->step[used + na], &eng->step_at[used + na], at_b, nb, 1u) == 0u) {
+        return 0u; /* what was written there is free again */
+    }
+    p->a.steps = &eng->step[used];
+    p->a.step_at = &eng->step_at[used];
+    p->a.step_lo = at_a;
+    p->a.n_steps = na;
+    p->b.steps = &eng->step[used + na];
+    p->b.step_at = &eng->step_at[used + na];
+    p->b.step_lo = at_b;
+    p->b.n_steps = nb;
+    return na + nb;
+}
+#endif /* RB_CFG_MAP_STEPS > 0 */
+
 /* The shape of a 2x2 class that map_class gives a copy of its own: the
- * paper's (clearance and heading, one knot per bucket at most). */
+ * paper's (clearance and heading, one knot per bucket at most), with the
+ * kinds of cell of its target (all three) and of its obstacles (the
+ * distance sets alone and with a heading) as constants too. */
 typedef struct {
     uint8_t src_a, src_b;     /* the variables' sources */
     uint32_t steps_a, steps_b; /* their bucket_knots */
+    uint32_t kinds;           /* RB_CELLS_* */
 } grid_shape_t;
-static const grid_shape_t PAPER_SHAPE = {(uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, 1u, 1u};
+static const grid_shape_t PAPER_SHAPE = {(uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, 1u, 1u, 0u};
+#define KINDS_ALL (RB_CELLS_A | RB_CELLS_B | RB_CELLS_AB)
+#define KINDS_A_AB (RB_CELLS_A | RB_CELLS_AB)
 
 /* A fast grid class with two region sets per region of each variable (sets
  * that overlap pairwise, as most partitions do), one object inside the
@@ -322,20 +546,19 @@ RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const rb_grid_plan_t *plan, gr
     const rb_grid_axis_t *b = &plan->b;
     const uint16_t *grid = plan->grid;
     const uint32_t stride = plan->stride;
-    const uint32_t kinds = plan->kinds;
-    const rb_q15_t *points = eng->kb->mf_points;
+    const uint32_t kinds = sh.kinds;
     rb_q15_t db[2];
     rb_q15_t da[2];
-    const rb_rset_t *eb = axis_pair(points, b, source_value(sh.src_b, b->min, b->max, obj), sh.steps_b, db);
-    const rb_rset_t *ea = axis_pair(points, a, source_value(sh.src_a, a->min, a->max, obj), sh.steps_a, da);
+    const uint32_t atb = axis_pair_at(eng, b, source_value(sh.src_b, b->min, b->max, obj), sh.steps_b, 1u, db);
+    const uint32_t ata = axis_pair_at(eng, a, source_value(sh.src_a, a->min, a->max, obj), sh.steps_a, stride, da);
     const rb_q15_t db0 = db[0];
     const rb_q15_t db1 = db[1];
     const rb_q15_t da0 = da[0];
     const rb_q15_t da1 = da[1];
-    const uint32_t sb0 = eb[0].slot;
-    const uint32_t sb1 = eb[1].slot;
-    const uint16_t *row0 = &grid[(size_t)ea[0].slot * stride];
-    const uint16_t *row1 = &grid[(size_t)ea[1].slot * stride];
+    const uint32_t sb0 = STEP_AT(atb);
+    const uint32_t sb1 = atb >> 16;
+    const uint16_t *row0 = &grid[STEP_AT(ata)];
+    const uint16_t *row1 = &grid[ata >> 16];
     if ((kinds & RB_CELLS_B) != 0u) {
         cell_or(eng, tconorm, grid[sb0], db0);
         cell_or(eng, tconorm, grid[sb1], db1);
@@ -357,12 +580,13 @@ RB_HOT_INLINE void map_grid_2x2(rb_engine_t *eng, const rb_grid_plan_t *plan, gr
 }
 
 /* map_grid_2x2 over the listed objects of class c; sh constant or not. */
-RB_HOT_INLINE void map_list_2x2(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+RB_HOT_INLINE void map_list_2x2(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const todo_t *todo,
                                 uint16_t n_todo, const rb_grid_plan_t *plan, grid_shape_t sh, uint8_t tnorm,
                                 uint8_t tconorm)
 {
+    (void)snap;
     for (uint16_t i = 0; i < n_todo; i++) {
-        const rb_object_t *obj = &snap->obj[todo[i]];
+        const rb_object_t *obj = TODO_OBJ(snap, todo[i]);
         if (obj->cls == c) {
             map_grid_2x2(eng, plan, sh, obj, tnorm, tconorm);
         }
@@ -374,18 +598,28 @@ RB_HOT_INLINE void map_list_2x2(rb_engine_t *eng, uint8_t c, const rb_snapshot_t
 /* Every object of grid class c inside its gate (todo: the snapshot's
  * objects inside their gates, in snapshot order, so that a cell's OR sees
  * its objects in that order: probsum rounds by it). */
-RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const todo_t *todo,
                              uint16_t n_todo, uint8_t tnorm, uint8_t tconorm)
 {
 #if RB_CFG_SPEED_COPIES
     const rb_grid_plan_t *plan = &eng->plan[c];
     if (plan->shape == RB_PLAN_PAPER) {
-        map_list_2x2(eng, c, snap, todo, n_todo, plan, PAPER_SHAPE, tnorm, tconorm);
+        grid_shape_t sh = PAPER_SHAPE;
+        if (plan->kinds == KINDS_A_AB) {
+            sh.kinds = KINDS_A_AB;
+            map_list_2x2(eng, c, snap, todo, n_todo, plan, sh, tnorm, tconorm);
+        } else if (plan->kinds == KINDS_ALL) {
+            sh.kinds = KINDS_ALL;
+            map_list_2x2(eng, c, snap, todo, n_todo, plan, sh, tnorm, tconorm);
+        } else {
+            sh.kinds = plan->kinds;
+            map_list_2x2(eng, c, snap, todo, n_todo, plan, sh, tnorm, tconorm);
+        }
         return;
     }
     if (plan->shape == RB_PLAN_2X2) {
         const grid_shape_t any = {(uint8_t)plan->a.source, (uint8_t)plan->b.source, plan->a.bucket_knots,
-                                  plan->b.bucket_knots};
+                                  plan->b.bucket_knots, plan->kinds};
         map_list_2x2(eng, c, snap, todo, n_todo, plan, any, tnorm, tconorm);
         return;
     }
@@ -396,7 +630,7 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
     const uint8_t has_b = cls->var_b != RB_NO_VAR ? 1u : 0u;
     const rb_invar_t *vb = &kb->invars[has_b != 0u ? cls->var_b : cls->var_a]; /* read only if has_b */
     for (uint16_t i = 0; i < n_todo; i++) {
-        const rb_object_t *obj = &snap->obj[todo[i]];
+        const rb_object_t *obj = TODO_OBJ(snap, todo[i]);
         if (obj->cls == c) {
             map_grid(eng, cls, va, vb, has_b, obj, source_of(va, obj), tnorm, tconorm);
         }
@@ -405,13 +639,13 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
 
 /* min and max, most bases' operators, get a copy of their own in which
  * the operators are constants; any other pair shares one. */
-RB_COLD_PATH void map_class_min_max(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+RB_COLD_PATH void map_class_min_max(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const todo_t *todo,
                                     uint16_t n_todo)
 {
     map_class(eng, c, snap, todo, n_todo, (uint8_t)RB_TNORM_MIN, (uint8_t)RB_TCONORM_MAX);
 }
 
-RB_COLD_PATH void map_class_any(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint16_t *todo,
+RB_COLD_PATH void map_class_any(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const todo_t *todo,
                                 uint16_t n_todo)
 {
     map_class(eng, c, snap, todo, n_todo, eng->kb->tnorm, eng->kb->tconorm);
@@ -455,6 +689,7 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
 #if RB_CFG_SPEED_COPIES
+    uint32_t used = 0u; /* of eng->step */
     for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
         rb_grid_plan_t *p = &eng->plan[c];
@@ -474,7 +709,11 @@ void rb_fuzzify_plan(rb_engine_t *eng)
                     p->a.bucket_knots == PAPER_SHAPE.steps_a && p->b.bucket_knots == PAPER_SHAPE.steps_b)
                        ? RB_PLAN_PAPER
                        : RB_PLAN_2X2;
+#if RB_CFG_MAP_STEPS > 0
+        used += plan_steps(eng, p, cls, used);
+#endif
     }
+    (void)used;
 #endif
     for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
@@ -513,11 +752,30 @@ void rb_fuzzify_plan(rb_engine_t *eng)
         g->lo = cls->gate_lo <= mn ? INT32_MIN : cls->gate_lo;
         g->hi = cls->gate_hi >= mx ? INT32_MAX : cls->gate_hi;
     }
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        rb_gate_t *g = &eng->gate[c];
+        g->span = g->lo <= g->hi ? (uint32_t)g->hi - (uint32_t)g->lo : 0u;
+    }
 }
+
+#if RB_CFG_SPEED_COPIES
+/* The cells before any object: 0 (OR over no object), the sink, and the
+ * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). Copied from
+ * a constant, the compiler writes it as wide stores of known values,
+ * where a loop of zeros becomes a string instruction with a slow start
+ * (x86-64); the plain runtime saves the constant's flash. */
+static const rb_q15_t CELLS_EMPTY[RB_KB_N_CELLS + 2u] = {[RB_KB_N_CELLS + 1u] = RB_Q15_ONE};
+#endif
 
 /* The snapshot's limits (rb_engine.h): unsigned compares catch negatives. */
 #define MAX_DISTANCE ((uint32_t)RB_CFG_MAX_DISTANCE_MM * RB_FIXED_ONE)
 #define MAX_HEADING ((uint32_t)RB_CFG_MAX_HEADING_DEG * RB_FIXED_ONE)
+/* The largest 2^k - 1 <= MAX_DISTANCE (MAX_DISTANCE's bits smeared right,
+ * then halved): a | b <= it exactly when both a and b are. */
+#define SMEAR1(x) ((x) | ((x) >> 1) | ((x) >> 2) | ((x) >> 3))
+#define SMEAR2(x) (SMEAR1(x) | (SMEAR1(x) >> 4))
+#define SMEAR3(x) (SMEAR2(x) | (SMEAR2(x) >> 8))
+#define DISTANCE_BOUND ((SMEAR3(MAX_DISTANCE) | (SMEAR3(MAX_DISTANCE) >> 16)) >> 1)
 
 rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
 {
@@ -525,31 +783,51 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
     if (snap->count > RB_KB_MAX_OBJECTS) {
         return RB_ERR_TOO_MANY_OBJECTS;
     }
+#if RB_CFG_SPEED_COPIES
+    for (uint16_t c = 0; c < RB_KB_N_CELLS + 2u; c++) {
+        eng->cell[c] = CELLS_EMPTY[c];
+    }
+#else
     for (uint16_t c = 0; c <= RB_KB_N_CELLS; c++) {
         eng->cell[c] = 0u; /* OR over no object is 0 */
     }
     eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE; /* x AND 1 == x: one-cell rules (rb_guarded_t) */
+#endif
 
     /* One pass checks every object before any is mapped (a bad object
      * anywhere makes the step fail: the caller then outputs the defaults)
      * and lists those inside their class's gate (eng->gate); most
      * obstacles are beyond every distance set and cost no more than this. */
-    uint16_t todo[RB_KB_MAX_OBJECTS];
-    uint16_t n_todo = 0u;
-    for (uint16_t k = 0; k < snap->count; k++) {
+    todo_t todo[RB_KB_MAX_OBJECTS];
+    uint32_t n_todo = 0u;
+    /* end[c]: class c's listed objects are all in todo[0, end[c]): its
+     * loop stops there, not at the end of the list */
+    uint16_t end[RB_KB_N_CLASSES];
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        end[c] = 0u;
+    }
+    const uint32_t count = snap->count;
+    for (uint32_t k = 0; k < count; k++) {
         const rb_object_t *obj = &snap->obj[k];
         if (obj->cls >= RB_KB_N_CLASSES) {
             return RB_ERR_BAD_CLASS;
         }
-        if ((uint32_t)obj->distance > MAX_DISTANCE || (uint32_t)obj->radius > MAX_DISTANCE ||
-            (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
-            return RB_ERR_RANGE;
+        /* One test for the three limits (the step fails whichever it is):
+         * distance and radius are both within DISTANCE_BOUND, so in range,
+         * unless their OR is above it; only then are the exact limits
+         * needed (a distance beyond 65 m, by default). */
+        const uint32_t d = (uint32_t)obj->distance;
+        const uint32_t r = (uint32_t)obj->radius;
+        if (((d | r) > DISTANCE_BOUND) | ((uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING)) {
+            if (d > MAX_DISTANCE || r > MAX_DISTANCE || (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
+                return RB_ERR_RANGE;
+            }
         }
         const rb_gate_t *g = &eng->gate[obj->cls];
-        const int32_t x = obj->distance - (obj->radius & g->rmask);
-        const uint32_t in = (uint32_t)(x >= g->lo) & (uint32_t)(x <= g->hi);
-        todo[n_todo] = k;
-        n_todo = (uint16_t)(n_todo + in);
+        const uint32_t x = (uint32_t)obj->distance - ((uint32_t)obj->radius & (uint32_t)g->rmask);
+        todo[n_todo] = TODO_ENTRY(obj, k);
+        n_todo += (uint32_t)(x - (uint32_t)g->lo <= g->span);
+        end[obj->cls] = (uint16_t)n_todo; /* past its last listed object, or later */
     }
     /* Then class by class, so that each class's loop keeps its tables in
      * registers. */
@@ -559,14 +837,14 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         const rb_class_t *cls = &kb->classes[c];
         if (cls->map == (uint8_t)RB_MAP_GRID) {
             if (min_max != 0u) {
-                map_class_min_max(eng, c, snap, todo, n_todo);
+                map_class_min_max(eng, c, snap, todo, end[c]);
             } else {
-                map_class_any(eng, c, snap, todo, n_todo);
+                map_class_any(eng, c, snap, todo, end[c]);
             }
         } else {
-            for (uint16_t i = 0; i < n_todo; i++) {
-                if (snap->obj[todo[i]].cls == c) {
-                    map_generic(eng, cls, &snap->obj[todo[i]]);
+            for (uint32_t i = 0; i < end[c]; i++) {
+                if (TODO_OBJ(snap, todo[i])->cls == c) {
+                    map_generic(eng, cls, TODO_OBJ(snap, todo[i]));
                 }
             }
         }

@@ -8,9 +8,16 @@
 
 rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm)
 {
+    const uint16_t *code = &eng->kb->code[prog->code];
+    if (prog->len <= 2u) {
+        /* a verified program this short is one operand, or its NOT (AND
+         * and OR take two): most triggering conditions are */
+        const uint16_t arg = RB_OP_ARG(code[0]);
+        rb_q15_t v = RB_OP_CODE(code[0]) == RB_OP_CELL ? eng->cell[arg] : (arg != 0u ? RB_Q15_ONE : 0u);
+        return prog->len == 2u ? (rb_q15_t)(RB_Q15_ONE - v) : v;
+    }
     rb_q15_t st[RB_KB_MAX_STACK] = { 0u };
     uint16_t sp = 0;
-    const uint16_t *code = &eng->kb->code[prog->code];
     for (uint16_t pc = 0; pc < prog->len; pc++) {
         uint16_t insn = code[pc];
         uint16_t arg = RB_OP_ARG(insn);

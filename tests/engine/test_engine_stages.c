@@ -421,6 +421,9 @@ static void test_init_rejects_bad_fast_tables(void **state)
     outsets[0].len++;
     assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
     outsets[0] = rb_kb.outsets[0];
+    copy.n_guarded = RB_KB_N_GUARDED + 1u; /* more rule shortcuts than the array holds */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    copy.n_guarded = RB_KB_N_GUARDED;
     assert_int_equal(rb_engine_init(&e2, &copy), RB_OK); /* all restored */
 }
 
@@ -503,6 +506,157 @@ static void test_gates_are_exact(void **state)
     check_gates(&copy);
 }
 
+/* Every heading the snapshot check lets through, normalised to [0, 360)
+ * as the % of a turn would (the maps' copy reduces by a constant divisor,
+ * the plain runtime by selects). */
+static void test_headings_normalise_over_two_turns(void **state)
+{
+    (void)state;
+    const int32_t turn = MM(360);
+    rb_object_t o = { 1u, { 0u, 0u, 0u }, MM(100), 0, 0 };
+    for (int32_t h = -MM(RB_CFG_MAX_HEADING_DEG); h <= MM(RB_CFG_MAX_HEADING_DEG); h++) {
+        o.heading = h;
+        const int32_t want = ((h % turn) + turn) % turn;
+        const int32_t got = rb_fuzzify_source(&rb_kb.invars[1], &o);
+        if (got != want) {
+            fail_msg("heading %d: %d, not %d", (int)h, (int)got, (int)want);
+        }
+    }
+}
+
+#if RB_CFG_SPEED_COPIES && RB_CFG_MAP_STEPS > 0
+/* One object alone through the maps of e; its cells into cell[]. */
+static void map_alone(rb_engine_t *e, const rb_object_t *obj, rb_q15_t *cell)
+{
+    static rb_snapshot_t one;
+    one.count = 1;
+    one.obj[0] = *obj;
+    assert_int_equal(rb_fuzzify_cells(e, &one), RB_OK);
+    memcpy(cell, e->cell, RB_KB_N_CELLS * sizeof cell[0]); /* the sink may differ: nothing reads it */
+}
+
+/* Compare the maps with their table steps (rb_map_step_t) and without
+ * (n_steps 0: the region search, every value) for one object. */
+static void same_cells(rb_engine_t *fast, rb_engine_t *plain, const rb_object_t *obj)
+{
+    rb_q15_t a[RB_KB_N_CELLS];
+    rb_q15_t b[RB_KB_N_CELLS];
+    map_alone(fast, obj, a);
+    map_alone(plain, obj, b);
+    if (memcmp(a, b, sizeof a) != 0) {
+        for (int c = 0; c < RB_KB_N_CELLS; c++) {
+            if (a[c] != b[c]) {
+                fail_msg("class %u d=%d h=%d r=%d: cell %d is %u with the steps, %u without", (unsigned)obj->cls,
+                         (int)obj->distance, (int)obj->heading, (int)obj->radius, c, (unsigned)a[c], (unsigned)b[c]);
+            }
+        }
+    }
+}
+
+/* For every class with table steps: every raw clearance from 0 to past
+ * the last step (radius 0, and 3 so that some fall below 0), at headings
+ * on and off the knots; and every raw heading over two turns either way
+ * at each knot of var_a and between. Returns how many classes had steps. */
+static uint32_t check_steps(const rb_kb_t *kb)
+{
+    static rb_engine_t fast;
+    static rb_engine_t plain;
+    memset(&fast, 0, sizeof fast);
+    fast.kb = kb;
+    rb_fuzzify_plan(&fast);
+    plain = fast;
+    uint32_t tabled = 0u;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        plain.plan[c].a.n_steps = 0u;
+        plain.plan[c].b.n_steps = 0u;
+        /* copied plans point into fast's pool: point plain's at its own */
+        plain.plan[c].a.steps = plain.step;
+        plain.plan[c].b.steps = plain.step;
+    }
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_grid_plan_t *p = &fast.plan[c];
+        if (p->a.n_steps == 0u && p->b.n_steps == 0u) {
+            continue;
+        }
+        tabled++;
+        const int32_t a_end = p->a.step_lo + (int32_t)(p->a.n_steps << p->a.shift) + 64;
+        const int32_t headings[] = {0, 1, MM(45), MM(100) + 7, MM(359) + 15, -MM(90) - 3};
+        for (size_t i = 0; i < sizeof headings / sizeof headings[0]; i++) {
+            for (int32_t d = 0; d <= a_end; d++) {
+                rb_object_t o = {(uint8_t)c, {0u, 0u, 0u}, d, headings[i], 0};
+                same_cells(&fast, &plain, &o);
+                o.radius = 3;
+                same_cells(&fast, &plain, &o);
+            }
+        }
+        const rb_invar_t *va = &kb->invars[kb->classes[c].var_a];
+        for (uint32_t k = 0; k <= 2u * va->n_knots; k++) {
+            /* 1 mm, then each knot of var_a and 5 raw units past it */
+            const int32_t d = k == 0u ? MM(1) : kb->knots[va->first_knot + (k - 1u) / 2u] + ((k % 2u) == 0u ? 5 : 0);
+            if (d < 0 || d > MM(RB_CFG_MAX_DISTANCE_MM)) {
+                continue;
+            }
+            for (int32_t h = -MM(RB_CFG_MAX_HEADING_DEG); h <= MM(RB_CFG_MAX_HEADING_DEG); h++) {
+                rb_object_t o = {(uint8_t)c, {0u, 0u, 0u}, d, h, 0};
+                same_cells(&fast, &plain, &o);
+            }
+        }
+    }
+    return tabled;
+}
+#endif
+
+/* The maps' table steps (RB_CFG_MAP_STEPS) give the cells the region
+ * search gives, bit for bit, for every value, on the stages base and on
+ * copies whose gates move where the steps start and end. */
+static void test_map_steps_are_exact(void **state)
+{
+    (void)state;
+#if RB_CFG_SPEED_COPIES && RB_CFG_MAP_STEPS > 0
+    static rb_class_t classes[RB_KB_N_CLASSES];
+    memcpy(classes, rb_kb.classes, sizeof classes);
+    rb_kb_t copy = rb_kb;
+    copy.classes = classes;
+    assert_true(check_steps(&copy) > 0u); /* the obstacle class has them */
+    uint16_t grid = RB_KB_N_CLASSES;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        if (classes[c].map == RB_MAP_GRID && classes[c].gate_hi < INT32_MAX) {
+            grid = c;
+        }
+    }
+    assert_true(grid < RB_KB_N_CLASSES);
+    const rb_class_t cl0 = classes[grid];
+    classes[grid].gate_lo = MM(300) + 5; /* steps from the one holding 300 mm and 5/16 */
+    assert_true(check_steps(&copy) > 0u);
+    classes[grid].gate_hi = MM(310); /* a few steps only */
+    assert_true(check_steps(&copy) > 0u);
+    classes[grid] = cl0;
+    /* A knot whose degree is not the one the step above it starts with
+     * (as a singleton's would be): point one knot region's first set at
+     * another degree in the tables, so that the maps must take the region
+     * search there. */
+    static rb_rset_t rsets[RB_KB_N_RSETS];
+    memcpy(rsets, rb_kb.rsets, sizeof rsets);
+    copy.rsets = rsets;
+    const rb_invar_t *va = &rb_kb.invars[cl0.var_a];
+    uint32_t moved = 0u;
+    for (uint32_t k = 0; k < va->n_knots && moved == 0u; k++) {
+        rb_rset_t *e = &rsets[cl0.first_rset_a + (2u * k + 1u) * cl0.k_a]; /* knot k's region */
+        const rb_q15_t v = rb_kb.mf_points[e->base];
+        for (uint32_t j = 0; j < RB_KB_N_MF_POINTS && e->mul == 0u && v != 0u && moved == 0u; j++) {
+            if (rb_kb.mf_points[j] != v && rb_kb.mf_points[j] != 0u) {
+                e->base = (int32_t)j;
+                moved = 1u;
+            }
+        }
+    }
+    assert_true(moved);
+    assert_true(check_steps(&copy) > 0u);
+#else
+    skip();
+#endif
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -522,6 +676,8 @@ int main(void)
         cmocka_unit_test_setup(test_init_rejects_mismatched_tables, setup),
         cmocka_unit_test_setup(test_init_rejects_bad_fast_tables, setup),
         cmocka_unit_test_setup(test_gates_are_exact, setup),
+        cmocka_unit_test_setup(test_headings_normalise_over_two_turns, setup),
+        cmocka_unit_test_setup(test_map_steps_are_exact, setup),
     };
     return cmocka_run_group_tests_name("engine stages", tests, NULL, NULL);
 }

@@ -63,3 +63,26 @@ def test_speed_copies_change_no_output(name, tmp_path):
     assert fired > N_ENVS // 2, "too few steps fired for the comparison to mean much"
     for i, (a, b) in enumerate(zip(fast, plain)):
         assert a == b, f"env {i}: with copies {a!r}, without {b!r}"
+
+
+@pytest.mark.parametrize("name", ["marmot", "marmot-distance"])
+def test_speed_copies_at_every_clearance_and_heading(name, tmp_path):
+    """The maps' table steps (RB_CFG_MAP_STEPS) against the region search at
+    every raw value: one obstacle at each sixteenth of a mm of clearance up
+    to 1.1 m, then at each sixteenth of a degree over two turns either way
+    at each distance knot and just past it, beside a fixed target."""
+    kb_dir = _base(name, tmp_path)
+    kb = L.load(kb_dir)
+    cls = {c: i for i, c in enumerate(kb.classes)}
+    target = f"{cls['target']} {2000 * 16} {30 * 16} {5 * 16}"
+    ob = cls["obstacle"]
+    headings = [0, 1, 45 * 16, 22 * 16 + 9, 300 * 16 + 15, -90 * 16 - 3]
+    lines = [f"2 {target} {ob} {d} {headings[d % len(headings)]} 0" for d in range(0, 1100 * 16 + 1)]
+    for mm in (0, 350, 600, 700, 800, 1000):
+        for d in (mm * 16, mm * 16 + 1):
+            lines += [f"2 {target} {ob} {d} {h} 0" for h in range(-720 * 16, 720 * 16 + 1)]
+    fast = L.run_driver(_build(kb_dir, tmp_path / "copies", 1), lines)
+    plain = L.run_driver(_build(kb_dir, tmp_path / "plain", 0), lines)
+    assert len(fast) == len(plain) == len(lines)
+    for line, a, b in zip(lines, fast, plain):
+        assert a == b, f"{line}: with copies {a!r}, without {b!r}"
