@@ -119,6 +119,20 @@ RB_HOT_INLINE int32_t source_of(const rb_invar_t *var, const rb_object_t *obj)
     return source_value(var->source, var->min, var->max, obj);
 }
 
+/* The values source_value can give for var, [*mn, *mx] (*mn > *mx: the
+ * clamp gives one value, max). */
+static void source_range(const rb_invar_t *var, int32_t *mn, int32_t *mx)
+{
+    *mn = var->min;
+    *mx = var->max;
+    if (var->source == (uint8_t)RB_SRC_HEADING) {
+        *mn = 0; /* normalised, not clamped */
+        *mx = HEADING_TURN - 1;
+    } else if (var->source == (uint8_t)RB_SRC_CLEARANCE && *mn < 0) {
+        *mn = 0; /* clamped at 0 first */
+    }
+}
+
 int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj)
 {
     return source_of(var, obj);
@@ -328,7 +342,7 @@ RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const rb_grid_a
     const rb_rset_t *e = axis_sets(ax, x, 2u, steps);
     const uint32_t off = (uint32_t)(x - ax->min);
     const uint32_t g = off >> ax->shift;
-    const uint32_t f = off & ((1u << ax->shift) - 1u);
+    const uint32_t f = off & ax->step_mask;
     d[0] = rset_degree(points, &e[0], g, f, ax->shift);
     d[1] = rset_degree(points, &e[1], g, f, ax->shift);
     return e;
@@ -339,6 +353,14 @@ RB_HOT_INLINE const rb_rset_t *axis_pair(const rb_q15_t *points, const rb_grid_a
  * 2^15). */
 #define STEP_START 0x8000u
 #define STEP_AT(at) ((at) & 0x7FFFu)
+
+/* The two degrees a table step's lanes hold for t = k + d * f
+ * (rb_map_step_t): each lane's top 16 bits. */
+RB_HOT_INLINE void step_degrees(uint64_t t, rb_q15_t *d)
+{
+    d[0] = (rb_q15_t)((uint32_t)t >> 16);
+    d[1] = (rb_q15_t)(t >> 48);
+}
 
 /* axis_pair, with its grid offsets packed (rb_grid_axis_t.step_at) and
  * scale the axis's (stride for var_a, 1 for var_b): from the axis's table
@@ -355,9 +377,7 @@ RB_HOT_INLINE uint32_t axis_pair_at(const rb_engine_t *eng, const rb_grid_axis_t
         const uint32_t at = ax->step_at[g];
         if ((f | (at & STEP_START)) != 0u) {
             const rb_map_step_t *st = &ax->steps[g];
-            const uint64_t t = st->k + st->d * f;
-            d[0] = (rb_q15_t)((uint32_t)t >> 16);
-            d[1] = (rb_q15_t)(t >> 48);
+            step_degrees(st->k + st->d * f, d);
             return at;
         }
     }
@@ -367,24 +387,20 @@ RB_HOT_INLINE uint32_t axis_pair_at(const rb_engine_t *eng, const rb_grid_axis_t
 
 #if RB_CFG_MAP_STEPS > 0
 /* The values of an axis's variable that the maps may read for a listed
- * object, [*lo, *hi]: var_a's clamp inside the class's gate, a heading's
- * normalised turn, else the clamp. Returns 0 when there are none. */
+ * object, [*lo, *hi]: what source_value gives, var_a's inside the class's
+ * gate, and within the domain. Returns 0 when there are none. */
 static uint32_t axis_range(const rb_class_t *cls, const rb_invar_t *var, uint32_t is_a, int32_t *lo, int32_t *hi)
 {
-    int32_t mn = var->min;
-    int32_t mx = var->max;
-    if (var->source == (uint8_t)RB_SRC_HEADING) {
-        mn = mn > 0 ? mn : 0;
-        mx = mx < HEADING_TURN - 1 ? mx : HEADING_TURN - 1;
-    } else if (var->source == (uint8_t)RB_SRC_CLEARANCE) {
-        mn = mn > 0 ? mn : 0;
-    }
+    int32_t mn;
+    int32_t mx;
+    source_range(var, &mn, &mx);
     if (is_a != 0u && (var->source == (uint8_t)RB_SRC_CLEARANCE || var->source == (uint8_t)RB_SRC_DISTANCE)) {
         mn = cls->gate_lo > mn ? cls->gate_lo : mn;
         mx = cls->gate_hi < mx ? cls->gate_hi : mx;
     }
-    /* a step is only built where its open inside starts below max: that is
-     * where the tables are read from */
+    /* a heading is not clamped; and a step is only built where its open
+     * inside starts below max: that is where the tables are read from */
+    mn = mn > var->min ? mn : var->min;
     mx = mx < var->max - 1 ? mx : var->max - 1;
     *lo = mn;
     *hi = mx;
@@ -439,12 +455,13 @@ static uint32_t axis_steps_fill(rb_grid_axis_t *ax, const rb_q15_t *points, rb_m
     for (uint32_t g = 0; g < n; g++) {
         const int32_t x = (int32_t)((uint32_t)step_lo + (g << s) + 1u);
         const rb_rset_t *e = axis_sets(ax, x, 2u, ax->bucket_knots);
-        const uint32_t tg = ((uint32_t)x - (uint32_t)ax->min) >> s;
-        /* what the maps would read for x, and for the step's first value:
-         * rb_engine_init has checked that it lies in the tables, and this
-         * checks it again, since it is read here for every step in range,
-         * not only for the objects that come */
-        if (rsets_in_tables(e, tg) == 0u || rsets_in_tables(axis_sets(ax, x - 1, 2u, ax->bucket_knots), tg) == 0u) {
+        const rb_rset_t *et = axis_sets(ax, x - 1, 2u, ax->bucket_knots); /* at the step's first value */
+        const uint32_t tg = ((uint32_t)x - (uint32_t)ax->min) >> s; /* that value's too */
+        /* what the maps would read for both: rb_engine_init has checked
+         * that it lies in the tables, and this checks it again, since it
+         * is read here for every step in range, not only for the objects
+         * that come */
+        if (rsets_in_tables(e, tg) == 0u || rsets_in_tables(et, tg) == 0u) {
             return 0u;
         }
         uint64_t lane[2][2]; /* k, d of each set */
@@ -474,9 +491,9 @@ static uint32_t axis_steps_fill(rb_grid_axis_t *ax, const rb_q15_t *points, rb_m
          * above 0 with the same degrees: a set at 0 adds nothing to any
          * cell (x AND 0 is 0, y OR 0 is y, for every operator), and an
          * object ORs into each cell once, so the order does not matter. */
-        rb_q15_t dt[2];
-        const rb_rset_t *et = axis_pair(points, ax, x - 1, ax->bucket_knots, dt);
-        const rb_q15_t de[2] = {(rb_q15_t)((uint32_t)st[g].k >> 16), (rb_q15_t)(st[g].k >> 48)};
+        const rb_q15_t dt[2] = {rset_degree(points, &et[0], tg, 0u, s), rset_degree(points, &et[1], tg, 0u, s)};
+        rb_q15_t de[2];
+        step_degrees(st[g].k, de);
         uint32_t same = 1u;
         for (uint32_t i = 0; i < 2u; i++) { /* each set above 0 on one side is on the other, alike */
             const uint32_t in_e =
@@ -733,12 +750,10 @@ void rb_fuzzify_plan(rb_engine_t *eng)
             continue;
         }
         /* source_of clamps the clearance at 0, then both to [min, max] */
-        int32_t mn = va->min;
-        const int32_t mx = va->max;
-        if (va->source == (uint8_t)RB_SRC_CLEARANCE) {
-            g->rmask = -1;
-            mn = mn > 0 ? mn : 0;
-        }
+        int32_t mn;
+        int32_t mx;
+        source_range(va, &mn, &mx);
+        g->rmask = va->source == (uint8_t)RB_SRC_CLEARANCE ? -1 : 0;
         if (mn > mx) {
             continue; /* the clamp gives one value: map the object, as is safe */
         }

@@ -6,14 +6,20 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
+/* The value an operand (CELL or CONST) pushes. */
+static inline rb_q15_t operand(const rb_engine_t *eng, uint16_t insn)
+{
+    const uint16_t arg = RB_OP_ARG(insn);
+    return RB_OP_CODE(insn) == RB_OP_CELL ? eng->cell[arg] : (arg != 0u ? RB_Q15_ONE : 0u);
+}
+
 rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm)
 {
     const uint16_t *code = &eng->kb->code[prog->code];
     if (prog->len <= 2u) {
         /* a verified program this short is one operand, or its NOT (AND
          * and OR take two): most triggering conditions are */
-        const uint16_t arg = RB_OP_ARG(code[0]);
-        rb_q15_t v = RB_OP_CODE(code[0]) == RB_OP_CELL ? eng->cell[arg] : (arg != 0u ? RB_Q15_ONE : 0u);
+        const rb_q15_t v = operand(eng, code[0]);
         return prog->len == 2u ? (rb_q15_t)(RB_Q15_ONE - v) : v;
     }
     rb_q15_t st[RB_KB_MAX_STACK] = { 0u };
@@ -23,10 +29,8 @@ rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_
         uint16_t arg = RB_OP_ARG(insn);
         switch (RB_OP_CODE(insn)) {
         case RB_OP_CELL:
-            st[sp++] = eng->cell[arg];
-            break;
         case RB_OP_CONST:
-            st[sp++] = arg != 0u ? RB_Q15_ONE : 0u;
+            st[sp++] = operand(eng, insn);
             break;
         case RB_OP_NOT:
             st[sp - 1u] = (rb_q15_t)(RB_Q15_ONE - st[sp - 1u]);
