@@ -15,7 +15,7 @@ generate: $(GEN_STAMP) ## compile KB (default knowledge/marmot) into build/gen/ 
 $(GEN_STAMP): $(wildcard $(KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
 	@mkdir -p $(GEN)
 	@rm -f $(GEN)/.stamp*
-	$(GEN_TOOL) build $(KB) -o $(GEN)
+	$(call quiet,GEN,$(GEN))$(GEN_TOOL) build $(KB) -o $(GEN)
 	@touch $@
 
 $(GEN_FILES): $(GEN_STAMP) ;

@@ -4,6 +4,7 @@
 
 DEB_PACKAGES += gcc-arm-none-eabi libnewlib-arm-none-eabi
 TEST_TARGETS += test-generator
+CHECK_TARGETS += test-generator
 BENCH_TARGETS += bench-generator
 
 .PHONY: test-generator bench-generator plot

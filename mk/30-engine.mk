@@ -17,19 +17,20 @@ TABLES_test_engine_stages := $(STAGES_GEN)
 TABLES_test_behaviour_sanity := $(GEN)
 
 $(STAGES_GEN)/robutt_kb.c: $(wildcard $(STAGES_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
-	$(GEN_TOOL) build $(STAGES_KB) -o $(STAGES_GEN)
+	$(call quiet,GEN,$(STAGES_GEN))$(GEN_TOOL) build $(STAGES_KB) -o $(STAGES_GEN)
 
 DEB_PACKAGES += libcmocka-dev valgrind
 TEST_TARGETS += test-engine
+CHECK_TARGETS += check-agreement
 
 .SECONDEXPANSION:
 $(ENGINE_BIN)/%: tests/engine/%.c $(ENGINE_SRCS) $$(TABLES_$$*)/robutt_kb.c
 	@mkdir -p $(@D)
-	$(CC) $(WARN) -O2 -g -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
+	$(call quiet,CCLD,$@)$(CC) $(WARN) -O2 -g -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
 
 $(ENGINE_BIN)/%.asan: tests/engine/%.c $(ENGINE_SRCS) $$(TABLES_$$*)/robutt_kb.c
 	@mkdir -p $(@D)
-	$(CC) $(WARN) -O1 -g $(SAN) -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
+	$(call quiet,CCLD,$@)$(CC) $(WARN) -O1 -g $(SAN) -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
 
 .PHONY: test-engine test-engine-c test-agreement
 test-engine: test-engine-c test-agreement ## engine: stage tests, sanity, sanitizers, float agreement
@@ -37,7 +38,14 @@ test-engine: test-engine-c test-agreement ## engine: stage tests, sanity, saniti
 test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asan,$(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)))
 	@set -e; for t in $(ENGINE_TESTS); do \
 	  $(ENGINE_BIN)/$$t; $(ENGINE_BIN)/$$t.asan; done
-	valgrind -q --error-exitcode=1 --leak-check=full $(ENGINE_BIN)/test_engine_stages
+	@sh tools/check.sh valgrind-engine-stages valgrind -q --error-exitcode=1 --leak-check=full $(ENGINE_BIN)/test_engine_stages
 
 test-agreement: venv
 	$(PY) -m pytest -q -s -p no:cacheprovider tests/engine
+
+# make check's sample: the same agreement test on CHECK_AGREE_ENVS random
+# environments per base instead of 100,000 (the guard and copy tests whole).
+CHECK_AGREE_ENVS ?= 5000
+.PHONY: check-agreement
+check-agreement: venv ## engine vs the float reference on a smaller sample (make check)
+	RB_AGREE_ENVS=$(CHECK_AGREE_ENVS) $(PY) -m pytest -q -s -p no:cacheprovider tests/engine

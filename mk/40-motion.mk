@@ -30,22 +30,22 @@ CO_TEST_SRC := tests/canopen/test_canopen.c tests/canopen/bench.c tests/canopen/
 $(MO_GEN)/.stamp: knowledge/marmot/robot.xml knowledge/schema/robot.xsd generator/robutt_gen/robot.py \
                   $(wildcard generator/robutt_gen/templates/robot.*.j2) tests/motion/render_robot.py | venv
 	@mkdir -p $(MO_GEN)
-	$(PY) tests/motion/render_robot.py knowledge/marmot $(MO_GEN)
+	$(call quiet,GEN,$(MO_GEN))$(PY) tests/motion/render_robot.py knowledge/marmot $(MO_GEN)
 	@touch $@
 $(MO_ROBOT): $(MO_GEN)/.stamp ;
 
 $(MO_BUILD)/test_kin: $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) $(MO_HDRS)
 	@mkdir -p $(@D)
-	$(MO_CC) $(MO_CFLAGS) $(MO_INC) -o $@ $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_INC) -o $@ $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) -lcmocka -lm
 $(MO_BUILD)/test_kin_san: $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) $(MO_HDRS)
 	@mkdir -p $(@D)
-	$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(MO_INC) -o $@ $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(MO_INC) -o $@ $(MO_TEST_SRC) $(MO_FW) $(MO_ROBOT) -lcmocka -lm
 $(CO_BUILD)/test_canopen: $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) $(MO_HDRS)
 	@mkdir -p $(@D)
-	$(MO_CC) $(MO_CFLAGS) $(MO_INC) -o $@ $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_INC) -o $@ $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
 $(CO_BUILD)/test_canopen_san: $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) $(MO_HDRS)
 	@mkdir -p $(@D)
-	$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(MO_INC) -o $@ $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(MO_INC) -o $@ $(CO_TEST_SRC) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
 
 test-motion: $(MO_BUILD)/test_kin $(MO_BUILD)/test_kin_san test-motion-py ## kinematics, trig, ramps (CMocka, + ASan/UBSan) and robot.xml/DBC pytest
 	$(MO_BUILD)/test_kin

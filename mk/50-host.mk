@@ -10,6 +10,7 @@ HAVE_HOST := 1
 HAVE_DEMO := 1
 DEB_PACKAGES += libexpat1-dev libcmocka-dev
 TEST_TARGETS += test-host
+CHECK_TARGETS += test-host-units
 BENCH_TARGETS += host-bench
 
 HOST_DEFAULT_KB := knowledge/marmot
@@ -49,7 +50,7 @@ HOST_KB_FILES := $(wildcard $(KB)/*.xml) $(wildcard generator/robutt_gen/*.py ge
 ifeq ($(and $(GEN_FILES),$(filter $(GEN),$(HOST_GEN))),)
 $(HOST_GEN)/.stamp-host: $(HOST_KB_FILES) | venv
 	@mkdir -p $(HOST_GEN)
-	$(PY) -m robutt_gen build $(KB) -o $(HOST_GEN)
+	$(call quiet,GEN,$(HOST_GEN))$(PY) -m robutt_gen build $(KB) -o $(HOST_GEN)
 	@test -f $(HOST_GEN)/robutt_robot.h || { echo "$(KB)/kb.xml: error: robutt-sim needs a robot description" \
 	  "(<robot file=...> in kb.xml): the motion chain and the CANopen master are built from it" >&2; exit 1; }
 	@touch $@
@@ -60,17 +61,17 @@ endif
 host: $(HOST_SIM) ## build build/host/robutt-sim (KB=dir for another KB, SANITIZE=1 for ASan+UBSan)
 
 $(HOST_SIM): $(HOST_OBJ)
-	$(CC) $(HOST_CFLAGS) $(HOST_LDFLAGS) -o $@ $(HOST_OBJ) $(HOST_LIBS)
+	$(call quiet,LD,$@)$(CC) $(HOST_CFLAGS) $(HOST_LDFLAGS) -o $@ $(HOST_OBJ) $(HOST_LIBS)
 
 $(HOST_DIR)/core/%.o: firmware/src/%.c $(HOST_GEN)/robutt_kb.h $(HOST_GEN)/robutt_robot.h
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
+	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
 $(HOST_DIR)/sim/%.o: host_sim/%.c $(HOST_GEN)/robutt_kb.h $(HOST_GEN)/robutt_robot.h
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
+	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
 $(HOST_DIR)/gen/%.o: $(HOST_GEN)/%.c $(HOST_GEN)/robutt_kb.h
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
+	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
 
 -include $(wildcard $(HOST_DIR)/*/*.d)
 
@@ -89,12 +90,15 @@ HT_LIB_test_world := hs_world.c hs_scenario.c hs_env.c hs_diag.c
 define HT_RULE
 $(HT_DIR)/$(1): tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) $(wildcard host_sim/*.h)
 	@mkdir -p $(HT_DIR)
-	$(CC) $(HT_CFLAGS) -o $$@ tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) -lcmocka -lexpat -lm
+	$$(call quiet,CCLD,$$@)$(CC) $(HT_CFLAGS) -o $$@ tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) -lcmocka -lexpat -lm
 endef
 $(foreach u,$(HT_UNITS),$(eval $(call HT_RULE,$(u))))
 
-test-host: venv $(addprefix $(HT_DIR)/,$(HT_UNITS)) ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
+.PHONY: test-host-units
+test-host-units: $(addprefix $(HT_DIR)/,$(HT_UNITS)) ## host_sim's C units alone, ASan+UBSan (make check)
 	@for u in $(HT_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
+
+test-host: venv test-host-units ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
 	$(MAKE) --no-print-directory host SANITIZE=1 KB=$(KB)
 	ROBUTT_SIM=$(HOST_DIR)-asan/robutt-sim ROBUTT_KB=$(KB) ROBUTT_BUILD=$(BUILD) \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/host_sim

@@ -4,6 +4,7 @@
 
 DEB_PACKAGES += qemu-system-x86 busybox-static can-utils iproute2
 TEST_TARGETS += test-socketcan test-replay
+CHECK_TARGETS += test-replay
 
 .PHONY: test-socketcan test-replay replay-case vm
 

@@ -61,25 +61,25 @@ firmware-image: $(FW_ELF) $(FW_DIR)/robutt.bin $(FW_DIR)/robutt.hex
 
 $(FW_DIR)/obj/core/%.o: firmware/src/%.c
 	@mkdir -p $(@D)
-	$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
+	$(call quiet,ARM-CC,$@)$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
 $(FW_DIR)/obj/app/%.o: firmware/app/%.c
 	@mkdir -p $(@D)
-	$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
+	$(call quiet,ARM-CC,$@)$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
 $(FW_DIR)/obj/board/%.o: firmware/port/stm32f4/%.c
 	@mkdir -p $(@D)
-	$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
+	$(call quiet,ARM-CC,$@)$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
 $(FW_DIR)/obj/kb/%.o: $(FW_GEN)/%.c
 	@mkdir -p $(@D)
-	$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
+	$(call quiet,ARM-CC,$@)$(ARM_CC) $(FW_CFLAGS) -c $< -o $@
 
 # No C start files (startup.c is ours); newlib-nano only for memcpy/memset.
 $(FW_ELF): $(FW_OBJ) $(FW_LD)
-	$(ARM_CC) $(FW_M4) -nostartfiles --specs=nano.specs -T $(FW_LD) -Wl,--gc-sections \
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(FW_M4) -nostartfiles --specs=nano.specs -T $(FW_LD) -Wl,--gc-sections \
 	  -Wl,-Map=$(FW_DIR)/robutt.map -Wl,--no-warn-rwx-segments -o $@ $(FW_OBJ) -lc -lgcc
 $(FW_DIR)/robutt.bin: $(FW_ELF)
-	$(ARM_OBJCOPY) -O binary $< $@
+	$(call quiet,OBJCOPY,$@)$(ARM_OBJCOPY) -O binary $< $@
 $(FW_DIR)/robutt.hex: $(FW_ELF)
-	$(ARM_OBJCOPY) -O ihex $< $@
+	$(call quiet,OBJCOPY,$@)$(ARM_OBJCOPY) -O ihex $< $@
 
 -include $(FW_OBJ:.o=.d)
 
@@ -112,19 +112,19 @@ $(TG_DIR)/test_envlink: tests/target/test_envlink.c firmware/src/rb_envlink.c \
   firmware/include/rb_envlink.h firmware/include/rb_engine.h firmware/include/rb_kb_format.h \
   tests/target/fixture/robutt_kb.h
 	@mkdir -p $(@D)
-	gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Itests/target/fixture -o $@ \
+	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Itests/target/fixture -o $@ \
 	  tests/target/test_envlink.c firmware/src/rb_envlink.c -lcmocka
 $(TG_DIR)/test_bxcan: tests/target/test_bxcan.c firmware/port/stm32f4/bxcan.c \
   firmware/port/stm32f4/bxcan.h firmware/port/stm32f4/stm32f4_regs.h
 	@mkdir -p $(@D)
-	gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/port/stm32f4 -o $@ \
+	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/port/stm32f4 -o $@ \
 	  tests/target/test_bxcan.c firmware/port/stm32f4/bxcan.c -lcmocka
 
 # The main loop with the generated default tables and a fake port.
 $(TG_DIR)/test_app: tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(FW_GEN_SRC) \
   $(wildcard firmware/include/*.h firmware/app/*.h)
 	@mkdir -p $(@D)
-	gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/app -I$(FW_GEN) -o $@ \
+	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/app -I$(FW_GEN) -o $@ \
 	  tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(FW_GEN_SRC) -lcmocka
 
 target-unit: deps $(TG_UNIT)
@@ -137,9 +137,9 @@ TG_MPS2_FLAGS := $(FW_M4) -Os -g $(FW_WARN) -ffunction-sections -fdata-sections 
   -Wl,--no-warn-rwx-segments
 $(TG_DIR)/smoke.elf: tests/target/smoke_main.c $(TG_MPS2) firmware/port/mps2/mps2.ld
 	@mkdir -p $(@D)
-	$(ARM_CC) $(TG_MPS2_FLAGS) -o $@ tests/target/smoke_main.c $(TG_MPS2)
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) -o $@ tests/target/smoke_main.c $(TG_MPS2)
 target-qemu-smoke: deps $(TG_DIR)/smoke.elf
-	@sh tests/target/run_smoke.sh "$(QEMU_ARM) $(QEMU_FLAGS)" $(TG_DIR)/smoke.elf
+	@sh tools/check.sh target-qemu-smoke sh tests/target/run_smoke.sh "$(QEMU_ARM) $(QEMU_FLAGS)" $(TG_DIR)/smoke.elf
 
 # Bit-exact: the same vectors through the same engine, host build vs M4 build.
 TG_ENGINE_SRC = $(filter firmware/src/rb_engine%.c firmware/src/rb_fuzzify.c \
@@ -149,15 +149,15 @@ TG_BX_INC = -Ifirmware/include -I$(FW_GEN) -Itests/target
 
 target-bitexact: deps $(FW_GEN_DEP)
 	@$(MAKE) --no-print-directory $(TG_DIR)/bitexact-host $(TG_DIR)/bitexact-m4.elf
-	@sh tests/target/run_bitexact.sh "$(QEMU_ARM) $(QEMU_FLAGS)" $(TG_DIR) 10000
+	@sh tools/check.sh target-bitexact sh tests/target/run_bitexact.sh "$(QEMU_ARM) $(QEMU_FLAGS)" $(TG_DIR) 10000
 
 $(TG_DIR)/bitexact-host: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h
 	@mkdir -p $(@D)
-	gcc $(FW_WARN) -O2 -fsanitize=address,undefined -fno-sanitize-recover=all $(TG_BX_INC) \
+	$(call quiet,CCLD,$@)gcc $(FW_WARN) -O2 -fsanitize=address,undefined -fno-sanitize-recover=all $(TG_BX_INC) \
 	  -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC)
 $(TG_DIR)/bitexact-m4.elf: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h $(TG_MPS2)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
 
 # Cortex-M0+: the portable core must not need float or 64-bit division helpers.
 TG_M0_SRC = $(FW_CORE_SRC) $(FW_APP_SRC) $(FW_GEN_SRC)
@@ -166,20 +166,20 @@ target-m0plus: deps $(FW_GEN_DEP)
 	@for f in $(TG_M0_SRC); do \
 	  $(ARM_CC) $(FW_M0) $(FW_OPT) $(FW_WARN) $(FW_INC) $(FW_CONFIG) -c $$f \
 	    -o $(TG_DIR)/m0plus/$$(basename $$f .c).o || exit 1; done
-	@sh tests/target/check_helpers.sh $(ARM_NM) $(TG_DIR)/m0plus/*.o
+	@sh tools/check.sh target-m0plus-helpers sh tests/target/check_helpers.sh $(ARM_NM) $(TG_DIR)/m0plus/*.o
 	@$(ARM_CC) $(FW_M0) $(FW_OPT) $(FW_WARN) -c tests/target/canary_helpers.c -o $(TG_DIR)/canary.o
 	@if sh tests/target/check_helpers.sh $(ARM_NM) $(TG_DIR)/canary.o 2>/dev/null; then \
 	  echo "tests/target/check_helpers.sh:1: error: the check let the canary's helpers through" >&2; exit 1; \
-	else echo "target-m0plus: the check rejects the canary (float and 64-bit division)"; fi
+	else echo "check passed: target-m0plus-canary (the check rejects float and 64-bit division)"; fi
 
 # No heap in the image: nothing of malloc & co may be linked in.
 target-noheap: firmware
-	@sh tests/target/check_noheap.sh $(ARM_NM) $(FW_ELF)
+	@sh tools/check.sh target-noheap sh tests/target/check_noheap.sh $(ARM_NM) $(FW_ELF)
 
 # ---- Figures: instructions per step on the Cortex-M4 (QEMU trace count) ------
 $(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
 	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
 bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz
 	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf

@@ -17,7 +17,7 @@ BENCH_OUT := $(OUT)/bench
 
 test-crosscheck: deps venv ## export-fll units, then Robutt vs fuzzylite 6 on >= 10,000 random environments (ASan+UBSan)
 	$(PY) -m pytest -q -p no:cacheprovider tests/crosscheck
-	$(PY) tests/crosscheck/run.py --out $(XC_DIR)
+	@sh tools/check.sh crosscheck-fuzzylite $(PY) tests/crosscheck/run.py --out $(XC_DIR)
 
 bench-core: deps venv ## figures: Robutt vs fuzzylite ns/step and instructions/step, scaling, compile time -> out/bench/report.md
 	$(PY) bench/run.py --build $(BENCH_DIR) --out $(BENCH_OUT) --kb $(KB)

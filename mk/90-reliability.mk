@@ -11,6 +11,7 @@
 
 DEB_PACKAGES += clang-14 libclang-rt-14-dev cppcheck clang-tidy valgrind libexpat1-dev libcmocka-dev
 TEST_TARGETS += test-fuzz test-faults test-property test-errors lint test-valgrind
+CHECK_TARGETS += test-errors
 
 RL_DIR := $(BUILD)/reliability
 FZ_DIR := $(BUILD)/fuzz
@@ -47,7 +48,7 @@ FZ_HDRS := $(wildcard firmware/include/*.h firmware/src/*.h host_sim/*.h tests/f
 define FZ_RULE
 $(FZ_DIR)/fuzz_$(1): tests/fuzz/fuzz_$(1).c $(FZ_SRC_$(1)) $(FZ_HDRS) | deps
 	@mkdir -p $(FZ_DIR)
-	$(FZ_CC) $(FZ_FLAGS) $(FZ_INC_$(1)) -o $$@ tests/fuzz/fuzz_$(1).c $(FZ_SRC_$(1)) $(FZ_LIBS_$(1))
+	$$(call quiet,CCLD,$$@)$(FZ_CC) $(FZ_FLAGS) $(FZ_INC_$(1)) -o $$@ tests/fuzz/fuzz_$(1).c $(FZ_SRC_$(1)) $(FZ_LIBS_$(1))
 
 .PHONY: fuzz-$(1)
 fuzz-$(1): $(FZ_DIR)/fuzz_$(1) ## (one libFuzzer harness, FUZZ_SECONDS=N)
@@ -67,7 +68,7 @@ fuzz: fuzz-build ## run every libFuzzer harness FUZZ_SECONDS each (default 60); 
 
 test-fuzz: fuzz-build ## short fuzz run of every harness (FUZZ_CI_SECONDS, 30 s each) + seed corpus replay
 	@rm -f $(FZ_DIR)/summary.txt
-	@set -e; for h in $(FZ_HARNESSES); do sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_CI_SECONDS) 1; done
+	@set -e; for h in $(FZ_HARNESSES); do sh tools/check.sh fuzz-$$h sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_CI_SECONDS) 1; done
 	@cat $(FZ_DIR)/summary.txt
 
 # ---- fault injection: the firmware main loop (rb_app) with the master,
@@ -82,10 +83,10 @@ FT_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame
 
 $(RL_DIR)/test_faults: $(FT_SRC) $(FZ_HDRS) $(wildcard tests/faults/*.h firmware/app/*.h) $(GEN_FILES)
 	@mkdir -p $(@D)
-	$(CC) $(FT_CFLAGS) -o $@ $(FT_SRC) -lcmocka
+	$(call quiet,CCLD,$@)$(CC) $(FT_CFLAGS) -o $@ $(FT_SRC) -lcmocka
 $(RL_DIR)/test_faults_san: $(FT_SRC) $(FZ_HDRS) $(wildcard tests/faults/*.h firmware/app/*.h) $(GEN_FILES)
 	@mkdir -p $(@D)
-	$(CC) $(FT_CFLAGS) $(FT_SAN) -o $@ $(FT_SRC) -lcmocka
+	$(call quiet,CCLD,$@)$(CC) $(FT_CFLAGS) $(FT_SAN) -o $@ $(FT_SRC) -lcmocka
 
 .PHONY: test-faults test-property test-errors test-valgrind lint lint-cppcheck lint-clang-tidy
 test-faults: deps venv $(RL_DIR)/test_faults $(RL_DIR)/test_faults_san ## fault injection end to end: every fault, frames after it, periods to a stop
@@ -120,7 +121,7 @@ test-valgrind: deps host ## valgrind memcheck: robutt-sim replay of good and bad
 	valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  $(HOST_SIM) run tests/host_sim/golden/short.xml --quiet --result $(RL_DIR)/vg-result.json >/dev/null; \
 	  rc=$$?; test $$rc -eq 0 -o $$rc -eq 4 || { echo "mk/90-reliability.mk: error: valgrind run exit $$rc (0 reached, 4 timeout)" >&2; exit 1; }
-	@echo "test-valgrind: memcheck clean"
+	@echo "check passed: test-valgrind (memcheck clean: replay and run)"
 
 # ---- static analysis of firmware/ (configuration: .cppcheck, .clang-tidy)
 LINT_SRC := $(sort $(wildcard firmware/src/*.c firmware/app/*.c firmware/port/stm32f4/*.c))
@@ -137,7 +138,7 @@ lint-cppcheck: deps $(GEN_FILES)
 	@mkdir -p $(RL_DIR)/cppcheck
 	cppcheck --project=.cppcheck --enable=warning,style,performance,portability --inline-suppr \
 	  --error-exitcode=1 --std=c11 -q --template='{file}:{line}: error: {message} [{id}]'
-	@echo "lint-cppcheck: clean ($(words $(LINT_SRC)) files)"
+	@echo "check passed: lint-cppcheck ($(words $(LINT_SRC)) files clean)"
 
 lint-clang-tidy: deps $(GEN_FILES)
 	@mkdir -p $(RL_DIR)
@@ -150,4 +151,4 @@ lint-clang-tidy: deps $(GEN_FILES)
 	  'BEGIN { n = split(known, k, " "); for (i = 1; i <= n; i++) skip[k[i]] = 1 } \
 	   !($$1 in skip) { $$1 = ""; sub(/^ /, ""); print; bad++ } END { exit bad > 0 }' >&2 \
 	  || { echo "mk/90-reliability.mk: error: clang-tidy found new issues in firmware/ (above)" >&2; exit 1; }
-	@echo "lint-clang-tidy: clean ($(words $(LINT_SRC)) files, $(words $(TIDY_KNOWN)) known findings reported)"
+	@echo "check passed: lint-clang-tidy ($(words $(LINT_SRC)) files, $(words $(TIDY_KNOWN)) known findings reported)"
