@@ -176,8 +176,12 @@ def main(argv=None) -> int:
     for name, (help_text, setup) in sorted(COMMANDS.items()):
         setup(sub.add_parser(name, help=help_text))
     args = ap.parse_args(argv)
+    from .writer import WriteError
     try:
         return args.fn(args)
+    except WriteError as exc:
+        print(f"{exc.path}: error: cannot write: {exc.reason}", file=sys.stderr)
+        return 1
     except OSError as exc:
         print(f"robutt-gen: {exc}", file=sys.stderr)
         return 1
