@@ -48,7 +48,23 @@ def _walk(node, fn):
             _walk(c, fn)
 
 
+def c_names(what: str, prefix: str, named, d: Diagnostics) -> None:
+    """Names become C macros upper-cased (RB_KB_CLASS_TARGET): two that
+    differ only in case would define one macro twice. named: [(name, Loc)]
+    in file order; the later one is reported."""
+    first = {}
+    for name, loc in named:
+        key = name.upper()
+        if key in first and first[key] != name:
+            d.error(loc.file, loc.line, f"{what} '{name}' and '{first[key]}' are one name in C ({prefix}{key}): "
+                    "names must differ in more than case")
+        first.setdefault(key, name)
+
+
 def check(kb: KnowledgeBase, d: Diagnostics) -> None:
+    c_names("class", "RB_KB_CLASS_", [(c, kb.class_locs[c]) for c in kb.classes], d)
+    c_names("output", "RB_KB_OUT_", [(v.name, v.loc) for v in kb.outputs], d)
+    c_names("behaviour", "RB_KB_BEH_", [(b.name, b.loc) for b in kb.behaviours], d)
     # Predicates name a set only (paper Table III), so input set names must be
     # unique across input variables.
     owner = {}

@@ -6,6 +6,7 @@ Semantic checks that need the whole model live in checks.py.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +19,9 @@ TNORMS = ("min", "product", "lukasiewicz")
 TCONORMS = ("max", "probsum", "bounded")
 ROLES = ("speed", "direction", "rotation")
 MAX_DEPTH = 16
+# an environment snapshot on CAN carries at most 254 objects (rb_envlink.h)
+MAX_OBJECTS = 254
+FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*(/[A-Za-z0-9_][A-Za-z0-9_.-]*)*")
 
 
 @dataclass(frozen=True)
@@ -151,6 +155,7 @@ class KnowledgeBase:
     files: list  # (display name, root element) for the fingerprint
     loc: Loc
     robot_file: str | None = None
+    rules_file: str = "rules.xml"  # its name without folders, as the C tables cite it
     rules_failed: bool = False  # rules file missing or invalid: usage unknown
 
     def input_of_set(self, set_name):
@@ -194,9 +199,31 @@ class _Builder:
             self.d.error(file, _line(el), f"{el.tag} {name} {v:g} is outside [0, 1]")
         return v
 
-    def load(self, path: Path, schema: str, ref=None):
+    def file_ref(self, el, manifest) -> Path | None:
+        """The file a kb.xml element names, or None with an error. A name
+        reaches C strings and comments (RB_KB_RULES_FILE) and the trace's
+        XML (`<fired at="rules.xml:12">`), so it is refused rather than
+        escaped in three languages; a path that leaves the knowledge base
+        folder is refused so that a base can read nothing else."""
+        f = el.get("file")
+        head = f"<{el.tag} file=\"{f}\">"
+        if not FILE_NAME.fullmatch(f):
+            self.d.error(manifest, _line(el), f"{head}: a file name holds only letters, digits and _ - . / "
+                         "(it is written into C strings and XML)")
+            return None
+        path = self.dir / f
+        inside = self.dir.resolve()
+        if f.startswith("/") or ".." in f.split("/") or not (
+                path.resolve() == inside or inside in path.resolve().parents):
+            self.d.error(manifest, _line(el), f"{head}: the path leaves the knowledge base folder")
+            return None
+        return path
+
+    def load(self, path: Path | None, schema: str, ref=None):
+        if path is None:  # a refused file reference (reported already)
+            return None, ""
         disp = self.disp(path)
-        if ref is not None and not path.is_file():
+        if ref is not None and not path.exists():
             el, manifest = ref
             self.d.error(manifest, _line(el), f"<{el.tag} file=\"{el.get('file')}\">: no such file in the knowledge base folder")
             return None, disp
@@ -222,8 +249,9 @@ class _Builder:
         if limits is not None:
             mo = self.attr_num(limits, "max_objects", disp, 64, "limits max_objects")
             if mo is not None:
-                if mo != int(mo) or not 1 <= mo <= 255:
-                    self.d.error(disp, _line(limits), f"limits max_objects {mo:g} must be a whole number in 1..255")
+                if mo != int(mo) or not 1 <= mo <= MAX_OBJECTS:
+                    self.d.error(disp, _line(limits), f"limits max_objects {mo:g} must be a whole number in "
+                                 f"1..{MAX_OBJECTS} (the objects one CAN snapshot carries)")
                 max_objects = int(mo)
             rs = self.attr_num(limits, "resolution", disp, 1024, "limits resolution")
             if rs is not None:
@@ -246,7 +274,7 @@ class _Builder:
         for n in sorted(set(classes) & {v.name for v in inputs + outputs}):
             self.d.error(disp, class_locs[n].line, f"class '{n}' has the name of a variable")
         for el, variables, root_tag in ((inputs_el, inputs, "robot_input"), (outputs_el, outputs, "robot_output")):
-            sets_root, sets_disp = self.load(self.dir / el.get("file"), "sets.xsd", (el, disp))
+            sets_root, sets_disp = self.load(self.file_ref(el, disp), "sets.xsd", (el, disp))
             if sets_root is not None:
                 files.append((sets_disp, sets_root))
                 self.sets_file(sets_root, sets_disp, root_tag, variables, disp)
@@ -260,10 +288,11 @@ class _Builder:
             class_locs=class_locs, inputs=inputs, outputs=outputs, behaviours=[],
             files=files, loc=Loc(disp, _line(root)))
         robot = root.find("robot")
-        if robot is not None:
+        if robot is not None and self.file_ref(robot, disp) is not None:
             kb.robot_file = robot.get("file")
         rules_el = root.find("rules")
-        r_root, r_disp = self.load(self.dir / rules_el.get("file"), "rules.xsd", (rules_el, disp))
+        r_root, r_disp = self.load(self.file_ref(rules_el, disp), "rules.xsd", (rules_el, disp))
+        kb.rules_file = rules_el.get("file").rsplit("/", 1)[-1]
         if r_root is not None:
             files.append((r_disp, r_root))
             self.rules_file(r_root, r_disp, kb)

@@ -31,12 +31,10 @@ def load(kb_dir: Path, diags: Diagnostics):
             rpath = kb_dir / kb.robot_file
             rm = _robot_module()
             if rm is not None:
-                robot = rm.load_robot(kb_dir, diags)
-            root = xmlio.parse(rpath, Diagnostics(), str(rpath)) if rpath.is_file() else None
+                robot = rm.load_robot(kb_dir, diags, kb.robot_file)
+            root = xmlio.parse(rpath, Diagnostics(), str(rpath))
             if root is not None:
                 extra.append((rpath.name, root))
-            elif rm is None:
-                diags.error(str(rpath), 0, "cannot read the robot description")
     diags.raise_if_errors()
     fp = lower_mod.fingerprint(kb, extra)
     return kb, robot, fp

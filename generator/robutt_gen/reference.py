@@ -169,7 +169,9 @@ class Evaluator:
             top = max((h for _, h in hs), default=0.0)
             if abs(top - kb.min_activation) < NEAR:
                 near = True
-            if top < kb.min_activation:
+            # no set above 0 gives nothing to defuzzify even when
+            # min_activation is 0: the C engine (rb_defuzz.c) defaults then
+            if top < kb.min_activation or top <= 0.0:
                 values[v.name], fired[v.name] = v.default, False
                 continue
             val, amb = defuzzify(v, hs)

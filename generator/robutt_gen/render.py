@@ -21,6 +21,29 @@ def c_int32(v: int) -> str:
     return "(-2147483647 - 1)" if v == -(1 << 31) else str(v)
 
 
+def c_string(text: str) -> str:
+    """The body of a C string literal that reads back as text's UTF-8
+    bytes: backslash and quote escaped, '?' escaped (no trigraph can
+    form), everything outside printable ASCII as a three-digit octal escape
+    (three digits, so a following digit cannot join it)."""
+    out = []
+    for byte in text.encode("utf-8"):
+        ch = chr(byte)
+        if ch in '\\"?':
+            out.append("\\" + ch)
+        elif 0x20 <= byte < 0x7F:
+            out.append(ch)
+        else:
+            out.append(f"\\{byte:03o}")
+    return "".join(out)
+
+
+def c_comment(text: str) -> str:
+    """Text that cannot end the /* */ comment it stands in, nor open a
+    nested one (-Wcomment), on a single line."""
+    return " ".join(str(text).replace("*/", "* /").replace("/*", "/ *").split())
+
+
 def environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
@@ -31,6 +54,8 @@ def environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["c_int32"] = c_int32
+    env.filters["c_string"] = c_string
+    env.filters["c_comment"] = c_comment
     return env
 
 
@@ -79,7 +104,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
         desirability={"scale": 0, "clip": 1}[kb.desirability],
         arbitration={"cooperative": 0, "competitive": 1}[kb.arbitration],
         min_activation=q15(kb.min_activation),
-        rules_file=[d for d, _ in kb.files if d.endswith(".xml")][-1].rsplit("/", 1)[-1],
+        rules_file=kb.rules_file,
     )
     return {
         "robutt_kb.h": render("kb.h.j2", filename="robutt_kb.h", guard="ROBUTT_KB_H", **ctx),

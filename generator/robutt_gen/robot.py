@@ -317,6 +317,10 @@ def _check(rb: Robot, diags: Diagnostics) -> None:
     for i, w in enumerate(rb.wheels):
         if w.name in names[:i]:
             diags.error(f, w.line, f"wheel name '{w.name}' is used twice")
+        elif w.name.upper() in (n.upper() for n in names[:i]):
+            other = next(n for n in names[:i] if n.upper() == w.name.upper())
+            diags.error(f, w.line, f"wheel '{w.name}' and '{other}' are one name in C "
+                        f"(RB_ROBOT_WHEEL_{w.name.upper()}): names must differ in more than case")
     if rb.velocity_unit == "counts/s" and not rb.encoder_counts:
         diags.error(f, L["drive/velocity_unit"], "velocity_unit counts/s needs <encoder_counts> "
                     "(counts per motor turn)")
@@ -434,9 +438,10 @@ def _inverse(m):
     return [[c[j][i] / d for j in range(3)] for i in range(3)]  # adjugate / det
 
 
-def load_robot(kb_dir: Path, diags: Diagnostics) -> "Robot | None":
-    """Parse, validate, model and check kb_dir/robot.xml. None if any error."""
-    path = Path(kb_dir) / "robot.xml"
+def load_robot(kb_dir: Path, diags: Diagnostics, name: str = "robot.xml") -> "Robot | None":
+    """Parse, validate, model and check kb_dir/NAME (kb.xml's <robot file>).
+    None if any error."""
+    path = Path(kb_dir) / name
     display = str(path)
     before = len(diags.errors)
     root = xmlio.parse(path, diags, display)

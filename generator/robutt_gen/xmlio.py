@@ -6,8 +6,10 @@ files before a single entity is expanded.
 """
 from __future__ import annotations
 
+import errno
 import math
 import os
+import stat
 from pathlib import Path
 
 from lxml import etree
@@ -56,18 +58,39 @@ def _doctype_line(data: bytes) -> int:
     return 0
 
 
+def read_regular(path: Path, diags: Diagnostics, name: str) -> bytes | None:
+    """The bytes of a regular file of at most MAX_FILE_BYTES, or None with
+    an error. A folder, a device (/dev/zero never ends) or a FIFO (it would
+    block until a writer comes) is refused before it is opened, and the read
+    itself stops one byte past the limit, so no input can exhaust memory."""
+    try:
+        st = os.stat(path)
+        if stat.S_ISDIR(st.st_mode):
+            diags.error(name, 0, f"cannot read file: {os.strerror(errno.EISDIR)}")
+            return None
+        if not stat.S_ISREG(st.st_mode):
+            diags.error(name, 0, "cannot read file: not a regular file (a device, FIFO or socket)")
+            return None
+        if st.st_size > MAX_FILE_BYTES:
+            diags.error(name, 0, f"file is {st.st_size} bytes; the limit is {MAX_FILE_BYTES}")
+            return None
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        diags.error(name, 0, f"cannot read file: {exc.strerror or exc}")
+        return None
+    if len(data) > MAX_FILE_BYTES:
+        diags.error(name, 0, f"file is {max(st.st_size, len(data))} bytes; the limit is {MAX_FILE_BYTES}")
+        return None
+    return data
+
+
 def parse(path: Path, diags: Diagnostics, display: str | None = None):
     """Parse one file; returns the root element or None (errors recorded)."""
     name = display or str(path)
-    try:
-        size = os.path.getsize(path)
-    except OSError as exc:
-        diags.error(name, 0, f"cannot read file: {exc.strerror}")
+    data = read_regular(Path(path), diags, name)
+    if data is None:
         return None
-    if size > MAX_FILE_BYTES:
-        diags.error(name, 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")
-        return None
-    data = Path(path).read_bytes()
     dt = _doctype_line(data)
     if dt:
         diags.error(name, dt, "DOCTYPE is not allowed: knowledge files never use DTDs or entities")
