@@ -108,7 +108,7 @@ def cmd_export_dbc(args) -> int:
         return loaded
     rob = loaded[1]
     if rob is None:
-        print(f"{args.kb}/kb.xml:0: error: the knowledge base has no robot description", file=sys.stderr)
+        print(f"{args.kb}/kb.xml: error: the knowledge base has no robot description", file=sys.stderr)
         return 2
     text = dbc.export_dbc(rob)
     if args.output in (None, "-"):

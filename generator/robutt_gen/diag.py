@@ -1,6 +1,7 @@
 """Diagnostics: every problem in the input is gathered, then reported at once.
 
-Messages read `file:line: error: text` (GCC style), so editors can jump to them.
+Messages read `file:line: error: text` (GCC style), so editors can jump to them;
+`file: error: text` when the problem is the file as a whole (no line).
 """
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ class Diagnostic:
     message: str
 
     def __str__(self) -> str:
+        if self.line <= 0:  # the file as a whole: `file: error: ...`, as docs/errors.md says
+            return f"{self.file}: {self.severity}: {self.message}"
         return f"{self.file}:{self.line}: {self.severity}: {self.message}"
 
 

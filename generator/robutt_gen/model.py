@@ -207,15 +207,14 @@ class _Builder:
         folder is refused so that a base can read nothing else."""
         f = el.get("file")
         head = f"<{el.tag} file=\"{f}\">"
+        path = self.dir / f
+        inside = self.dir.resolve()
+        if f.startswith("/") or ".." in f.split("/") or inside not in path.resolve().parents:
+            self.d.error(manifest, _line(el), f"{head}: the path leaves the knowledge base folder")
+            return None
         if not FILE_NAME.fullmatch(f):
             self.d.error(manifest, _line(el), f"{head}: a file name holds only letters, digits and _ - . / "
                          "(it is written into C strings and XML)")
-            return None
-        path = self.dir / f
-        inside = self.dir.resolve()
-        if f.startswith("/") or ".." in f.split("/") or not (
-                path.resolve() == inside or inside in path.resolve().parents):
-            self.d.error(manifest, _line(el), f"{head}: the path leaves the knowledge base folder")
             return None
         return path
 

@@ -124,11 +124,40 @@ CASES = {
         "kb.xml:15: error: schema: Element 'variable': The attribute 'min' is required but missing."],
     # -- files --------------------------------------------------------------
     "missing_kb_xml": [
-        "kb.xml:0: error: no kb.xml: a knowledge base is a folder with a kb.xml manifest"],
+        "kb.xml: error: no kb.xml: a knowledge base is a folder with a kb.xml manifest"],
     "missing_rules_file": [
         "kb.xml:23: error: <rules file=\"rule.xml\">: no such file in the knowledge base folder"],
     "missing_input_file": [
         "kb.xml:14: error: <inputs file=\"robot_inputs.xml\">: no such file in the knowledge base folder"],
+    "file_outside_folder": [  # a base reads nothing outside its folder
+        "kb.xml:23: error: <rules file=\"../../../../etc/passwd\">: the path leaves the knowledge base folder"],
+    "file_absolute": [
+        "kb.xml:14: error: <inputs file=\"/etc/passwd\">: the path leaves the knowledge base folder"],
+    "file_symlink_outside": [  # robot_input.xml -> ../../bases/small/robot_input.xml
+        "kb.xml:14: error: <inputs file=\"robot_input.xml\">: the path leaves the knowledge base folder"],
+    "robot_directory": [  # was a raw "[Errno 21]" and exit 1
+        "robot.xml: error: cannot read file: Is a directory"],
+    # -- what reaches C and XML ---------------------------------------------
+    "file_name_markup": [  # RB_KB_RULES_FILE goes into the trace's <fired at="...">
+        "kb.xml:23: error: <rules file=\"r&d<1>.xml\">: a file name holds only letters, digits and _ - . / "
+        "(it is written into C strings and XML)"],
+    "file_name_quote": [
+        "kb.xml:18: error: <outputs file=\"out\"put.xml\">: a file name holds only letters, digits and _ - . / "
+        "(it is written into C strings and XML)"],
+    "case_collision_class": [
+        "kb.xml:13: error: class 'Target' and 'target' are one name in C (RB_KB_CLASS_TARGET): "
+        "names must differ in more than case"],
+    "case_collision_output": [
+        "kb.xml:22: error: output 'JOG' and 'jog' are one name in C (RB_KB_OUT_JOG): "
+        "names must differ in more than case",
+        "kb.xml:22: warning: variable 'JOG': no set is above 0 in [-30, 0]",
+        "kb.xml:22: warning: variable 'JOG': no set is above 0 in [0, 30]"],
+    "case_collision_behaviour": [
+        "rules.xml:29: error: behaviour 'Seek' and 'seek' are one name in C (RB_KB_BEH_SEEK): "
+        "names must differ in more than case"],
+    "max_objects_255": [  # 255 passed here and stopped the C build at rb_envlink.h's #error
+        "kb.xml:9: error: limits max_objects 255 must be a whole number in 1..254 "
+        "(the objects one CAN snapshot carries)"],
     # -- all of them at once ------------------------------------------------
     "several_defects": [
         "kb.xml:13: error: duplicate class 'obstacle' (first defined at line 12)",

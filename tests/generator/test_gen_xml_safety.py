@@ -108,7 +108,7 @@ def test_oversized_file_is_refused(tmp_path):
     size = (kb / "rules.xml").stat().st_size
     res = robutt_gen("check", kb)
     assert res.returncode == 2
-    assert res.stderr.splitlines()[0] == f"{kb}/rules.xml:0: error: file is {size} bytes; the limit is 4194304"
+    assert res.stderr.splitlines()[0] == f"{kb}/rules.xml: error: file is {size} bytes; the limit is 4194304"
 
 
 def test_doctype_after_comments_is_found_with_its_line(tmp_path):

@@ -1,0 +1,1 @@
+../../bases/small/robot_input.xml
