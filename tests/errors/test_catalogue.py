@@ -20,25 +20,18 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import collect  # noqa: E402
+import sources  # noqa: E402
 
 CATALOGUE = collect.ROOT / "docs" / "errors.md"
 
 
 def templates() -> list[tuple[str, str, re.Pattern]]:
     """(section, template, regex) of every row of a `| message | cause | fix |` table."""
-    rows, section, in_table = [], "", False
-    for line in CATALOGUE.read_text().splitlines():
-        if line.startswith("## "):
-            section, in_table = line[3:].strip(), False
-        elif line.startswith("| message | cause | fix |"):
-            in_table = True
-        elif in_table and line.startswith("| `"):
-            tmpl = line.split("`")[1]
+    rows = []
+    for section, kind, tmpl in sources.catalogue_rows(CATALOGUE):
+        if kind == "message":
             parts = re.split(r"\{[^}]*\}", tmpl)
-            rx = re.compile(".+?".join(re.escape(p) for p in parts) + r"\Z", re.S)
-            rows.append((section, tmpl, rx))
-        elif not line.startswith("|"):
-            in_table = False
+            rows.append((section, tmpl, re.compile(".+?".join(re.escape(p) for p in parts) + r"\Z", re.S)))
     return rows
 
 
