@@ -137,8 +137,7 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
             _walk(r.ante, visit)
             for (o, s, _loc) in r.cons:
                 used_out.add((o, s))
-        if not b.rules and not b.dropped:
-            d.error(b.loc.file, b.loc.line, f"behaviour '{b.name}' has no rules")
+        # a behaviour without <rule> never gets here: rules.xsd requires one
 
     # Warnings only where the facts are complete: a variable whose sets file
     # failed or whose sets were rejected has gaps because of that error, and

@@ -358,6 +358,7 @@ class _Builder:
                 var.sets.append(fs)
             if not len(vel):
                 self.d.error(disp, line, f"variable '{name}' has no fuzzy sets")
+                var.sets_failed = True  # its sets' users are not reported again
         for v in variables:
             if v.name not in seen_vars:
                 self.d.error(disp, _line(root), f"variable '{v.name}' declared in {manifest} has no sets in <{root_tag}>")

@@ -2,9 +2,10 @@
 messages they print (tests/errors/test_catalogue.py; also runnable by hand:
 `python tests/errors/collect.py` lists them).
 
-Corpora: tests/generator/broken/* (robutt-gen build), the knowledge
-warnings cases, tests/host_sim/corpus/env/* (robutt-sim replay),
-tests/host_sim/corpus/scenario/* (robutt-sim run), tests/errors/cases/canlog/*
+Corpora: tests/generator/broken/* (robutt-gen build), the bases that
+variants.py makes from good ones (robutt-gen check), tests/host_sim/corpus/env/*
+and tests/errors/cases/env/* (robutt-sim replay), tests/host_sim/corpus/scenario/*
+and tests/errors/cases/scenario/* (robutt-sim run), tests/errors/cases/canlog/*
 (robutt-sim replay --can-in) and the command lines of tests/errors/cases/cli.txt.
 
 A message is the text after `file:line: error: ` (or `file: error: `).
@@ -21,6 +22,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import variants  # noqa: E402
 PY = sys.executable
 DIAG = re.compile(r"^(?P<file>[^\s:][^:]*?)(?::(?P<line>\d+))?: error: (?P<msg>.*)$")
 TABLE1 = ROOT / "tests" / "host_sim" / "replay" / "table1.xml"
@@ -67,6 +70,9 @@ def knowledge(tmp: Path) -> list[Produced]:
         if d.is_dir():
             r = run([PY, "-m", "robutt_gen", "build", d, "-o", tmp / "gen"])
             out += parse("knowledge", str(d.relative_to(ROOT)), r)
+    for name, base, edits in variants.CASES:
+        r = run([PY, "-m", "robutt_gen", "check", variants.make(tmp, name, base, edits)])
+        out += parse("knowledge", f"variants.py:{name}", r)
     return out
 
 
@@ -77,17 +83,25 @@ def generated(tmp: Path) -> tuple[list[Path], list[Path]]:
     """Cases past a size bound, written at run time (too big to commit)."""
     env = tmp / "env_65_objects.xml"
     env.write_text("<object>\n" + "\n".join(OBJ.format(h=i) for i in range(65)) + "\n</object>\n")
+    wp = tmp / "scenario_65_waypoints.xml"
+    wp.write_text('<scenario name="wp">\n<robot x="0" y="0" radius="100"/>\n<target x="0" y="5000" radius="5"/>\n'
+                  '<obstacle x="1000" y="0" radius="10">\n'
+                  + "\n".join(f'<waypoint t="{i + 1}" x="1000" y="{i}"/>' for i in range(65))
+                  + "\n</obstacle>\n</scenario>\n")
+    big = tmp / "scenario_17_MiB.xml"
+    big.write_text('<scenario name="big">' + " " * (17 << 20) + "</scenario>\n")
     sc = tmp / "scenario_65_objects.xml"
     sc.write_text('<scenario name="many">\n<robot x="0" y="0" radius="100"/>\n'
                   '<target x="0" y="5000" radius="5"/>\n'
                   + "\n".join(f'<obstacle x="{1000 + 300 * i}" y="0" radius="10"/>' for i in range(64))
                   + "\n</scenario>\n")
-    return [env], [sc]
+    return [env], [sc, wp, big]
 
 
 def environment(extra=()) -> list[Produced]:
     out = []
-    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "env").glob("*.xml")) + list(extra):
+    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "env").glob("*.xml")) + \
+            sorted((HERE / "cases" / "env").glob("*.xml")) + list(extra):
         r = run([sim_path(), "replay", f, "--out", "-"])
         out += parse("environment", str(f), r)
     return out
@@ -95,7 +109,8 @@ def environment(extra=()) -> list[Produced]:
 
 def scenario(extra=()) -> list[Produced]:
     out = []
-    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "scenario").glob("*.xml")) + list(extra):
+    for f in sorted((ROOT / "tests" / "host_sim" / "corpus" / "scenario").glob("*.xml")) + \
+            sorted((HERE / "cases" / "scenario").glob("*.xml")) + list(extra):
         r = run([sim_path(), "run", f, "--quiet"])
         out += parse("scenario", str(f), r)
     return out
@@ -113,7 +128,10 @@ def cli() -> list[Produced]:
     """tests/errors/cases/cli.txt: one command line a line (robutt-gen or
     robutt-sim, run from the repo root); # comments."""
     out = []
-    for line in (HERE / "cases" / "cli.txt").read_text().splitlines():
+    lines = (HERE / "cases" / "cli.txt").read_text().splitlines()
+    # too long to write out: one input more than robutt-sim's 4096
+    lines.append("robutt-sim replay" + " tests/host_sim/replay/table1.xml" * 4097)
+    for line in lines:
         line = line.strip()
         if not line or line.startswith("#"):
             continue

@@ -65,10 +65,40 @@ def test_every_produced_message_is_catalogued(produced):
     assert not missing, "not in docs/errors.md:\n  " + "\n  ".join(missing)
 
 
+# Rows no bad input can reach: test_sources.py still checks that the code
+# prints each of them. Every entry says why there is no case.
+NO_CASE = {
+    "read error": "an I/O error in the middle of a read",
+    "file is too large": "an environment file past 2 GiB (INT32_MAX)",
+    "the knowledge base has no object class 'target' for the goal":
+        "robutt-sim's tables are MARMOT's, which has the class",
+    "cannot read the robot description: {detail}": "robot.xsd lets no such file through (a generator bug)",
+    "the geometry does not fit the fixed-point tables: {detail}":
+        "robot.xsd's bounds keep every coefficient inside Q16 / Q24",
+    "no such CAN interface: {reason}": "needs a kernel with AF_CAN (this machine has none)",
+    "cannot bind: {reason}": "needs a kernel with AF_CAN",
+    "start-up did not complete within {t} ms": "the simulated drives always boot or fault first",
+    "the knowledge tables fail their self-check": "only tables from a broken generator",
+    "step {n}: snapshot cannot be encoded (status {s})": "emit-env on a bus (AF_CAN)",
+    "step {n}: send failed (status {s})": "emit-env on a bus (AF_CAN)",
+    "loop {n}: snapshot does not fit the text buffer": "the scenario bounds keep a snapshot inside it",
+}
+
+
 def test_every_catalogued_message_is_produced(produced):
     msgs = {p.message for p in produced}
-    never = [f"{s}: {t}" for s, t, rx in templates() if not any(rx.match(m) for m in msgs)]
+    never = [f"{s}: {t}" for s, t, rx in templates()
+             if not any(rx.match(m) for m in msgs) and t not in NO_CASE]
     assert not never, "catalogued but never produced by a case:\n  " + "\n  ".join(never)
+
+
+def test_no_case_list_is_not_stale(produced):
+    """A row that a case does produce comes off NO_CASE."""
+    msgs = {p.message for p in produced}
+    rows = {t: rx for _, t, rx in templates()}
+    assert set(NO_CASE) <= set(rows)
+    stale = [t for t in NO_CASE if any(rows[t].match(m) for m in msgs)]
+    assert not stale, stale
 
 
 def test_messages_name_file_and_line(produced):
@@ -76,7 +106,9 @@ def test_messages_name_file_and_line(produced):
     for p in produced:
         if p.area in ("environment", "scenario") and "cannot open" not in p.message and "larger" not in p.message:
             assert p.line > 0 and p.file.endswith(".xml"), p
-        if p.area == "knowledge" and not p.message.startswith("no kb.xml"):
+        # a file that cannot be read at all (missing, a folder, a FIFO, too large) has no line
+        whole_file = ("no kb.xml", "cannot read file", "file is ")
+        if p.area == "knowledge" and not p.message.startswith(whole_file):
             assert p.line > 0, p
 
 
