@@ -1,8 +1,8 @@
 """Render robutt_robot.h/.c for the motion and CANopen unit tests.
 
 The tests must not wait for (or depend on) the full knowledge compiler, so
-this renders only the robot description, with the same jinja2 settings as
-robutt_gen.render and a fixed, obviously fake fingerprint.
+this renders only the robot description, through robutt_gen.render's
+renderer and with a fixed, obviously fake fingerprint.
 
 usage: python tests/motion/render_robot.py KB_DIR OUT_DIR
 """
@@ -11,26 +11,15 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import jinja2
-
-from robutt_gen import robot
+from robutt_gen import render, robot
 from robutt_gen.diag import Diagnostics
 
-TEMPLATES = Path(robot.__file__).resolve().parent / "templates"
 TEST_FINGERPRINT = "7e570000" + "0" * 56
 
 
 def renderer():
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)),
-                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                             trim_blocks=True, lstrip_blocks=True, autoescape=False)
-
-    def render(name: str, **ctx) -> str:
-        full = dict(kb_name="robot-test", fingerprint=TEST_FINGERPRINT, format_version=1)
-        full.update(ctx)
-        return env.get_template(name).render(**full)
-
-    return render
+    """robutt_gen.render's own renderer (its jinja2 settings and filters)."""
+    return render.make_renderer(dict(kb_name="robot-test", fingerprint=TEST_FINGERPRINT, format_version=1))
 
 
 def main(argv) -> int:

@@ -10,20 +10,17 @@ import re
 import shutil
 from pathlib import Path
 
-import jinja2
 import pytest
 
-from robutt_gen import robot
+from robutt_gen import render as render_mod, robot
 from robutt_gen.diag import Diagnostics
 
 ROOT = Path(__file__).resolve().parents[2]
 MARMOT = ROOT / "knowledge" / "marmot"
-TEMPLATES = ROOT / "generator" / "robutt_gen" / "templates"
 
 
 def render_fn():
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), undefined=jinja2.StrictUndefined,
-                             keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True)
+    env = render_mod.environment()  # the generator's own: its filters (c_string, c_comment) included
 
     def render(name, **ctx):
         return env.get_template(name).render(kb_name="marmot", fingerprint="0123456789abcdef" * 4,
