@@ -5,7 +5,8 @@ both directions; `python tests/errors/sources.py` lists them).
 What counts as a message, by tool:
 
 - generator (generator/robutt_gen/*.py, read with `ast`): the third
-  argument of every `X.error(file, line, MESSAGE)` call (Diagnostics), and
+  argument of every `X.error(file, line, MESSAGE)` call (Diagnostics;
+  `X.warning(...)` likewise gives a warning), and
   the text after `: error: ` of every `print(...)` whose string says
   `: error: `. An f-string's `{...}` is a hole; `a + b` joins; `x if c
   else y` gives both; anything else (a name, a call) is a hole.
@@ -45,7 +46,7 @@ REPORTERS = {"hs_diag_error": 2}  # function -> index of its format argument
 @dataclass(frozen=True)
 class Found:
     tool: str   # generator | host_sim | firmware
-    kind: str   # message | fragment | build-stop
+    kind: str   # message | warning | fragment | build-stop
     path: str   # relative to the repository
     line: int
     text: str   # HOLE for every part that depends on the input
@@ -85,13 +86,15 @@ def python_messages(paths) -> list[Found]:
             if not isinstance(node, ast.Call):
                 continue
             f = node.func
-            if isinstance(f, ast.Attribute) and f.attr == "error" and len(node.args) == 3:
+            kind = "message"
+            if isinstance(f, ast.Attribute) and f.attr in ("error", "warning") and len(node.args) == 3:
                 texts = _py_texts(node.args[2])
+                kind = "message" if f.attr == "error" else "warning"
             elif isinstance(f, ast.Name) and f.id == "print" and node.args:
                 texts = [t.split(": error: ", 1)[1] for t in _py_texts(node.args[0]) if ": error: " in t]
             else:
                 continue
-            out += [Found("generator", "message", rel, node.lineno, t) for t in texts]
+            out += [Found("generator", kind, rel, node.lineno, t) for t in texts]
     return out
 
 
@@ -338,13 +341,15 @@ def catalogue_text(template: str) -> str:
 
 
 CATALOGUE = ROOT / "docs" / "errors.md"
-TABLES = {"| message | cause | fix |": "message", "| build stop | cause | fix |": "build-stop"}
+TABLES = {"| message | cause | fix |": "message", "| warning | cause | fix |": "warning",
+          "| build stop | cause | fix |": "build-stop"}
 
 
 def catalogue_rows(path: Path = CATALOGUE) -> list[tuple[str, str, str]]:
     """(section, kind, template) of every row of the catalogue's tables:
-    `| message | cause | fix |` (what a tool prints after `error: `) and
-    `| build stop | cause | fix |` (a C compiler's `#error`)."""
+    `| message | cause | fix |` (what a tool prints after `error: `),
+    `| warning | cause | fix |` (after `warning: `) and `| build stop |
+    cause | fix |` (a C compiler's `#error`)."""
     rows, section, kind = [], "", None
     for line in path.read_text().splitlines():
         if line.startswith("## "):

@@ -2,8 +2,9 @@
 source as it is written (sources.py says exactly what counts), in both
 directions:
 
-1. every message (and every fragment that fills one) in the generator,
-   host_sim and firmware sources is catalogued: a row can print it;
+1. every message (and every fragment that fills one, every warning, every
+   #error) in the generator, host_sim and firmware sources is catalogued:
+   a row can print it;
 2. every row of the catalogue is still in the source: some message or
    fragment of the code can print it (a row for a message the code lost
    fails).
@@ -42,6 +43,8 @@ def rows():
 def _catalogued(f: Found, rows) -> bool:
     if f.kind == "build-stop":
         return any(k == "build-stop" and c == f.text for _, k, _, c in rows)
+    if f.kind == "warning":
+        return any(k == "warning" and meets(f.text, c) for _, k, _, c in rows)
     fits = meets if f.kind == "message" else within
     return any(k == "message" and fits(f.text, c) for _, k, _, c in rows)
 
@@ -56,12 +59,15 @@ def test_every_catalogued_message_is_in_the_source(found, rows):
     msgs = [f.text for f in found if f.kind == "message" and not trivial(f.text)]
     frags = [f.text for f in found if f.kind == "fragment" and not trivial(f.text)]
     stops = {f.text for f in found if f.kind == "build-stop"}
+    warns = [f.text for f in found if f.kind == "warning"]
     never = []
     for section, kind, tmpl, c in rows:
         if tmpl in EXTERNAL:
             continue
         if kind == "build-stop":
             ok = c in stops
+        elif kind == "warning":
+            ok = any(meets(w, c) for w in warns)
         else:
             ok = any(meets(m, c) for m in msgs) or any(within(x, c) for x in frags)
         if not ok:
@@ -81,6 +87,7 @@ def test_the_scanner_sees_every_kind_of_source(found):
         ("generator", "message", "duplicate class '{}' (first defined at line {})"),      # self.d.error f-string
         ("generator", "message", "input set '{}' is not defined{}"),                     # f-string + suggest()
         ("generator", "message", "the knowledge base has no robot description"),        # print(f"...: error: ...")
+        ("generator", "warning", "output set '{}' of '{}' is not used by any rule"),     # d.warning
         ("host_sim", "message", "cannot open: {}"),                                      # hs_diag_error
         ("host_sim", "message", "duplicate <{}> in <{}>"),                               # fail() wrapper, hs_env.c
         ("host_sim", "message", "duplicate <robot>"),                                    # ERR() macro, hs_scenario.c
