@@ -102,7 +102,7 @@ test-property: venv ## hypothesis: random KBs compiled + run agree with the floa
 	  $(PY) -m pytest -q -p no:cacheprovider tests/property
 
 # ---- the bad-input catalogue (docs/errors.md) against the real tools.
-test-errors: venv ## every message of docs/errors.md is produced, every produced message is catalogued
+test-errors: venv ## docs/errors.md against the tools' output on bad inputs and against the sources' messages, both ways
 	$(MAKE) --no-print-directory host SANITIZE=1
 	ROBUTT_SIM=$(BUILD)/host-asan/robutt-sim ROBUTT_BUILD=$(BUILD) \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/errors

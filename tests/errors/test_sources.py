@@ -9,7 +9,7 @@ directions:
    fragment of the code can print it (a row for a message the code lost
    fails).
 
-This needs no built program, so it runs in a second. test_catalogue.py
+This needs no built program, so it runs in seconds. test_catalogue.py
 runs the real tools on the bad-input corpora as well.
 """
 from __future__ import annotations
