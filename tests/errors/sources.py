@@ -17,7 +17,9 @@ What counts as a message, by tool:
   format, found by reading the source (today `fail()` in hs_env.c and
   `ERR()` in hs_scenario.c), to any depth. A format that is a literal, or
   `cond ? "a" : "b"`, counts; printf conversions (`%s`, `%u`, `%.*s`,
-  `%" PRIu64 "`, ...) are holes.
+  `%" PRIu64 "`, ...) are holes. A message printed by hand
+  (`fprintf(stderr, "%s: error: ...")`, `printf`, `fputs`) is the text
+  after `: error: `.
 - *fragments* (C): texts that fill a `%s` of a message: a literal (or
   `c ? "a" : "b"`) assigned to a variable or `*pointer` named why, msg or
   detail, and the format of `snprintf(NAME, ...)` into such a
@@ -275,7 +277,14 @@ def c_messages(files, tool_of) -> list[Found]:
                 end = next((j for j in range(i + 2, len(toks)) if toks[j].text in (";", ",", ")")), len(toks))
                 lits = _literals(toks[i + 2:end])
                 out += [Found(tool_of(rel), "fragment", rel, t.line, _holes(x)) for x in lits or []]
-            elif t.kind == "id" and t.text == "snprintf" and nxt == "(":
+            elif t.kind == "id" and t.text in ("fprintf", "printf", "fputs") and nxt == "(":
+                # a message printed by hand: the text after `: error: `
+                args, _ = _args(toks, i + 1)
+                for arg in args:
+                    for x in _literals(arg) or []:
+                        if ": error: " in x:
+                            out.append(Found(tool_of(rel), "message", rel, t.line, _holes(x.split(": error: ", 1)[1]).rstrip("\n")))
+            if t.kind == "id" and t.text == "snprintf" and nxt == "(":
                 args, _ = _args(toks, i + 1)
                 if len(args) > 2 and len(args[0]) == 1 and args[0][0].text in WHY_NAMES:
                     lits = _literals(args[2])

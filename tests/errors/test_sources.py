@@ -118,12 +118,14 @@ void use(void)
     WARN_AT(2, "second " "message %u", 3u);
     outer("third message", 4);
     why = "a reason in a hole";
+    fprintf(stderr, "%s: error: fourth message %d\\n", "robutt-sim", 5);
 }
 ''')
     monkeypatch.setattr(sources, "ROOT", tmp_path)
     got = {(f.kind, f.shown()) for f in sources.c_messages([src], lambda _: "host_sim")}
     assert got == {("message", "first {} message"), ("message", "second message {}"),
-                   ("message", "third message"), ("fragment", "a reason in a hole")}
+                   ("message", "third message"), ("fragment", "a reason in a hole"),
+                   ("message", "fourth message {}")}
 
 
 @pytest.mark.parametrize("source,catalogue,fit", [
