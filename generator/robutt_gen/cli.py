@@ -108,7 +108,7 @@ def cmd_export_dbc(args) -> int:
         return loaded
     rob = loaded[1]
     if rob is None:
-        print(f"{args.kb}/kb.xml:0: error: the knowledge base has no robot description", file=sys.stderr)
+        print(f"{args.kb}/kb.xml: error: the knowledge base has no robot description", file=sys.stderr)
         return 2
     text = dbc.export_dbc(rob)
     if args.output in (None, "-"):
@@ -176,8 +176,12 @@ def main(argv=None) -> int:
     for name, (help_text, setup) in sorted(COMMANDS.items()):
         setup(sub.add_parser(name, help=help_text))
     args = ap.parse_args(argv)
+    from .writer import WriteError
     try:
         return args.fn(args)
+    except WriteError as exc:
+        print(f"{exc.path}: error: cannot write: {exc.reason}", file=sys.stderr)
+        return 1
     except OSError as exc:
         print(f"robutt-gen: {exc}", file=sys.stderr)
         return 1
