@@ -20,15 +20,20 @@
 #include "hs_diag.h"
 #include "hs_env.h"
 #include "hs_env_write.h"
+#include "hs_files.h"
 #include "hs_kb.h"
 #include "hs_motion.h"
 #include "hs_output.h"
+#include "hs_paths.h"
 #include "hs_scenario.h"
+#include "hs_sent.h"
 #include "hs_world.h"
 #include "rb_envlink.h"
 #include "robutt_robot.h"
 
 #define STARTUP_LIMIT_MS 20000u
+/* Simulated time a run or a replay may span (docs/host-sim.md, "Limits"). */
+#define HS_RUN_MAX_SIM_MS 3600000u
 
 /* ---- timing ------------------------------------------------------------ */
 
@@ -89,18 +94,11 @@ static void tm_json(FILE *f, const timing_t *t)
 
 static int ensure_dir(const char *path)
 {
-    if (mkdir(path, 0777) == 0 || errno == EEXIST)
+    struct stat st;
+    if (mkdir(path, 0777) == 0 || (errno == EEXIST && stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
         return 0;
-    hs_diag_error(path, 0, "cannot create folder: %s", strerror(errno));
+    hs_diag_error(path, 0, "cannot create folder: %s", strerror(errno == EEXIST ? ENOTDIR : errno));
     return -1;
-}
-
-static FILE *open_out(const char *path)
-{
-    FILE *f = fopen(path, "w");
-    if (f == NULL)
-        hs_diag_error(path, 0, "cannot write: %s", strerror(errno));
-    return f;
 }
 
 static uint8_t g_node_ids[RB_ROBOT_N_WHEELS];
@@ -109,20 +107,20 @@ static rb_status_t write_step(const hs_opts_t *o, const hs_step_out_t *s)
 {
     if (o->out == NULL)
         return RB_OK;
-    if (strcmp(o->out, "-") == 0)
-        return hs_output_write(stdout, s);
+    if (strcmp(o->out, "-") == 0) {
+        (void)hs_output_write(stdout, s);
+        return ferror(stdout) ? hs_flush_stream(stdout, "stdout") : RB_OK;
+    }
     char path[4096];
     (void)snprintf(path, sizeof path, "%s/step-%06u.xml", o->out, (unsigned)s->step);
-    FILE *f = open_out(path);
-    if (f == NULL)
+    hs_out_t f;
+    if (hs_out_open(&f, path) != RB_OK)
         return RB_ERR_IO;
-    rb_status_t st = hs_output_write(f, s);
-    if (fclose(f) != 0)
-        st = RB_ERR_IO;
-    return st;
+    (void)hs_output_write(f.f, s); /* a failed write sets the stream's error: the commit reports it */
+    return hs_out_commit(&f);
 }
 
-static int setup_motion(const hs_opts_t *o, hs_motion_t *m, FILE **can_log)
+static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
 {
     hs_motion_cfg_t cfg;
     memset(&cfg, 0, sizeof cfg);
@@ -134,13 +132,10 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, FILE **can_log)
         cfg.kind = HS_BUS_REPLAY;
         cfg.can_in = o->can_in;
     }
-    *can_log = NULL;
-    if (o->can_log != NULL) {
-        *can_log = open_out(o->can_log);
-        if (*can_log == NULL)
-            return -1;
-    }
-    cfg.can_log = *can_log;
+    memset(can_log, 0, sizeof *can_log);
+    if (o->can_log != NULL && hs_out_open(can_log, o->can_log) != RB_OK)
+        return -1;
+    cfg.can_log = can_log->f;
     cfg.log_rx = o->can_log_rx;
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
@@ -175,15 +170,21 @@ typedef struct {
     uint32_t step, n_bad, n_defaulted;
     uint32_t t0_ms;          /* clock at the end of start-up */
     uint32_t last_ms;
+    const char *input;       /* the file being read, for messages */
     double parse_start;
     int io_error;
     /* --emit-env */
     rb_can_port_t env_port;
     hs_canlog_writer_t env_log;
     hs_socketcan_t env_sc;
-    FILE *env_file;
+    hs_out_t env_file;
     uint64_t env_us;
     uint8_t emit;
+    /* the step whose report waits for the bus: it is written once the next
+     * step arrives (or the replay ends), with what the master sent meanwhile */
+    uint8_t have_pending;
+    hs_step_out_t pending;
+    rb_output_t pending_out;
 } replay_t;
 
 static rb_snapshot_t g_snap;
@@ -214,6 +215,26 @@ static void emit_env(replay_t *r, const rb_snapshot_t *snap, uint32_t at_ms)
     }
 }
 
+/* Write the pending step with what the bus carries now: the velocities the
+ * master last sent and, once it latched a stop, status stop and why. */
+static rb_status_t flush_step(replay_t *r)
+{
+    if (!r->have_pending)
+        return RB_OK;
+    r->have_pending = 0;
+    hs_sent_t sent;
+    hs_sent_read(r->m, &sent);
+    hs_step_out_t so = r->pending;
+    if (sent.stopped) {
+        so.engine = RB_ERR_FAULT;
+        if (so.reason == NULL)
+            so.reason = sent.reason;
+    }
+    so.wheel = sent.wheel;
+    so.master = sent.master;
+    return write_step(r->o, &so);
+}
+
 static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
 {
     replay_t *r = ctx;
@@ -222,12 +243,24 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     double t1 = now_ns();
     r->tm.cur[TM_PARSE] += t1 - r->parse_start;
     /* time of this step: the recording's t, or step * period */
-    uint32_t rel_ms = env->has_t ? (uint32_t)llround(env->t * 1000.0) : r->step * r->o->period_ms;
+    uint64_t rel64 = env->has_t ? (uint64_t)llround(env->t * 1000.0) : (uint64_t)r->step * r->o->period_ms;
+    if (rel64 > HS_RUN_MAX_SIM_MS && st == RB_OK) {
+        /* every simulated ms costs a period of work and of CAN log: a replay
+         * spans at most HS_RUN_MAX_SIM_MS, so its run time stays bounded */
+        hs_diag_error(r->input, env->line, "step %u at %.3f s is past the replay limit of %u s of simulated time",
+                      (unsigned)r->step, (double)rel64 / 1000.0, (unsigned)(HS_RUN_MAX_SIM_MS / 1000u));
+        st = RB_ERR_RANGE;
+    }
+    if (rel64 > HS_RUN_MAX_SIM_MS)
+        rel64 = (uint64_t)(r->last_ms - r->t0_ms); /* the clock stays where it is */
+    uint32_t rel_ms = (uint32_t)rel64;
     uint32_t at_ms = r->t0_ms + rel_ms;
     if (at_ms < r->last_ms)
         at_ms = r->last_ms; /* time never runs backwards */
     motion_until(m, at_ms, &r->tm);
     r->last_ms = at_ms;
+    if (flush_step(r) != RB_OK)
+        r->io_error = 1;
     rb_status_t est = st;
     const char *reason = NULL;
     double t2 = now_ns();
@@ -250,19 +283,20 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     int valid = est == RB_OK || est == RB_DEFAULTED;
     if (!valid)
         r->n_bad++;
+    if (valid)
+        (void)hs_motion_snapshot(m, &g_snap);
     (void)hs_motion_command(m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
                             out.value[RB_KB_ROLE_ROTATION], valid);
-    int32_t wheel[RB_ROBOT_N_WHEELS];
-    if (rb_kin_inverse(&rb_robot, out.value[RB_KB_ROLE_SPEED] < 0 ? 0 : out.value[RB_KB_ROLE_SPEED],
-                       out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION], wheel) != RB_OK)
-        memset(wheel, 0, sizeof wheel);
     r->tm.cur[TM_KINCAN] += now_ns() - t4;
     tm_close_step(&r->tm);
     if (r->emit && valid)
         emit_env(r, &g_snap, rel_ms);
-    hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, &out, wheel, g_node_ids };
-    if (write_step(r->o, &so) != RB_OK)
-        r->io_error = 1;
+    hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, NULL, NULL, g_node_ids,
+                         NULL };
+    r->pending = so;
+    r->pending_out = out;
+    r->pending.out = &r->pending_out;
+    r->have_pending = 1;
     r->step++;
     r->parse_start = now_ns();
     if (!valid && r->o->strict)
@@ -274,10 +308,9 @@ static int open_emit(replay_t *r, const char *target)
 {
     size_t n = strlen(target);
     if (strchr(target, '/') != NULL || (n > 4u && strcmp(target + n - 4, ".log") == 0)) {
-        r->env_file = open_out(target);
-        if (r->env_file == NULL)
+        if (hs_out_open(&r->env_file, target) != RB_OK)
             return -1;
-        if (hs_canlog_writer_init(&r->env_log, r->env_file, "can0", &r->env_us, NULL, &r->env_port) != RB_OK)
+        if (hs_canlog_writer_init(&r->env_log, r->env_file.f, "can0", &r->env_us, NULL, &r->env_port) != RB_OK)
             return -1;
     } else if (hs_socketcan_open(&r->env_sc, target, &r->env_port) != RB_OK) {
         return -1;
@@ -293,16 +326,21 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     memset(r, 0, sizeof *r);
     r->o = o;
     r->m = &m;
-    FILE *can_log = NULL;
+    hs_out_t can_log;
+    memset(&can_log, 0, sizeof can_log);
     int rc = HS_EXIT_OK;
+    if (hs_paths_check(o, inputs, n_inputs) != 0)
+        return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
     if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
         return HS_EXIT_USAGE;
     }
-    if (o->emit_env != NULL && open_emit(r, o->emit_env) != 0)
-        return HS_EXIT_USAGE;
+    if (o->emit_env != NULL && open_emit(r, o->emit_env) != 0) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
     if (setup_motion(o, &m, &can_log) != 0) {
         rc = HS_EXIT_USAGE;
         goto done;
@@ -311,10 +349,14 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     r->last_ms = m.now_ms;
     for (int i = 0; i < n_inputs; i++) {
         r->parse_start = now_ns();
+        r->input = inputs[i];
         rb_status_t st = hs_env_read_path(inputs[i], &hs_kb_classes, on_snapshot, r);
         if (st == RB_ERR_STATE || (st != RB_OK && o->strict)) {
-            if (!r->io_error && o->strict)
-                fprintf(stderr, "robutt-sim: --strict: stopped at step %u\n", (unsigned)r->step);
+            /* the callback stops after the bad step, which is then counted */
+            if (!r->io_error && o->strict && st == RB_ERR_STATE && r->step > 0u)
+                fprintf(stderr, "robutt-sim: --strict: stopped at the bad step %u\n", (unsigned)(r->step - 1u));
+            else if (!r->io_error && o->strict)
+                fprintf(stderr, "robutt-sim: --strict: stopped at %s\n", inputs[i]);
             rc = r->io_error ? HS_EXIT_USAGE : HS_EXIT_INPUT;
             break;
         }
@@ -325,8 +367,14 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     }
     /* let the last command reach the bus */
     motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
+    if (flush_step(r) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
         rc = HS_EXIT_INPUT;
+    hs_sent_t sent;
+    hs_sent_read(&m, &sent);
+    if (hs_sent_report_stop(&sent) && rc == HS_EXIT_OK)
+        rc = HS_EXIT_STOPPED;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         char ms[96];
@@ -336,13 +384,16 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         fprintf(f, "CANopen: start-up %u ms (simulated), master %s\n", (unsigned)m.startup_ms, ms);
         tm_print(f, &r->tm, "parsing");
     }
+    if (o->out != NULL && strcmp(o->out, "-") == 0 && hs_flush_stream(stdout, "stdout") != RB_OK)
+        rc = HS_EXIT_USAGE;
+    if (hs_out_commit(&can_log) != RB_OK || hs_out_commit(&r->env_file) != RB_OK)
+        rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
-    if (can_log != NULL && fclose(can_log) != 0)
-        rc = HS_EXIT_USAGE;
-    if (r->env_file != NULL)
-        fclose(r->env_file);
-    if (r->emit && r->env_file == NULL)
+    /* a failed start-up (or anything above that jumped here) leaves no file */
+    hs_out_abort(&can_log);
+    hs_out_abort(&r->env_file);
+    if (r->emit && r->env_file.path == NULL)
         hs_socketcan_close(&r->env_sc);
     return rc;
 }
@@ -390,6 +441,9 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     hs_world_t *w = &g_world;
     timing_t tm;
     memset(&tm, 0, sizeof tm);
+    const char *const inputs[1] = { scenario };
+    if (hs_paths_check(o, inputs, 1) != 0)
+        return HS_EXIT_USAGE;
     if (hs_scenario_load(scenario, &hs_kb_classes, sc) != RB_OK)
         return HS_EXIT_INPUT;
     if (o->time_slice > 0.0) {
@@ -404,6 +458,15 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (o->timeout_loops > 0u)
         sc->timeout_loops = o->timeout_loops;
     uint32_t slice_ms = (uint32_t)llround(sc->time_slice * 1000.0);
+    if ((double)sc->timeout_loops * (double)slice_ms > HS_RUN_MAX_SIM_MS) {
+        /* the run's cost is its simulated time (one control period at a
+         * time): bounded so that every run ends within docs/host-sim.md's
+         * stated worst case */
+        hs_diag_error(scenario, 0, "%u loops of %u ms are %.0f s of simulated time, above the limit of %u s",
+                      (unsigned)sc->timeout_loops, (unsigned)slice_ms,
+                      (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(HS_RUN_MAX_SIM_MS / 1000u));
+        return HS_EXIT_INPUT;
+    }
     if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
         return HS_EXIT_USAGE;
@@ -412,13 +475,21 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
-    FILE *trace = NULL, *can_log = NULL;
-    if (o->trace != NULL && (trace = open_out(o->trace)) == NULL)
-        return HS_EXIT_USAGE;
+    hs_out_t trace_out, can_log;
+    memset(&trace_out, 0, sizeof trace_out);
+    FILE *trace = NULL;
     int rc = HS_EXIT_OK;
     if (setup_motion(o, &m, &can_log) != 0) {
         rc = HS_EXIT_USAGE;
         goto done;
+    }
+    /* outputs only once the start-up succeeded */
+    if (o->trace != NULL) {
+        if (hs_out_open(&trace_out, o->trace) != RB_OK) {
+            rc = HS_EXIT_USAGE;
+            goto done;
+        }
+        trace = trace_out.f;
     }
     hs_world_init(w, sc);
     if (trace != NULL) {
@@ -430,13 +501,13 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         fprintf(trace, ",status,clearance,target_gap");
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",%s", hs_kb_behaviour_names[i]);
-        fprintf(trace, "\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
+        fprintf(trace, ",canopen\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
         for (int i = 0; i < RB_KB_N_OUTPUTS + RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",0");
         fprintf(trace, ",start,%.3f,%.3f", w->min_clearance, w->target_gap);
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",0");
-        fprintf(trace, "\n");
+        fprintf(trace, ",RUN\n");
     }
     hs_outcome_t outcome = HS_RUNNING;
     uint32_t loops = 0, n_bad = 0;
@@ -457,10 +528,9 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                 if (o->env_out != NULL) {
                     char path[4096];
                     (void)snprintf(path, sizeof path, "%s/env-%06u.xml", o->env_out, (unsigned)loop);
-                    FILE *f = open_out(path);
-                    if (f != NULL) {
-                        (void)fwrite(g_xml, 1, len, f);
-                        fclose(f);
+                    if (hs_write_file(path, g_xml, len) != RB_OK) {
+                        rc = HS_EXIT_USAGE; /* the message is printed; the run ends here */
+                        break;
                     }
                 }
                 if (o->via_xml) {
@@ -491,6 +561,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         tm.cur[TM_LISTS] += t2 - t1;
         tm.cur[TM_INFER] += t3 - t2;
         /* 4. kinematics + CAN, while the world moves */
+        if (valid)
+            (void)hs_motion_snapshot(&m, &g_snap);
         (void)hs_motion_command(&m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
                                 out.value[RB_KB_ROLE_ROTATION], valid);
         tm.cur[TM_KINCAN] += now_ns() - t3;
@@ -507,7 +579,15 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         }
         tm_close_step(&tm);
         loops = loop + 1u;
-        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, m.wheel_cmd, g_node_ids };
+        /* every report shows what the bus carried at the end of the loop */
+        hs_sent_t sent;
+        hs_sent_read(&m, &sent);
+        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, sent.wheel, g_node_ids, sent.master };
+        if (sent.stopped) {
+            so.engine = RB_ERR_FAULT;
+            if (so.reason == NULL)
+                so.reason = sent.reason;
+        }
         if (write_step(o, &so) != RB_OK) {
             rc = HS_EXIT_USAGE;
             break;
@@ -517,17 +597,21 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
                 fprintf(trace, ",%.4f", (double)out.value[i] / 16.0);
             for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
-                fprintf(trace, ",%d", (int)m.wheel_cmd[i]);
+                fprintf(trace, ",%d", (int)sent.wheel[i]);
             fprintf(trace, ",%s,%.3f,%.3f", hs_output_status(so.engine), w->min_clearance, w->target_gap);
             for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
                 fprintf(trace, ",%.6f", (double)out.activation[i] / 32768.0);
-            fprintf(trace, "\n");
+            fprintf(trace, ",%s\n", sent.stopped ? "STOP" : "RUN");
         }
     }
     if (outcome == HS_RUNNING)
         outcome = HS_TIMEOUT;
+    hs_sent_t end;
+    hs_sent_read(&m, &end);
     if (rc == HS_EXIT_OK)
         rc = outcome == HS_REACHED ? HS_EXIT_OK : outcome == HS_COLLISION ? HS_EXIT_COLLISION : HS_EXIT_TIMEOUT;
+    if (hs_sent_report_stop(&end) && rc == HS_EXIT_TIMEOUT)
+        rc = HS_EXIT_STOPPED; /* it did not run out of time: the master stopped it */
     char master[96];
     hs_motion_describe(&m, master, sizeof master);
     const char *hit = w->hit >= 0 ? sc->obj[w->hit].name : NULL;
@@ -550,10 +634,11 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         tm_print(f, &tm, "snapshot building");
     }
     if (o->result != NULL) {
-        FILE *f = open_out(o->result);
-        if (f == NULL) {
+        hs_out_t res;
+        if (hs_out_open(&res, o->result) != RB_OK) {
             rc = HS_EXIT_USAGE;
         } else {
+            FILE *f = res.f;
             fprintf(f, "{\n  \"scenario\": ");
             json_string(f, sc->name);
             fprintf(f, ",\n  \"kb\": ");
@@ -578,18 +663,28 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, "  \"safe_stops\": %u,\n  \"startup_ms\": %u,\n  \"master\": ", (unsigned)n_bad,
                     (unsigned)m.startup_ms);
             json_string(f, master);
-            fprintf(f, ",\n");
+            fprintf(f, ",\n  \"stopped\": %s,\n  \"stop_reason\": ", end.stopped ? "true" : "false");
+            if (end.stopped)
+                json_string(f, end.reason);
+            else
+                fprintf(f, "null");
+            fprintf(f, ",\n  \"wheels_sent\": [");
+            for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
+                fprintf(f, "%s%d", i ? ", " : "", (int)end.wheel[i]);
+            fprintf(f, "],\n");
             tm_json(f, &tm);
             fprintf(f, "\n}\n");
-            if (fclose(f) != 0)
+            if (hs_out_commit(&res) != RB_OK)
                 rc = HS_EXIT_USAGE;
         }
     }
+    if (o->out != NULL && strcmp(o->out, "-") == 0 && hs_flush_stream(stdout, "stdout") != RB_OK)
+        rc = HS_EXIT_USAGE;
+    if (hs_out_commit(&trace_out) != RB_OK || hs_out_commit(&can_log) != RB_OK)
+        rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
-    if (trace != NULL && fclose(trace) != 0)
-        rc = HS_EXIT_USAGE;
-    if (can_log != NULL && fclose(can_log) != 0)
-        rc = HS_EXIT_USAGE;
+    hs_out_abort(&trace_out); /* only after a failure: the commits above cleared them */
+    hs_out_abort(&can_log);
     return rc;
 }

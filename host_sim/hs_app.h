@@ -38,6 +38,7 @@ typedef struct {
 #define HS_EXIT_INPUT 2       /* bad input (some step took the safe stop) */
 #define HS_EXIT_COLLISION 3
 #define HS_EXIT_TIMEOUT 4
+#define HS_EXIT_STOPPED 5     /* the CANopen master ended in a latched stop (ENV_STALE, PDO timeout, ...) */
 
 int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs);
 int hs_run(const hs_opts_t *o, const char *scenario);

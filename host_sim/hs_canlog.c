@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "hs_diag.h"
+#include "hs_files.h"
 
 static const char k_hex[] = "0123456789ABCDEF";
 
@@ -366,11 +367,9 @@ rb_status_t hs_canlog_reader_open(hs_canlog_reader_t *r, const char *path,
     if (r == NULL || path == NULL || now_us == NULL || port == NULL)
         return RB_ERR_NULL;
     memset(r, 0, sizeof *r);
-    r->f = fopen(path, "r");
-    if (r->f == NULL) {
-        hs_diag_error(path, 0, "cannot open: %s", strerror(errno));
+    r->f = hs_open_input(path); /* a device or FIFO (/dev/zero) would never end */
+    if (r->f == NULL)
         return RB_ERR_IO;
-    }
     r->path = path;
     r->now_us = now_us;
     port->ctx = r;

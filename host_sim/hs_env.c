@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "hs_diag.h"
+#include "hs_files.h"
 #include "rb_config.h"
 #include "rb_fixed.h"
 
@@ -576,11 +577,9 @@ rb_status_t hs_env_read_file(const char *path, const hs_classes_t *classes,
     reader_t *r = &g_reader;
     if (path == NULL || classes == NULL)
         return RB_ERR_NULL;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) {
-        hs_diag_error(path, 0, "cannot open: %s", strerror(errno));
+    FILE *f = hs_open_input(path); /* a device or FIFO (/dev/zero) would never end */
+    if (f == NULL)
         return RB_ERR_IO;
-    }
     init_reader(r, path, classes, cb, ctx);
     if (make_parser(r) == NULL) {
         fclose(f);

@@ -130,6 +130,8 @@ rb_status_t hs_motion_init(hs_motion_t *m, const rb_robot_t *robot, const hs_mot
         m->port = m->inner_port;
     }
     st = rb_ramp_init(&m->ramp, robot);
+    if (st == RB_OK)
+        st = hs_envgate_init(&m->gate, robot->env_timeout_ms);
     if (st != RB_OK)
         return st;
     return rb_co_master_init(&m->master, robot, &m->port);
@@ -189,6 +191,7 @@ static int at_boundary(const hs_motion_t *m)
 
 static void period_work(hs_motion_t *m)
 {
+    uint32_t arrival_ms = 0;
     /* the operator's explicit fault reset (--fault-reset-at): nothing else
      * ever brings motion back after a fault */
     if (m->cfg.fault_reset_at_ms != 0u && !m->fault_reset_done && m->now_ms >= m->cfg.fault_reset_at_ms) {
@@ -201,15 +204,23 @@ static void period_work(hs_motion_t *m)
         rb_twist_t rest;
         memset(&rest, 0, sizeof rest);
         (void)rb_ramp_reset(&m->ramp, &rest);
-    } else {
+    } else if (m->env_fresh && hs_envgate_fresh(&m->gate, m->now_ms, &arrival_ms)) {
         rb_twist_t tw;
         uint8_t scaled = 0;
         (void)rb_ramp_step(&m->ramp, &m->target, m->now_ms, &tw);
         m->twist = tw;
         m->last_kin = rb_kin_wheels(m->robot, &tw, m->wheel_cmd, &scaled);
         (void)rb_co_master_set_velocity(&m->master, m->wheel_cmd);
-        if (m->env_fresh)
-            (void)rb_co_master_env_fresh(&m->master, m->now_ms);
+        /* as rb_app: freshness is the snapshot's arrival, not this period's */
+        (void)rb_co_master_env_fresh(&m->master, arrival_ms);
+    } else {
+        /* as rb_app's control step without a fresh, valid snapshot: wheels 0
+         * at once, the next start from rest, no env_fresh (the master latches
+         * ENV_STALE once the newest is older than env_timeout_ms) */
+        memset(&m->twist, 0, sizeof m->twist);
+        memset(m->wheel_cmd, 0, sizeof m->wheel_cmd);
+        (void)rb_ramp_reset(&m->ramp, &m->twist);
+        (void)rb_co_master_set_velocity(&m->master, m->wheel_cmd);
     }
     drives_tick(m);
     (void)rb_co_master_process(&m->master, m->now_ms);
@@ -272,6 +283,13 @@ rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_
     }
     m->last_kin = st;
     return st;
+}
+
+rb_status_t hs_motion_snapshot(hs_motion_t *m, const rb_snapshot_t *snap)
+{
+    if (m == NULL || snap == NULL)
+        return RB_ERR_NULL;
+    return hs_envgate_arrive(&m->gate, snap, m->now_ms);
 }
 
 uint32_t hs_motion_chunk_ms(const hs_motion_t *m, uint32_t max_ms)

@@ -18,6 +18,7 @@
 #include <stdio.h>
 
 #include "hs_canlog.h"
+#include "hs_envgate.h"
 #include "hs_socketcan.h"
 #include "hs_world.h"
 #include "rb_co_master.h"
@@ -64,6 +65,7 @@ typedef struct {
     rb_twist_t twist;        /* ramped twist at the last period */
     int32_t wheel_cmd[RB_ROBOT_N_WHEELS];
     uint8_t env_fresh;       /* current step came from a valid snapshot */
+    hs_envgate_t gate;       /* arrival of the newest snapshot, as the board sees it */
     uint8_t scaled;          /* last rb_kin_limit scaled the command */
     rb_status_t last_kin;
     uint32_t startup_ms;
@@ -85,6 +87,11 @@ rb_status_t hs_motion_startup(hs_motion_t *m, uint32_t limit_ms);
 /* New crisp command (Q4 speed, phy, jog) for the next step. valid = 0:
  * the step is a safe stop (the command must then be the KB defaults). */
 rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_t jog, int valid);
+
+/* The snapshot behind the current command arrives now (m->now_ms): from
+ * here on it is fresh for robot->env_timeout_ms, as on the board (rb_app).
+ * Call it for valid snapshots only, before or after hs_motion_command. */
+rb_status_t hs_motion_snapshot(hs_motion_t *m, const rb_snapshot_t *snap);
 
 /* Milliseconds until the next period boundary, at most max_ms (>= 1). */
 uint32_t hs_motion_chunk_ms(const hs_motion_t *m, uint32_t max_ms);

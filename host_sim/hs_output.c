@@ -29,6 +29,8 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
             bad |= fprintf(f, "  <default output=\"%s\"/>\n", hs_kb_out_names[i]) < 0;
     if (s->reason != NULL)
         bad |= fprintf(f, "  <reason>%s</reason>\n", s->reason) < 0;
+    if (s->master != NULL)
+        bad |= fprintf(f, "  <master>%s</master>\n", s->master) < 0;
     bad |= fprintf(f, "  <wheels>") < 0;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++) {
         if (s->node_id != NULL)

@@ -10,7 +10,9 @@
  *     <status>ok|defaulted|stop</status>
  *     <default output="jog"/>                    (outputs that took their default)
  *     <reason>input error</reason>               (status stop only)
+ *     <master>RUN</master>                       (CANopen master; STOP (fault ...) once latched)
  *     <wheels><wheel index="0" node="1">123</wheel>...</wheels>
+ *                       (the target velocities the master last sent, not the engine's wish)
  *     <behaviour name="reach_target" activation="0.812500" active="true"/>
  *     <rules_evaluated>48</rules_evaluated>
  *   </output>
@@ -30,6 +32,7 @@ typedef struct {
     const rb_output_t *out;
     const int32_t *wheel;       /* RB_ROBOT_N_WHEELS drive units */
     const uint8_t *node_id;     /* RB_ROBOT_N_WHEELS, may be NULL */
+    const char *master;         /* CANopen master state ("RUN", "STOP (fault ...)"), may be NULL */
 } hs_step_out_t;
 
 rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s);

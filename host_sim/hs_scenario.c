@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "hs_diag.h"
+#include "hs_files.h"
 
 #define SC_TEXT_MAX 64
 #define SC_COORD_MAX 1.0e6     /* |x|, |y| [mm]: a 2 km square */
@@ -506,11 +507,9 @@ rb_status_t hs_scenario_load(const char *path, const hs_classes_t *classes, hs_s
     r->classes = classes;
     r->sc = sc;
     r->cur_obj = -1;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) {
-        hs_diag_error(path, 0, "cannot open: %s", strerror(errno));
+    FILE *f = hs_open_input(path); /* a device or FIFO (/dev/zero) would never end */
+    if (f == NULL)
         return RB_ERR_IO;
-    }
     r->xp = XML_ParserCreate(NULL);
     if (r->xp == NULL) {
         fclose(f);
