@@ -144,8 +144,13 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
         hs_diag_error("robutt-sim", 0, "cannot set up the motion chain (robot table or CAN port)");
         return -1;
     }
-    if (hs_motion_startup(m, STARTUP_LIMIT_MS) != RB_OK)
+    if (hs_motion_startup(m, STARTUP_LIMIT_MS) != RB_OK) {
+        /* the bus was up and the master sent frames: the CAN log is the
+         * record of the failed start-up, so it is kept (a set-up failure
+         * above leaves no file) */
+        (void)hs_out_commit(can_log);
         return -1;
+    }
     return 0;
 }
 

@@ -293,29 +293,66 @@ rb_status_t hs_canlog_writer_init(hs_canlog_writer_t *w, FILE *f, const char *if
 
 #define HS_CANLOG_MAX_SKIP 1000000u /* lines scanned per call at most */
 
+/* One line of the log without its '\n' (and '\r'), at most
+ * HS_CANLOG_IN_MAX characters kept. Returns 0 at the end of the file with
+ * nothing read. *too_long: the line had more characters (the rest is read
+ * and dropped, so the next call starts on the next line); *nul: it holds a
+ * NUL byte. Bounded by the file's size (the reader only opens regular files). */
+static int read_line(FILE *f, char *buf, size_t *len, int *too_long, int *nul)
+{
+    size_t n = 0;
+    int c, any = 0;
+    *too_long = 0;
+    *nul = 0;
+    while ((c = fgetc(f)) != EOF) {
+        any = 1;
+        if (c == '\n')
+            break;
+        if (c == '\0')
+            *nul = 1;
+        if (n < HS_CANLOG_IN_MAX)
+            buf[n++] = (char)c;
+        else
+            *too_long = 1;
+    }
+    if (n > 0u && buf[n - 1u] == '\r' && !*too_long)
+        n--;
+    buf[n] = '\0';
+    *len = n;
+    return any;
+}
+
 /* Load the next good frame into r->next. */
 static void reader_fill(hs_canlog_reader_t *r)
 {
-    char line[512];
+    static char line[HS_CANLOG_IN_MAX + 1u];
     for (uint32_t guard = 0; !r->have_next && !r->at_end && guard < HS_CANLOG_MAX_SKIP; guard++) {
-        if (fgets(line, sizeof line, r->f) == NULL) {
+        size_t len = 0;
+        int too_long = 0, nul = 0;
+        if (!read_line(r->f, line, &len, &too_long, &nul)) {
+            if (ferror(r->f)) {
+                hs_diag_error(r->path, r->line + 1u, "read error");
+                r->n_errors++;
+            }
             r->at_end = 1;
             return;
         }
         r->line++;
-        size_t len = strlen(line);
-        if (len == sizeof line - 1u && line[len - 1] != '\n') {
-            hs_diag_error(r->path, r->line, "line is too long");
+        if (too_long) {
+            hs_diag_error(r->path, r->line, "line is too long (more than %u characters)",
+                          (unsigned)HS_CANLOG_IN_MAX);
             r->n_errors++;
-            int c;
-            for (uint32_t g2 = 0; g2 < 1000000u && (c = fgetc(r->f)) != EOF && c != '\n'; g2++)
-                ;
+            continue;
+        }
+        if (nul) {
+            hs_diag_error(r->path, r->line, "line holds a NUL byte (not a text log)");
+            r->n_errors++;
             continue;
         }
         const char *s = line;
         while (*s == ' ' || *s == '\t')
             s++;
-        if (*s == '\n' || *s == '\0' || *s == '\r' || *s == '#')
+        if (*s == '\0' || *s == '#')
             continue; /* blank lines and comments */
         const char *why = NULL;
         if (hs_canlog_parse(line, &r->next, &why) != 0) {

@@ -24,6 +24,8 @@
 
 #define HS_CANLOG_IFACE_MAX 16
 #define HS_CANLOG_LINE_MAX 128
+/* Longest line the reader takes, without its newline (docs/errors.md). */
+#define HS_CANLOG_IN_MAX 511u
 #define HS_CAN_ERR_FLAG 0x20000000u /* Linux CAN_ERR_FLAG */
 
 typedef struct {

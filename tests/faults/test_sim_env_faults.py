@@ -84,8 +84,16 @@ def test_non_finite_and_absurd_values_stop_the_robot(sim, tmp_path):
             assert status == "stop" and "<reason>input error</reason>" in text
             assert re.findall(r"<wheel [^>]*>(-?\d+)</wheel>", text) == ["0", "0", "0"]
             assert "<speed>0.0000</speed>" in text
+        elif i < 2:
+            assert status == "ok" and "<master>RUN</master>" in text
         else:
-            assert status == "ok"
+            # the good snapshots after the latched ENV_STALE: the report shows
+            # what the bus carries (quick stop, velocity 0), not the engine's wish
+            # (issue 21: it printed <status>ok</status> with the wheels turning)
+            assert status == "stop", text
+            assert re.search(r"<reason>CANopen stop at \d+ ms: environment stale</reason>", text), text
+            assert "<master>STOP (fault 13 " in text
+            assert re.findall(r"<wheel [^>]*>(-?\d+)</wheel>", text) == ["0", "0", "0"]
     m = re.search(r"start-up (\d+) ms", r.stdout)
     assert m, r.stdout
     startup = int(m.group(1))

@@ -90,7 +90,7 @@ def test_strict_stops_at_the_first_bad_snapshot(sim):
     out = run([sim, "replay", rec, "--out", "-", "--quiet", "--strict"])
     assert out.returncode == 2
     assert len(parse_outputs(out.stdout)) == 2
-    assert "--strict: stopped at step 2" in out.stderr
+    assert "--strict: stopped at the bad step 1" in out.stderr  # step 1 is the bad one (issue 21)
 
 
 def test_every_corpus_file_gives_one_message_and_no_crash(sim):
