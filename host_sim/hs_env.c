@@ -8,6 +8,7 @@
 #include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
+#include <float.h>
 #include <expat.h>
 #include <math.h>
 #include <stdio.h>
@@ -16,6 +17,7 @@
 
 #include "hs_diag.h"
 #include "hs_files.h"
+#include "hs_xmlraw.h"
 #include "rb_config.h"
 #include "rb_fixed.h"
 
@@ -59,6 +61,7 @@ typedef struct {
     char text[FIELD_TEXT_MAX + 1];
     size_t text_len;
     int text_overflow;
+    int text_ref;          /* the value was written with a character or entity reference */
     hs_env_t env;
 } reader_t;
 
@@ -161,6 +164,8 @@ int hs_parse_decimal(const char *text, double *out, const char **why)
     (void)end;
     errno = 0;
     double v = strtod(start, NULL);
+    if (errno == ERANGE && isfinite(v) && fabs(v) <= DBL_MIN)
+        errno = 0; /* underflow (1e-400): a tiny finite number, rounded to 0 or a subnormal */
     if (!isfinite(v) || errno == ERANGE) {
         *why = "is not a finite number";
         return -1;
@@ -214,6 +219,9 @@ static int no_attributes(reader_t *r, const char *el, const char **attr)
 static void start_object(reader_t *r, const char **attr)
 {
     begin_snapshot(r, cur_line(r));
+    if (attr[0] != NULL && hs_xml_raw_has_ref(r->xp))
+        fail(r, cur_line(r), "<%s>: attribute values are written out, not with character or entity references%s",
+             "object", "");
     for (size_t i = 0; attr[i] != NULL; i += 2) {
         if (strcmp(attr[i], "t") == 0) {
             double t;
@@ -312,6 +320,7 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **attr
         r->field_line = cur_line(r);
         r->text_len = 0;
         r->text_overflow = 0;
+        r->text_ref = 0;
         r->level = L_FIELD;
         return;
     }
@@ -333,6 +342,11 @@ static void end_field(reader_t *r)
     r->level = L_CLASS;
     if (r->text_overflow) {
         fail(r, r->field_line, "<%s> value is longer than %s characters", el, "64");
+        return;
+    }
+    if (r->text_ref && r->field != F_NAME) {
+        fail(r, r->field_line, "<%s>: a number is written in digits, not with character or entity references%s",
+             el, "");
         return;
     }
     if (r->field == F_NAME) {
@@ -464,6 +478,8 @@ static void XMLCALL on_text(void *ud, const XML_Char *s, int len)
         return;
     if (r->level == L_FIELD) {
         size_t n = (size_t)len;
+        if (hs_xml_raw_has_ref(r->xp))
+            r->text_ref = 1;
         if (r->text_len + n > FIELD_TEXT_MAX) {
             r->text_overflow = 1;
             n = FIELD_TEXT_MAX - r->text_len;

@@ -13,6 +13,7 @@
 
 #include "hs_diag.h"
 #include "hs_files.h"
+#include "hs_xmlraw.h"
 
 #define SC_TEXT_MAX 64
 #define SC_COORD_MAX 1.0e6     /* |x|, |y| [mm]: a 2 km square */
@@ -21,7 +22,8 @@
 #define SC_T_MAX 1.0e5         /* waypoint time [s] */
 #define SC_FILE_MAX (16u * 1024u * 1024u)
 
-typedef enum { S_TOP = 0, S_SCENARIO, S_OBJECT, S_TEXT, S_DONE } slevel_t;
+/* S_LEAF: inside <robot> or <waypoint>, which hold nothing */
+typedef enum { S_TOP = 0, S_SCENARIO, S_OBJECT, S_TEXT, S_LEAF, S_DONE } slevel_t;
 
 enum { T_TIME_SLICE = 0, T_TIMEOUT, T_REACH, T_DESCRIPTION, T_COUNT };
 static const char *const k_text_el[T_COUNT] = { "time_slice", "timeout_loops", "reach_distance", "description" };
@@ -45,6 +47,11 @@ typedef struct {
     uint8_t wp_bad;
     uint32_t root_line;
     uint8_t bad_root;
+    uint8_t too_many;         /* "too many objects" reported */
+    uint8_t text_ref;         /* the text value used a character or entity reference */
+    const char *leaf_el;      /* S_LEAF: "robot" or "waypoint" */
+    slevel_t leaf_back;       /* level to return to after it */
+    uint8_t named[HS_MAX_OBJECTS]; /* the object's name was given (not a default) */
 } sreader_t;
 
 static uint32_t line_of(const sreader_t *r)
@@ -176,10 +183,17 @@ static void start_object(sreader_t *r, const char *el, int cls, const char **att
     hs_scenario_t *sc = r->sc;
     r->level = S_OBJECT;
     r->wp_bad = 0;
+    int is_target = strcmp(el, "target") == 0;
     if (sc->n_obj >= r->classes->max_objects || sc->n_obj >= HS_MAX_OBJECTS) {
-        if (sc->n_obj == r->classes->max_objects || sc->n_obj == HS_MAX_OBJECTS)
+        if (!r->too_many)
             ERR(r, line_of(r), "too many objects: the knowledge base takes at most %u per snapshot",
                 (unsigned)r->classes->max_objects);
+        r->too_many = 1;
+        if (is_target) { /* not stored, but counted: no false "has no <target>" */
+            r->n_targets++;
+            if (r->n_targets == 2u)
+                ERR(r, line_of(r), "a scenario has exactly one <target>; this is the second");
+        }
         r->cur_obj = -1;
         sc->n_obj = (uint16_t)(sc->n_obj + (sc->n_obj < UINT16_MAX ? 1 : 0));
         return;
@@ -190,7 +204,7 @@ static void start_object(sreader_t *r, const char *el, int cls, const char **att
     sc->n_obj++;
     o->cls = (uint8_t)cls;
     o->line = line_of(r);
-    o->is_target = strcmp(el, "target") == 0;
+    o->is_target = (uint8_t)is_target;
     if (o->is_target) {
         r->n_targets++;
         if (r->n_targets == 2u)
@@ -200,20 +214,23 @@ static void start_object(sreader_t *r, const char *el, int cls, const char **att
     }
     const char *name = NULL;
     check_attrs(r, el, attr, spec, sizeof spec / sizeof spec[0], &name);
+    r->named[r->cur_obj] = 0;
     if (name != NULL) {
-        if (!valid_name(name, HS_NAME_MAX))
+        if (!valid_name(name, HS_NAME_MAX)) {
             ERR(r, line_of(r), "<%s name=\"%s\">: a name is 1 to %d characters of A-Z a-z 0-9 _ - .", el, name,
                 HS_NAME_MAX - 1);
-        else
+        } else {
             (void)snprintf(o->name, sizeof o->name, "%s", name);
-    } else {
-        (void)snprintf(o->name, sizeof o->name, "%c%u", o->is_target ? 'T' : 'O', (unsigned)r->cur_obj);
-    }
-    for (int j = 0; j < r->cur_obj; j++)
-        if (strcmp(sc->obj[j].name, o->name) == 0) {
-            ERR(r, line_of(r), "duplicate object name '%s' (first on line %u)", o->name, (unsigned)sc->obj[j].line);
-            break;
+            r->named[r->cur_obj] = 1;
+            /* only given names can clash; defaults are chosen around them (default_names) */
+            for (int j = 0; j < r->cur_obj; j++)
+                if (r->named[j] && strcmp(sc->obj[j].name, o->name) == 0) {
+                    ERR(r, line_of(r), "duplicate object name '%s' (first on line %u)", o->name,
+                        (unsigned)sc->obj[j].line);
+                    break;
+                }
         }
+    }
     o->x = spec[1].value;
     o->y = spec[2].value;
     o->radius = spec[3].value;
@@ -272,6 +289,8 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
         r->skip++;
         return;
     }
+    if (attr[0] != NULL && hs_xml_raw_has_ref(r->xp))
+        ERR(r, line_of(r), "<%s>: attribute values are written out, not with character or entity references", el);
     switch (r->level) {
     case S_TOP: {
         r->root_line = line_of(r);
@@ -298,7 +317,9 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
     case S_SCENARIO: {
         if (strcmp(el, "robot") == 0) {
             start_robot(r, attr);
-            r->skip = 1; /* no children */
+            r->leaf_el = "robot";
+            r->leaf_back = S_SCENARIO;
+            r->level = S_LEAF;
             return;
         }
         for (int k = 0; k < T_COUNT; k++) {
@@ -312,6 +333,7 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
                 r->text_line = line_of(r);
                 r->text_len = 0;
                 r->text_overflow = 0;
+                r->text_ref = 0;
                 r->level = S_TEXT;
                 return;
             }
@@ -338,9 +360,16 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
     case S_OBJECT:
         if (strcmp(el, "waypoint") == 0) {
             start_waypoint(r, attr);
-        } else {
-            ERR(r, line_of(r), "unknown element <%s> in an object (expected <waypoint>)", el);
+            r->leaf_el = "waypoint";
+            r->leaf_back = S_OBJECT;
+            r->level = S_LEAF;
+            return;
         }
+        ERR(r, line_of(r), "unknown element <%s> in an object (expected <waypoint>)", el);
+        r->skip = 1;
+        return;
+    case S_LEAF:
+        ERR(r, line_of(r), "unknown element <%s> in <%s> (it holds nothing)", el, r->leaf_el);
         r->skip = 1;
         return;
     case S_TEXT:
@@ -362,6 +391,10 @@ static void end_text(sreader_t *r)
         return; /* free text, only for people */
     if (r->text_overflow) {
         ERR(r, r->text_line, "<%s> value is longer than %d characters", el, SC_TEXT_MAX);
+        return;
+    }
+    if (r->text_ref) {
+        ERR(r, r->text_line, "<%s>: a number is written in digits, not with character or entity references", el);
         return;
     }
     double v;
@@ -415,6 +448,9 @@ static void XMLCALL s_end(void *ud, const XML_Char *el)
     case S_TEXT:
         end_text(r);
         return;
+    case S_LEAF:
+        r->level = r->leaf_back;
+        return;
     case S_OBJECT:
         if (r->cur_obj >= 0) {
             hs_sc_obj_t *o = &r->sc->obj[r->cur_obj];
@@ -438,6 +474,8 @@ static void XMLCALL s_text(void *ud, const XML_Char *s, int len)
         return;
     if (r->level == S_TEXT) {
         size_t n = (size_t)len;
+        if (hs_xml_raw_has_ref(r->xp))
+            r->text_ref = 1;
         if (r->text_len + n > SC_TEXT_MAX) {
             r->text_overflow = 1;
             n = SC_TEXT_MAX - r->text_len;
@@ -448,7 +486,8 @@ static void XMLCALL s_text(void *ud, const XML_Char *s, int len)
     }
     for (int i = 0; i < len; i++) {
         if (s[i] != ' ' && s[i] != '\t' && s[i] != '\n' && s[i] != '\r') {
-            ERR(r, line_of(r), "unexpected text in <%s>", r->level == S_OBJECT ? "object" : "scenario");
+            ERR(r, line_of(r), "unexpected text in <%s>",
+                r->level == S_LEAF ? r->leaf_el : r->level == S_OBJECT ? "object" : "scenario");
             return;
         }
     }
@@ -464,6 +503,29 @@ static void XMLCALL s_doctype(void *ud, const XML_Char *name, const XML_Char *sy
     (void)has_internal;
     ERR(r, line_of(r), "DOCTYPE is not allowed: scenario files never use DTDs or entities");
     XML_StopParser(r->xp, XML_FALSE);
+}
+
+/* Objects without a name get T<i> / O<i> (i = their index), or, when a given
+ * name already holds that, the first free O<i>.<k>: a default never clashes. */
+static void default_names(sreader_t *r, uint16_t n)
+{
+    hs_scenario_t *sc = r->sc;
+    for (uint16_t i = 0; i < n; i++) {
+        hs_sc_obj_t *o = &sc->obj[i];
+        if (r->named[i])
+            continue;
+        for (unsigned k = 0; k <= HS_MAX_OBJECTS; k++) { /* at most n names can be in the way */
+            if (k == 0u)
+                (void)snprintf(o->name, sizeof o->name, "%c%u", o->is_target ? 'T' : 'O', (unsigned)i);
+            else
+                (void)snprintf(o->name, sizeof o->name, "%c%u.%u", o->is_target ? 'T' : 'O', (unsigned)i, k);
+            uint16_t j = 0;
+            while (j < n && (j == i || (!r->named[j] && j > i) || strcmp(sc->obj[j].name, o->name) != 0))
+                j++;
+            if (j == n)
+                break;
+        }
+    }
 }
 
 /* Checks that need the whole file. */
@@ -482,6 +544,7 @@ static void final_checks(sreader_t *r)
     /* objects past the KB's limit were counted but never stored */
     uint16_t cap = r->classes->max_objects < HS_MAX_OBJECTS ? r->classes->max_objects : HS_MAX_OBJECTS;
     uint16_t n = sc->n_obj < cap ? sc->n_obj : cap;
+    default_names(r, n);
     for (uint16_t i = 0; i < n; i++) {
         const hs_sc_obj_t *o = &sc->obj[i];
         double d = hypot(o->x - sc->robot_x, o->y - sc->robot_y);

@@ -25,8 +25,8 @@ FZ_HARNESSES := env scenario canlog envlink engine master
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
-FZ_SRC_env := host_sim/hs_env.c host_sim/hs_diag.c host_sim/hs_files.c
-FZ_SRC_scenario := host_sim/hs_scenario.c host_sim/hs_env.c host_sim/hs_diag.c host_sim/hs_files.c
+FZ_SRC_env := host_sim/hs_env.c host_sim/hs_diag.c host_sim/hs_files.c host_sim/hs_xmlraw.c
+FZ_SRC_scenario := host_sim/hs_scenario.c host_sim/hs_env.c host_sim/hs_diag.c host_sim/hs_files.c host_sim/hs_xmlraw.c
 FZ_SRC_canlog := host_sim/hs_canlog.c host_sim/hs_diag.c host_sim/hs_files.c
 FZ_SRC_envlink := firmware/src/rb_envlink.c
 FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src/rb_program.c \

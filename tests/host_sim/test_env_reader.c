@@ -111,6 +111,8 @@ static const bad_case_t k_bad[] = {
     { "absurd_heading.xml", "absurd_heading.xml:5: error: <heading>: 721 is out of range [-720, 720] deg" },
     { "attribute_on_class.xml", "attribute_on_class.xml:3: error: <target> takes no attribute 'id'" },
     { "bad_t.xml", "bad_t.xml:3: error: <object> attribute t='soon' is not a number" },
+    { "char_ref.xml", "char_ref.xml:3: error: <distance>: a number is written in digits, not with character or entity references" },
+    { "char_ref_t.xml", "char_ref_t.xml:3: error: <object>: attribute values are written out, not with character or entity references" },
     { "doctype.xml", "doctype.xml:2: error: DOCTYPE is not allowed: environment files never use DTDs or entities" },
     { "duplicate_field.xml", "duplicate_field.xml:5: error: duplicate <distance> in <target>" },
     { "empty_file.xml", "empty_file.xml:1: error: malformed XML: no element found" },
@@ -171,6 +173,11 @@ static void decimal_parser_is_strict(void **state)
     assert_true(v == 1000.0);
     assert_int_equal(hs_parse_decimal("5.", &v, &why), 0);
     assert_true(v == 5.0);
+    /* issue 21: an underflow is a tiny finite number, not "not a finite number" */
+    assert_int_equal(hs_parse_decimal("1e-400", &v, &why), 0);
+    assert_true(v == 0.0);
+    assert_int_equal(hs_parse_decimal("-2.5e-320", &v, &why), 0);
+    assert_true(v < 0.0 && v > -1e-300);
     static const char *const bad[] = { "", ".", "+", "1e", "1.2.3", "1,5", "0x1p3", "infinity", "12abc", "- 1" };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
         assert_int_equal(hs_parse_decimal(bad[i], &v, &why), -1);

@@ -3,11 +3,13 @@
  * object motion (constant velocity, waypoints) at hand-computed times, and
  * the bad-input corpus with every exact message (ASan + UBSan).
  */
+#define _POSIX_C_SOURCE 200809L
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -95,6 +97,13 @@ static const bad_t k_bad[] = {
     { "unknown_element.xml", 1, "unknown_element.xml:5: error: unknown element <wall> in <scenario> (expected <robot>, <target>, <obstacle>, <time_slice>, <timeout_loops>, <reach_distance>, <description>)" },
     { "velocity_and_waypoints.xml", 1, "velocity_and_waypoints.xml:6: error: <obstacle O1> has vx/vy: give either a velocity or waypoints, not both" },
     { "waypoint_order.xml", 1, "waypoint_order.xml:7: error: waypoint t=\"1\" must be later than 2 s" },
+    /* issue 21: text and elements inside the elements that hold nothing, references in numbers */
+    { "text_in_robot.xml", 1, "text_in_robot.xml:3: error: unexpected text in <robot>" },
+    { "element_in_robot.xml", 1, "element_in_robot.xml:3: error: unknown element <wheel> in <robot> (it holds nothing)" },
+    { "text_in_waypoint.xml", 1, "text_in_waypoint.xml:6: error: unexpected text in <waypoint>" },
+    { "element_in_waypoint.xml", 1, "element_in_waypoint.xml:6: error: unknown element <speed> in <waypoint> (it holds nothing)" },
+    { "char_ref_text.xml", 1, "char_ref_text.xml:5: error: <timeout_loops>: a number is written in digits, not with character or entity references" },
+    { "char_ref_attr.xml", 1, "char_ref_attr.xml:4: error: <target>: attribute values are written out, not with character or entity references" },
     { "wrong_root.xml", 1, "wrong_root.xml:2: error: unknown root element <object> (expected <scenario>)" },
 };
 
@@ -114,6 +123,62 @@ static void bad_scenarios_report_every_error_exactly(void **state)
     }
 }
 
+/* Load text written to a temporary file (cases too big, or good ones, that
+ * do not belong in the bad-input corpus). */
+static rb_status_t load_text(const char *text)
+{
+    char path[] = "/tmp/test_scenario_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    g_msgs[0] = '\0';
+    hs_diag_reset();
+    hs_diag_capture(g_msgs, sizeof g_msgs);
+    rb_status_t st = hs_scenario_load(path, &k_classes, &g_sc);
+    hs_diag_capture(NULL, 0);
+    remove(path);
+    return st;
+}
+
+/* issue 21: 300 objects gave "too many objects" twice (at the KB's limit and
+ * at the reader's 256) and a false "has no <target>" (the target came after
+ * the limit) */
+static void too_many_objects_is_one_error(void **state)
+{
+    (void)state;
+    static char text[40000];
+    size_t n = (size_t)snprintf(text, sizeof text, "<scenario name=\"many\">\n<robot x=\"0\" y=\"0\" radius=\"100\"/>\n");
+    for (int i = 0; i < 300; i++)
+        n += (size_t)snprintf(text + n, sizeof text - n, "<obstacle x=\"%d\" y=\"0\" radius=\"10\"/>\n", 1000 + 300 * i);
+    (void)snprintf(text + n, sizeof text - n, "<target x=\"0\" y=\"5000\" radius=\"5\"/>\n</scenario>\n");
+    assert_int_equal(load_text(text), RB_ERR_ARG);
+    assert_int_equal(hs_diag_count(), 1);
+    assert_non_null(strstr(g_msgs, ":7: error: too many objects: the knowledge base takes at most 4 per snapshot"));
+}
+
+/* issue 21: an unnamed object's default name (O2) clashed with a given one;
+ * 1e-400 (an underflow) was "not a finite number" */
+static void default_names_never_clash(void **state)
+{
+    (void)state;
+    assert_int_equal(load_text("<scenario name=\"x\">\n<robot x=\"0\" y=\"0\" radius=\"250\"/>\n"
+                               "<target x=\"0\" y=\"999\" radius=\"5\"/>\n"
+                               "<obstacle name=\"O2\" x=\"900\" y=\"900\" radius=\"20\"/>\n"
+                               "<obstacle x=\"-900\" y=\"900\" radius=\"1e-400\"/>\n"
+                               "<obstacle name=\"O2.1\" x=\"-900\" y=\"1900\" radius=\"2\"/>\n</scenario>\n"),
+                     RB_OK);
+    assert_int_equal(hs_diag_count(), 0);
+    assert_int_equal(g_sc.n_obj, 4);
+    assert_string_equal(g_sc.obj[0].name, "T0");
+    assert_string_equal(g_sc.obj[1].name, "O2");
+    assert_string_equal(g_sc.obj[2].name, "O2.2"); /* O2 and O2.1 are given names */
+    assert_string_equal(g_sc.obj[3].name, "O2.1");
+    assert_true(g_sc.obj[2].radius == 0.0);
+}
+
 static void missing_file_is_an_io_error(void **state)
 {
     (void)state;
@@ -130,6 +195,8 @@ int main(void)
         cmocka_unit_test(good_scenario_reads_every_field),
         cmocka_unit_test(bad_scenarios_report_every_error_exactly),
         cmocka_unit_test(missing_file_is_an_io_error),
+        cmocka_unit_test(too_many_objects_is_one_error),
+        cmocka_unit_test(default_names_never_clash),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

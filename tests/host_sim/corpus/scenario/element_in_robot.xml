@@ -1,0 +1,5 @@
+<?xml version="1.0"?>
+<scenario name="x">
+  <robot x="0" y="0" radius="250"><wheel/></robot>
+  <target name="T1" x="0" y="999" radius="5"/>
+</scenario>
