@@ -111,6 +111,7 @@ static const bad_case_t k_bad[] = {
     { "absurd_heading.xml", "absurd_heading.xml:5: error: <heading>: 721 is out of range [-720, 720] deg" },
     { "attribute_on_class.xml", "attribute_on_class.xml:3: error: <target> takes no attribute 'id'" },
     { "bad_t.xml", "bad_t.xml:3: error: <object> attribute t='soon' is not a number" },
+    { "empty_name.xml", "empty_name.xml:3: error: <name> is empty" },
     { "char_ref.xml", "char_ref.xml:3: error: <distance>: a number is written in digits, not with character or entity references" },
     { "char_ref_t.xml", "char_ref_t.xml:3: error: <object>: attribute values are written out, not with character or entity references" },
     { "doctype.xml", "doctype.xml:2: error: DOCTYPE is not allowed: environment files never use DTDs or entities" },
