@@ -35,6 +35,11 @@
 /* Simulated time a run or a replay may span (docs/host-sim.md, "Limits"). */
 #define HS_RUN_MAX_SIM_MS 3600000u
 
+static uint32_t max_sim_ms(const hs_opts_t *o)
+{
+    return o->max_sim_ms != 0u && o->max_sim_ms < HS_RUN_MAX_SIM_MS ? o->max_sim_ms : HS_RUN_MAX_SIM_MS;
+}
+
 /* ---- timing ------------------------------------------------------------ */
 
 enum { TM_PARSE = 0, TM_LISTS, TM_INFER, TM_KINCAN, TM_COUNT };
@@ -249,14 +254,15 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     r->tm.cur[TM_PARSE] += t1 - r->parse_start;
     /* time of this step: the recording's t, or step * period */
     uint64_t rel64 = env->has_t ? (uint64_t)llround(env->t * 1000.0) : (uint64_t)r->step * r->o->period_ms;
-    if (rel64 > HS_RUN_MAX_SIM_MS && st == RB_OK) {
+    uint32_t limit_ms = max_sim_ms(r->o);
+    if (rel64 > limit_ms && st == RB_OK) {
         /* every simulated ms costs a period of work and of CAN log: a replay
-         * spans at most HS_RUN_MAX_SIM_MS, so its run time stays bounded */
+         * spans at most limit_ms, so its run time stays bounded */
         hs_diag_error(r->input, env->line, "step %u at %.3f s is past the replay limit of %u s of simulated time",
-                      (unsigned)r->step, (double)rel64 / 1000.0, (unsigned)(HS_RUN_MAX_SIM_MS / 1000u));
+                      (unsigned)r->step, (double)rel64 / 1000.0, (unsigned)(limit_ms / 1000u));
         st = RB_ERR_RANGE;
     }
-    if (rel64 > HS_RUN_MAX_SIM_MS)
+    if (rel64 > limit_ms)
         rel64 = (uint64_t)(r->last_ms - r->t0_ms); /* the clock stays where it is */
     uint32_t rel_ms = (uint32_t)rel64;
     uint32_t at_ms = r->t0_ms + rel_ms;
@@ -463,13 +469,13 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (o->timeout_loops > 0u)
         sc->timeout_loops = o->timeout_loops;
     uint32_t slice_ms = (uint32_t)llround(sc->time_slice * 1000.0);
-    if ((double)sc->timeout_loops * (double)slice_ms > HS_RUN_MAX_SIM_MS) {
+    if ((double)sc->timeout_loops * (double)slice_ms > max_sim_ms(o)) {
         /* the run's cost is its simulated time (one control period at a
          * time): bounded so that every run ends within docs/host-sim.md's
          * stated worst case */
         hs_diag_error(scenario, 0, "%u loops of %u ms are %.0f s of simulated time, above the limit of %u s",
                       (unsigned)sc->timeout_loops, (unsigned)slice_ms,
-                      (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(HS_RUN_MAX_SIM_MS / 1000u));
+                      (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(max_sim_ms(o) / 1000u));
         return HS_EXIT_INPUT;
     }
     if (rb_engine_init(&eng, &rb_kb) != RB_OK) {

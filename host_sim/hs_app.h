@@ -21,6 +21,7 @@ typedef struct {
     uint8_t strict;
     uint8_t quiet;            /* no result table */
     uint32_t fault_reset_at_ms; /* 0: never; else the operator's fault reset at this time */
+    uint32_t max_sim_ms;      /* simulated time a run or replay may span; 0: 3600 s (tests lower it) */
     /* replay */
     uint32_t period_ms;       /* step spacing when a snapshot has no t */
     /* run */

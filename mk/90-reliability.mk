@@ -4,7 +4,7 @@
 # the figures and the catalogue.
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
-#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop)
 #   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
@@ -21,7 +21,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
 FUZZ_SECONDS ?= 60
 FUZZ_CI_SECONDS ?= 30
 FUZZ_JOBS ?= 1
-FZ_HARNESSES := env scenario canlog envlink engine master
+FZ_HARNESSES := env scenario canlog envlink engine master closedloop
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
@@ -34,6 +34,13 @@ FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src
 FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co_master.c \
   firmware/src/rb_co_sdo.c firmware/src/rb_co_frames.c firmware/src/rb_drive_sim.c \
   tests/canopen/bench.c tests/canopen/fault_port.c $(GEN)/robutt_robot.c
+# closedloop (issue 21): robutt-sim's run and replay with two inputs at once
+# (scenario or recording + --can-in), time jumps and devices: all of host_sim
+# but main.c, the firmware core and the generated tables
+FZ_SRC_closedloop := $(filter-out host_sim/main.c,$(sort $(wildcard host_sim/*.c))) \
+  $(sort $(wildcard firmware/src/*.c)) $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
+FZ_INC_closedloop := -Ihost_sim -I$(GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
+FZ_LIBS_closedloop := -lexpat -lm
 FZ_INC_env := $(FZ_HOST_INC)
 FZ_INC_scenario := $(FZ_HOST_INC)
 FZ_INC_canlog := $(FZ_HOST_INC)
@@ -55,7 +62,7 @@ fuzz-$(1): $(FZ_DIR)/fuzz_$(1) ## (one libFuzzer harness, FUZZ_SECONDS=N)
 endef
 $(foreach h,$(FZ_HARNESSES),$(eval $(call FZ_RULE,$(h))))
 
-$(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master: $(GEN_FILES)
+$(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master $(FZ_DIR)/fuzz_closedloop: $(GEN_FILES)
 
 .PHONY: fuzz fuzz-build test-fuzz
 fuzz-build: $(addprefix $(FZ_DIR)/fuzz_,$(FZ_HARNESSES))

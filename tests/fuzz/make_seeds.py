@@ -59,6 +59,27 @@ def master_seeds():
                                                0x03 | (31 << 3)]))
 
 
+def closedloop_seeds():
+    # mode byte (0 run + --can-in, 1 run, 2 replay + --can-in, 3 a device), variant byte,
+    # then the XML, "\n@@\n", the candump log (fuzz_closedloop.c)
+    sc = (ROOT / "tests/host_sim/golden/short.xml").read_bytes()
+    t5 = (ROOT / "host_sim/scenarios/paper-T5.xml").read_bytes()
+    drives = (ROOT / "tests/replay/cases/clean-run/drives.log").read_text().splitlines()
+    log = ("\n".join(drives[:200]) + "\n").encode()
+    rec = (ROOT / "tests/replay/envs/target-near.xml").read_text().splitlines()
+    near = ("\n".join(rec[:30]) + "\n</recording>\n").encode()
+    jump = (b'<recording>\n<object t="0.1"><target><distance>999</distance><heading>10</heading></target>'
+            b'</object>\n<object t="3599"><target><distance>999</distance><heading>10</heading></target>'
+            b"</object>\n</recording>\n")
+    write("closedloop", "run_can_in", bytes([0, 40]) + sc + b"\n@@\n" + log)
+    write("closedloop", "run_drive_models", bytes([1, 60]) + t5)
+    write("closedloop", "replay_can_in", bytes([2, 0]) + near + b"\n@@\n" + log)
+    write("closedloop", "replay_time_jump", bytes([2, 0]) + jump + b"\n@@\n" + log)
+    write("closedloop", "can_in_dev_zero", bytes([3, 0]) + sc)
+    write("closedloop", "scenario_dev_urandom", bytes([3, 3]) + sc)
+    write("closedloop", "recording_dev_zero", bytes([3, 6]) + near)
+
+
 def main():
     for name in ENV:
         write("env", name, (ROOT / "tests/host_sim/corpus/env" / name).read_bytes())
@@ -72,6 +93,7 @@ def main():
     engine_seeds()
     envlink_seeds()
     master_seeds()
+    closedloop_seeds()
 
 
 if __name__ == "__main__":
