@@ -93,8 +93,16 @@ $(HT_DIR)/$(1): tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) $(wi
 endef
 $(foreach u,$(HT_UNITS),$(eval $(call HT_RULE,$(u))))
 
-test-host: venv $(addprefix $(HT_DIR)/,$(HT_UNITS)) ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
-	@for u in $(HT_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
+# units that need the generated tables (rb_snapshot_t sizes): the freshness gate
+HT_KB_UNITS := test_envgate
+$(HT_DIR)/test_envgate: tests/host_sim/test_envgate.c host_sim/hs_envgate.c firmware/src/rb_envlink.c \
+  $(wildcard host_sim/*.h firmware/include/*.h) $(HOST_GEN)/robutt_kb.h
+	@mkdir -p $(HT_DIR)
+	$(CC) $(HT_CFLAGS) -I$(HOST_GEN) -o $@ tests/host_sim/test_envgate.c host_sim/hs_envgate.c \
+	  firmware/src/rb_envlink.c -lcmocka
+
+test-host: venv $(addprefix $(HT_DIR)/,$(HT_UNITS) $(HT_KB_UNITS)) ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
+	@for u in $(HT_UNITS) $(HT_KB_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
 	$(MAKE) --no-print-directory host SANITIZE=1 KB=$(KB)
 	ROBUTT_SIM=$(HOST_DIR)-asan/robutt-sim ROBUTT_KB=$(KB) ROBUTT_BUILD=$(BUILD) \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/host_sim
