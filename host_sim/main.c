@@ -17,6 +17,7 @@
 #include "hs_app.h"
 #include "hs_diag.h"
 #include "hs_env.h"
+#include "hs_files.h"
 #include "robutt_kb.h"
 
 static void usage(FILE *f)
@@ -151,5 +152,10 @@ int main(int argc, char **argv)
         hs_diag_error("robutt-sim", 0, is_run ? "run takes one scenario file" : "replay needs an input");
         return HS_EXIT_USAGE;
     }
-    return is_run ? hs_run(&o, inputs[0]) : hs_replay(&o, inputs, n_inputs);
+    int rc = is_run ? hs_run(&o, inputs[0]) : hs_replay(&o, inputs, n_inputs);
+    /* the result table (and --out -) on a full or closed stdout is a write
+     * failure like any other: one message, exit 1 */
+    if (hs_flush_stream(stdout, "stdout") != RB_OK)
+        rc = HS_EXIT_USAGE;
+    return rc;
 }

@@ -114,6 +114,13 @@ def test_out_dash_to_a_full_stdout_is_a_write_error(sim):
     assert "stdout: error: cannot write: No space left on device" in r.stderr
 
 
+def test_result_table_to_a_full_stdout_is_a_write_error(sim):
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([str(sim), "run", str(SHORT)], stdout=full, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    assert r.returncode == 1                          # was 4 (the run's timeout), the table lost
+    assert r.stderr.count("stdout: error: cannot write: No space left on device") == 1
+
+
 def test_env_out_on_a_file_is_one_error(sim, tmp_path):
     f = tmp_path / "file"
     f.write_text("keep")
