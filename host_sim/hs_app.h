@@ -21,6 +21,7 @@ typedef struct {
     uint8_t strict;
     uint8_t quiet;            /* no result table */
     uint32_t fault_reset_at_ms; /* 0: never; else the operator's fault reset at this time */
+    uint32_t max_sim_ms;      /* simulated time a run or replay may span; 0: 3600 s (tests lower it) */
     /* replay */
     uint32_t period_ms;       /* step spacing when a snapshot has no t */
     /* run */
@@ -38,6 +39,7 @@ typedef struct {
 #define HS_EXIT_INPUT 2       /* bad input (some step took the safe stop) */
 #define HS_EXIT_COLLISION 3
 #define HS_EXIT_TIMEOUT 4
+#define HS_EXIT_STOPPED 5     /* the CANopen master ended in a latched stop (ENV_STALE, PDO timeout, ...) */
 
 int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs);
 int hs_run(const hs_opts_t *o, const char *scenario);

@@ -82,10 +82,10 @@ HT_DIR := $(BUILD)/host-test
 HT_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -g -O1 \
   $(HOST_SAN) -Ihost_sim -Ifirmware/include -DHS_CORPUS_DIR='"tests/host_sim/corpus"'
 HT_UNITS := test_env_reader test_scenario test_canlog test_world
-HT_LIB_test_env_reader := hs_env.c hs_env_write.c hs_diag.c
-HT_LIB_test_scenario := hs_scenario.c hs_env.c hs_diag.c
-HT_LIB_test_canlog := hs_canlog.c hs_diag.c hs_socketcan.c
-HT_LIB_test_world := hs_world.c hs_scenario.c hs_env.c hs_diag.c
+HT_LIB_test_env_reader := hs_env.c hs_env_write.c hs_diag.c hs_files.c hs_xmlraw.c
+HT_LIB_test_scenario := hs_scenario.c hs_env.c hs_diag.c hs_files.c hs_xmlraw.c
+HT_LIB_test_canlog := hs_canlog.c hs_diag.c hs_socketcan.c hs_files.c
+HT_LIB_test_world := hs_world.c hs_scenario.c hs_env.c hs_diag.c hs_files.c hs_xmlraw.c
 
 define HT_RULE
 $(HT_DIR)/$(1): tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) $(wildcard host_sim/*.h)
@@ -94,9 +94,17 @@ $(HT_DIR)/$(1): tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) $(wi
 endef
 $(foreach u,$(HT_UNITS),$(eval $(call HT_RULE,$(u))))
 
+# units that need the generated tables (rb_snapshot_t sizes): the freshness gate
+HT_KB_UNITS := test_envgate
+$(HT_DIR)/test_envgate: tests/host_sim/test_envgate.c host_sim/hs_envgate.c firmware/src/rb_envlink.c \
+  $(wildcard host_sim/*.h firmware/include/*.h) $(HOST_GEN)/robutt_kb.h
+	@mkdir -p $(HT_DIR)
+	$(call quiet,CCLD,$@)$(CC) $(HT_CFLAGS) -I$(HOST_GEN) -o $@ tests/host_sim/test_envgate.c host_sim/hs_envgate.c \
+	  firmware/src/rb_envlink.c -lcmocka
+
 .PHONY: test-host-units
-test-host-units: $(addprefix $(HT_DIR)/,$(HT_UNITS)) ## host_sim's C units alone, ASan+UBSan (make check)
-	@for u in $(HT_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
+test-host-units: $(addprefix $(HT_DIR)/,$(HT_UNITS) $(HT_KB_UNITS)) ## host_sim's C units alone, ASan+UBSan (make check)
+	@for u in $(HT_UNITS) $(HT_KB_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
 
 test-host: venv test-host-units ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
 	$(MAKE) --no-print-directory host SANITIZE=1 KB=$(KB)
