@@ -143,6 +143,7 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, FILE **can_log)
     cfg.can_log = *can_log;
     cfg.log_rx = o->can_log_rx;
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
+    cfg.envelope = o->envelope;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
         g_node_ids[i] = rb_robot.wheel[i].node_id;
     if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
@@ -251,7 +252,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (!valid)
         r->n_bad++;
     (void)hs_motion_command(m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                            out.value[RB_KB_ROLE_ROTATION], valid);
+                            out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
     int32_t wheel[RB_ROBOT_N_WHEELS];
     if (rb_kin_inverse(&rb_robot, out.value[RB_KB_ROLE_SPEED] < 0 ? 0 : out.value[RB_KB_ROLE_SPEED],
                        out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION], wheel) != RB_OK)
@@ -260,7 +261,8 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     tm_close_step(&r->tm);
     if (r->emit && valid)
         emit_env(r, &g_snap, rel_ms);
-    hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, &out, wheel, g_node_ids };
+    hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, &out, wheel, g_node_ids,
+                         hs_output_limit(&m->env, env) };
     if (write_step(r->o, &so) != RB_OK)
         r->io_error = 1;
     r->step++;
@@ -427,13 +429,13 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(trace, ",%s", hs_kb_out_names[i]);
         for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",wheel%d", i);
-        fprintf(trace, ",status,clearance,target_gap");
+        fprintf(trace, ",status,clearance,target_gap,envelope_cut");
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",%s", hs_kb_behaviour_names[i]);
         fprintf(trace, "\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
         for (int i = 0; i < RB_KB_N_OUTPUTS + RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",0");
-        fprintf(trace, ",start,%.3f,%.3f", w->min_clearance, w->target_gap);
+        fprintf(trace, ",start,%.3f,%.3f,0", w->min_clearance, w->target_gap);
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",0");
         fprintf(trace, "\n");
@@ -492,7 +494,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         tm.cur[TM_INFER] += t3 - t2;
         /* 4. kinematics + CAN, while the world moves */
         (void)hs_motion_command(&m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                                out.value[RB_KB_ROLE_ROTATION], valid);
+                                out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
         tm.cur[TM_KINCAN] += now_ns() - t3;
         int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
         for (uint32_t left = slice_ms; left > 0u && outcome == HS_RUNNING;) {
@@ -507,7 +509,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         }
         tm_close_step(&tm);
         loops = loop + 1u;
-        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, m.wheel_cmd, g_node_ids };
+        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, m.wheel_cmd, g_node_ids,
+                             hs_output_limit(&m.env, &env) };
         if (write_step(o, &so) != RB_OK) {
             rc = HS_EXIT_USAGE;
             break;
@@ -518,7 +521,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                 fprintf(trace, ",%.4f", (double)out.value[i] / 16.0);
             for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
                 fprintf(trace, ",%d", (int)m.wheel_cmd[i]);
-            fprintf(trace, ",%s,%.3f,%.3f", hs_output_status(so.engine), w->min_clearance, w->target_gap);
+            fprintf(trace, ",%s,%.3f,%.3f,%.4f", hs_output_status(so.engine), w->min_clearance, w->target_gap,
+                    so.limit.cut);
             for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
                 fprintf(trace, ",%.6f", (double)out.activation[i] / 32768.0);
             fprintf(trace, "\n");
@@ -546,6 +550,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         fprintf(f, "  final pose         x %.1f mm, y %.1f mm, heading %.1f deg\n", w->pose.x, w->pose.y,
                 w->pose.heading);
         fprintf(f, "  safe stops         %u\n", (unsigned)n_bad);
+        fprintf(f, "  envelope           %s, %u limited steps\n", m.env.enabled ? "on" : "off",
+                (unsigned)m.env.limited_steps);
         fprintf(f, "  CANopen            start-up %u ms (simulated), master %s\n", (unsigned)m.startup_ms, master);
         tm_print(f, &tm, "snapshot building");
     }
@@ -578,6 +584,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, "  \"safe_stops\": %u,\n  \"startup_ms\": %u,\n  \"master\": ", (unsigned)n_bad,
                     (unsigned)m.startup_ms);
             json_string(f, master);
+            fprintf(f, ",\n  \"envelope\": %s,\n  \"limited_steps\": %u", m.env.enabled ? "true" : "false",
+                    (unsigned)m.env.limited_steps);
             fprintf(f, ",\n");
             tm_json(f, &tm);
             fprintf(f, "\n}\n");

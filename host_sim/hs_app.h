@@ -21,6 +21,7 @@ typedef struct {
     uint8_t strict;
     uint8_t quiet;            /* no result table */
     uint32_t fault_reset_at_ms; /* 0: never; else the operator's fault reset at this time */
+    uint8_t envelope;         /* --envelope: HS_ENVELOPE_ROBOT (robot.xml), _ON, _OFF */
     /* replay */
     uint32_t period_ms;       /* step spacing when a snapshot has no t */
     /* run */

@@ -130,6 +130,10 @@ rb_status_t hs_motion_init(hs_motion_t *m, const rb_robot_t *robot, const hs_mot
         m->port = m->inner_port;
     }
     st = rb_ramp_init(&m->ramp, robot);
+    if (st == RB_OK)
+        st = rb_envelope_init(&m->env, robot);
+    if (st == RB_OK && cfg->envelope != HS_ENVELOPE_ROBOT)
+        st = rb_envelope_enable(&m->env, cfg->envelope == HS_ENVELOPE_ON);
     if (st != RB_OK)
         return st;
     return rb_co_master_init(&m->master, robot, &m->port);
@@ -205,6 +209,10 @@ static void period_work(hs_motion_t *m)
         rb_twist_t tw;
         uint8_t scaled = 0;
         (void)rb_ramp_step(&m->ramp, &m->target, m->now_ms, &tw);
+        /* as rb_app: what the ramp lets through is capped again, and the
+         * ramp goes on from what the wheels get (RB_ERR_ARG zeroes tw) */
+        (void)rb_envelope_limit(&m->env, &tw);
+        m->ramp.cur = tw;
         m->twist = tw;
         m->last_kin = rb_kin_wheels(m->robot, &tw, m->wheel_cmd, &scaled);
         (void)rb_co_master_set_velocity(&m->master, m->wheel_cmd);
@@ -249,12 +257,21 @@ rb_status_t hs_motion_startup(hs_motion_t *m, uint32_t limit_ms)
     return RB_ERR_TIMEOUT;
 }
 
-rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_t jog, int valid)
+rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_t jog, int valid,
+                              const rb_snapshot_t *snap)
 {
+    static const rb_snapshot_t none;
     rb_twist_t t;
     uint8_t scaled = 0;
     rb_status_t st = rb_kin_body(speed < 0 ? 0 : speed, phy, jog, &t);
     if (st == RB_OK)
+        st = rb_kin_limit(m->robot, &t, &scaled);
+    /* the envelope, as rb_app does it: caps of this snapshot, on the target */
+    if (st == RB_OK)
+        st = rb_envelope_prepare(&m->env, valid && snap != NULL ? snap : &none, &m->ramp.cur, &t);
+    if (st == RB_OK)
+        st = rb_envelope_limit(&m->env, &t);
+    if (st == RB_OK && m->env.limited)
         st = rb_kin_limit(m->robot, &t, &scaled);
     if (st != RB_OK) {
         memset(&t, 0, sizeof t); /* unsure: stop */

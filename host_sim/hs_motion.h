@@ -1,8 +1,8 @@
 /*
  * hs_motion.h - the firmware's motion chain on the host, unchanged:
  *
- *   crisp (speed, phy, jog) -> rb_kin_body -> rb_kin_limit -> rb_ramp_step
- *   -> rb_kin_wheels -> rb_co_master_set_velocity -> rb_co_master_process
+ *   crisp (speed, phy, jog) -> rb_kin_body -> rb_kin_limit -> rb_envelope
+ *   -> rb_ramp_step -> rb_envelope -> rb_kin_wheels -> rb_co_master_set_velocity -> rb_co_master_process
  *   -> rb_can_port_t: [candump log writer] -> simulated bus with three
  *      rb_drive_sim CiA 402 drives (log mode) | SocketCAN | a replayed log
  *
@@ -22,6 +22,7 @@
 #include "hs_world.h"
 #include "rb_co_master.h"
 #include "rb_drive_sim.h"
+#include "rb_envelope.h"
 #include "rb_kin.h"
 
 #define HS_BUS_QUEUE 256u
@@ -39,7 +40,12 @@ typedef struct {
     FILE *can_log;          /* NULL: no log */
     uint8_t log_rx;         /* also log received frames */
     uint32_t fault_reset_at_ms; /* 0: never; else one explicit fault reset at this master time */
+    uint8_t envelope;       /* HS_ENVELOPE_*: robot.xml's setting or --envelope */
 } hs_motion_cfg_t;
+
+#define HS_ENVELOPE_ROBOT 0u /* as robot.xml says */
+#define HS_ENVELOPE_ON 1u
+#define HS_ENVELOPE_OFF 2u
 
 typedef struct {
     const rb_robot_t *robot;
@@ -60,6 +66,7 @@ typedef struct {
     /* the chain */
     rb_co_master_t master;
     rb_ramp_t ramp;
+    rb_envelope_t env;       /* the safety envelope, as on the board (rb_app) */
     rb_twist_t target;       /* limited target twist of the current step */
     rb_twist_t twist;        /* ramped twist at the last period */
     int32_t wheel_cmd[RB_ROBOT_N_WHEELS];
@@ -82,9 +89,11 @@ void hs_motion_close(hs_motion_t *m);
  * limit_ms). RB_OK, RB_ERR_TIMEOUT, RB_ERR_FAULT (message printed). */
 rb_status_t hs_motion_startup(hs_motion_t *m, uint32_t limit_ms);
 
-/* New crisp command (Q4 speed, phy, jog) for the next step. valid = 0:
+/* New crisp command (Q4 speed, phy, jog) for the next step, and the
+ * snapshot it came from (the envelope's obstacles; NULL: none). valid = 0:
  * the step is a safe stop (the command must then be the KB defaults). */
-rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_t jog, int valid);
+rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_t jog, int valid,
+                              const rb_snapshot_t *snap);
 
 /* Milliseconds until the next period boundary, at most max_ms (>= 1). */
 uint32_t hs_motion_chunk_ms(const hs_motion_t *m, uint32_t max_ms);

@@ -43,6 +43,8 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
                        hs_kb_behaviour_names[b], (double)s->out->activation[b] / 32768.0,
                        s->out->active[b] ? "true" : "false") < 0;
     bad |= fprintf(f, "  <rules_evaluated>%u</rules_evaluated>\n", (unsigned)s->out->rules_evaluated) < 0;
+    if (s->limit.object != NULL)
+        bad |= fprintf(f, "  <envelope object=\"%s\" cut=\"%.4f\"/>\n", s->limit.object, s->limit.cut) < 0;
 #if RB_CFG_TRACE
     /* the explanation: every rule that fired, where it is written, how strongly */
     static const unsigned lines[RB_KB_N_RULES] = RB_KB_RULE_LINES;
@@ -53,4 +55,14 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
 #endif
     bad |= fprintf(f, "</output>\n") < 0;
     return bad ? RB_ERR_IO : RB_OK;
+}
+
+hs_output_limit_t hs_output_limit(const rb_envelope_t *e, const hs_env_t *env)
+{
+    hs_output_limit_t l = { NULL, 0.0 };
+    if (e != NULL && env != NULL && e->limited && e->worst_obj < env->count) {
+        l.object = env->obj[e->worst_obj].name;
+        l.cut = (double)e->worst_cut / 16.0;
+    }
+    return l;
 }

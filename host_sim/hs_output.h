@@ -13,14 +13,24 @@
  *     <wheels><wheel index="0" node="1">123</wheel>...</wheels>
  *     <behaviour name="reach_target" activation="0.812500" active="true"/>
  *     <rules_evaluated>48</rules_evaluated>
+ *     <envelope object="O3" cut="41.2500"/>      (the safety envelope capped the
+ *                                                  step: the object that cut most,
+ *                                                  approach speed removed, mm/s)
  *   </output>
  */
 #ifndef HS_OUTPUT_H
 #define HS_OUTPUT_H
 
 #include <stdio.h>
+#include "hs_env.h"
 #include "rb_engine.h"
+#include "rb_envelope.h"
 #include "rb_robot.h"
+
+typedef struct {
+    const char *object;         /* the object that cut most; NULL: not limited */
+    double cut;                 /* approach speed it removed [mm/s] */
+} hs_output_limit_t;
 
 typedef struct {
     uint32_t step;
@@ -30,9 +40,14 @@ typedef struct {
     const rb_output_t *out;
     const int32_t *wheel;       /* RB_ROBOT_N_WHEELS drive units */
     const uint8_t *node_id;     /* RB_ROBOT_N_WHEELS, may be NULL */
+    hs_output_limit_t limit;    /* the safety envelope's report */
 } hs_step_out_t;
 
 rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s);
+
+/* The envelope's report of the step, with the object's name from env
+ * (whose objects are the snapshot's, in order). */
+hs_output_limit_t hs_output_limit(const rb_envelope_t *e, const hs_env_t *env);
 
 /* "ok", "defaulted" or "stop". */
 const char *hs_output_status(rb_status_t engine);

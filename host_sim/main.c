@@ -7,6 +7,7 @@
  *   robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]
+ *   both: [--envelope on|off] (the safety envelope, overriding robot.xml)
  *
  * docs/host-sim.md describes every option and exit code.
  */
@@ -25,11 +26,11 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
-            "                  [--fault-reset-at MS]\n"
+            "                  [--fault-reset-at MS] [--envelope on|off]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
-            "                  [--fault-reset-at MS]\n");
+            "                  [--fault-reset-at MS] [--envelope on|off]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -97,6 +98,13 @@ int main(int argc, char **argv)
             NEED_VALUE();
             if (parse_u32(a, v, 1u, 86400000u, &o.fault_reset_at_ms) != 0)
                 return HS_EXIT_USAGE;
+        } else if (strcmp(a, "--envelope") == 0) {
+            NEED_VALUE();
+            if (strcmp(v, "on") != 0 && strcmp(v, "off") != 0) {
+                hs_diag_error("robutt-sim", 0, "--envelope: '%s' is neither on nor off", v);
+                return HS_EXIT_USAGE;
+            }
+            o.envelope = strcmp(v, "on") == 0 ? 1u : 2u; /* HS_ENVELOPE_ON / _OFF */
         } else if (!is_run && strcmp(a, "--strict") == 0) {
             o.strict = 1;
         } else if (!is_run && strcmp(a, "--emit-env") == 0) {

@@ -100,6 +100,9 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
         st = rb_ramp_init(&app->ramp, robot);
     }
     if (st == RB_OK) {
+        st = rb_envelope_init(&app->env, robot);
+    }
+    if (st == RB_OK) {
         st = rb_co_master_init(&app->master, robot, &app->tap);
     }
     if (st != RB_OK) {
@@ -160,8 +163,23 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
         rb_twist_t rest = { 0, 0, 0 };
         st = rb_ramp_reset(&app->ramp, &rest);
     }
+    /* the safety envelope caps the approach to every obstacle, on the
+     * ramp's target and on what the ramp lets through (rb_envelope.h) */
+    if (st == RB_OK) {
+        st = rb_envelope_prepare(&app->env, snap, &app->ramp.cur, &tw);
+    }
+    if (st == RB_OK) {
+        st = rb_envelope_limit(&app->env, &tw);
+    }
+    if (st == RB_OK && app->env.limited != 0u) {
+        st = rb_kin_limit(app->robot, &tw, NULL); /* a cut may raise one wheel */
+    }
     if (st == RB_OK) {
         st = rb_ramp_step(&app->ramp, &tw, now_ms, &tw);
+    }
+    if (st == RB_OK) {
+        st = rb_envelope_limit(&app->env, &tw);
+        app->ramp.cur = tw; /* the ramp goes on from what the wheels get */
     }
     if (st == RB_OK) {
         st = rb_kin_wheels(app->robot, &tw, app->wheel_vel, NULL);
@@ -174,6 +192,7 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     }
     /* 4. the master sends them with the next RPDOs */
     app->cnt.fresh++;
+    app->cnt.limited = app->env.limited_steps;
     app->last_snapshot_ok = 1;
     /* freshness is the snapshot's arrival, not this period's: a silent
      * perception node then stops the robot env_timeout_ms after its last word */

@@ -4,7 +4,8 @@
  * Each control period (rb_robot.control_period_ms):
  *   1. take the newest environment snapshot (rb_envlink, frames from CAN)
  *   2. step the inference (rb_engine)
- *   3. run the kinematics (rb_kin: body -> limit -> ramp -> wheels)
+ *   3. run the kinematics (rb_kin: body -> limit -> envelope -> ramp ->
+ *      envelope -> wheels; rb_envelope caps the approach to obstacles)
  *   4. hand the wheel velocities to the CANopen master (rb_co_master)
  * and on every call (the board calls rb_app_run about once per ms) the
  * CANopen master is serviced. The master reads the bus through a tap port
@@ -29,6 +30,7 @@
 #include "rb_can_port.h"
 #include "rb_co_master.h"
 #include "rb_engine.h"
+#include "rb_envelope.h"
 #include "rb_envlink.h"
 #include "rb_kin.h"
 #include "rb_robot.h"
@@ -49,6 +51,7 @@ typedef struct {
     uint32_t kin_errors;     /* kinematics refused the outputs */
     uint32_t late;           /* a step started more than one period late */
     uint32_t link_errors;    /* perception frames that discarded a snapshot */
+    uint32_t limited;        /* steps whose motion the safety envelope capped */
 } rb_app_counters_t;
 
 typedef struct {
@@ -59,6 +62,7 @@ typedef struct {
     rb_engine_t eng;
     rb_output_t out;
     rb_ramp_t ramp;
+    rb_envelope_t env;          /* the safety envelope (on as robot.xml says) */
     rb_co_master_t master;
     int32_t wheel_vel[RB_ROBOT_N_WHEELS];
     uint32_t now_ms;            /* of the current rb_app_run call, for the tap */

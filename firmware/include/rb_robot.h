@@ -17,7 +17,7 @@
 
 #include <stdint.h>
 
-#define RB_ROBOT_FORMAT_VERSION 1
+#define RB_ROBOT_FORMAT_VERSION 2
 
 #define RB_ROBOT_N_WHEELS 3       /* a three-omniwheel base, one drive each */
 #define RB_ROBOT_MAX_SDO 40       /* start-up SDO entries per drive (generated list) */
@@ -79,6 +79,22 @@ typedef struct {
     int32_t inv_jog;     /* Q16 */
 } rb_wheel_t;
 
+/*
+ * The safety envelope (robot.xml <envelope>, rb_envelope.h, docs/safety.md).
+ * Lengths mm Q4, speeds mm/s Q4; every value is rounded by the generator in
+ * the direction that keeps the robot farther from an obstacle.
+ */
+typedef struct {
+    uint8_t enabled;             /* 1: on unless overridden (rb_envelope_enable) */
+    uint8_t reserved[3];
+    uint32_t classes;            /* bit c: objects of KB class c are obstacles */
+    int32_t reserve;             /* robot radius + margin + drift: subtracted from
+                                    centre distance - object radius, mm Q4 */
+    int32_t brake;               /* K = deceleration * control period, mm/s Q4, rounded up */
+    int32_t brake2;              /* 2 * deceleration, mm/s Q4 per s (the A of W(x)) */
+    int32_t vmax;                /* largest |(fwd, right)| rb_kin_limit lets through, mm/s Q4 */
+} rb_envelope_cfg_t;
+
 typedef struct {
     uint32_t format;             /* RB_ROBOT_FORMAT_VERSION, checked again at init */
     uint32_t fingerprint;        /* low 32 bits of the canonical KB hash */
@@ -121,6 +137,9 @@ typedef struct {
     uint16_t n_sdo;
     uint16_t reserved2;
     rb_sdo_entry_t sdo[RB_ROBOT_MAX_SDO]; /* written to every drive after boot-up, in order */
+
+    /* ---- Safety envelope ---------------------------------------------- */
+    rb_envelope_cfg_t envelope;
 } rb_robot_t;
 
 #endif /* RB_ROBOT_H */

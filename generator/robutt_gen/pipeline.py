@@ -31,7 +31,7 @@ def load(kb_dir: Path, diags: Diagnostics):
             rpath = kb_dir / kb.robot_file
             rm = _robot_module()
             if rm is not None:
-                robot = rm.load_robot(kb_dir, diags)
+                robot = rm.load_robot(kb_dir, diags, classes=kb.classes)
             root = xmlio.parse(rpath, Diagnostics(), str(rpath)) if rpath.is_file() else None
             if root is not None:
                 extra.append((rpath.name, root))

@@ -19,7 +19,7 @@ from pathlib import Path
 from . import xmlio
 from .diag import Diagnostics
 
-ROBOT_FORMAT_VERSION = 1  # RB_ROBOT_FORMAT_VERSION in firmware/include/rb_robot.h
+ROBOT_FORMAT_VERSION = 2  # RB_ROBOT_FORMAT_VERSION in firmware/include/rb_robot.h
 MAX_SDO = 40              # RB_ROBOT_MAX_SDO
 MAX_PDO_MAP = 4           # RB_ROBOT_MAX_PDO_MAP
 INV_SHIFT = 16            # RB_KIN_INV_SHIFT
@@ -94,6 +94,18 @@ class Sdo:
 
 
 @dataclass
+class Envelope:
+    """robot.xml <envelope> (rb_envelope.h): absent means off."""
+    enabled: bool = False
+    robot_radius: float = 0.0
+    margin: float = 0.0
+    deceleration: float | None = None   # None: the ramp's (limits/deceleration)
+    classes: list[tuple[str, int]] = field(default_factory=list)  # (class name, line)
+    line: int = 0
+    present: bool = False
+
+
+@dataclass
 class Robot:
     file: str
     name: str
@@ -129,6 +141,8 @@ class Robot:
     tpdo: Pdo
     startup: list[Sdo]
     lines: dict[str, int] = field(default_factory=dict)
+    envelope: Envelope = field(default_factory=Envelope)
+    kb_classes: list[str] = field(default_factory=list)  # the KB's classes, in index order
 
     # ---- derived quantities (exact, float) --------------------------------
     @property
@@ -228,7 +242,20 @@ def _build(root, display: str, diags: Diagnostics) -> Robot:
                  "canopen/sdo_timeout", "canopen/boot_timeout", "canopen/enable_timeout",
                  "canopen/pdo_timeout", "canopen/startup", "canopen/bitrate", "wheels"):
         lines[path] = r.line(root, path)
+    env = Envelope()
+    ev = root.find("envelope")
+    if ev is not None:
+        dec = ev.find("deceleration")
+        env = Envelope(enabled=r.text(ev, "enabled") in ("true", "1"),
+                       robot_radius=r.num(ev, "robot_radius"), margin=r.num(ev, "margin"),
+                       deceleration=None if dec is None else r.num(ev, "deceleration"),
+                       classes=[((c.text or "").strip(), c.sourceline) for c in ev.findall("obstacle_class")],
+                       line=ev.sourceline, present=True)
+        for path in ("robot_radius", "margin", "deceleration"):
+            if ev.find(path) is not None:
+                lines["envelope/" + path] = r.line(ev, path)
     return Robot(
+        envelope=env,
         file=display, name=r.text(root, "name"),
         wheel_radius=r.num(root, "geometry/wheel_radius"),
         centre_distance=r.num(root, "geometry/centre_distance"),
@@ -403,6 +430,7 @@ def _check(rb: Robot, diags: Diagnostics) -> None:
     if n > MAX_SDO:
         diags.error(f, L["canopen/startup"], f"the start-up list has {n} SDOs with the PDO mapping; "
                     f"the runtime holds {MAX_SDO}")
+    _check_envelope(rb, diags)
     if not diags.errors:
         try:
             low = lower(rb)
@@ -416,6 +444,71 @@ def _check(rb: Robot, diags: Diagnostics) -> None:
                 if worst >= 2 ** (31 + INV_SHIFT):
                     diags.error(f, L["limits/speed"], f"wheel '{w['name']}': speed and jog limits allow "
                                 f"{worst >> INV_SHIFT} drive units, beyond 2^31; lower <speed> or <jog>")
+
+
+def _check_envelope(rb: Robot, diags: Diagnostics) -> None:
+    ev, f = rb.envelope, rb.file
+    if not ev.present:
+        return
+    seen: dict[str, int] = {}
+    for name, line in ev.classes:
+        if name in seen:
+            diags.error(f, line, f"envelope: obstacle class '{name}' is listed twice (first at line {seen[name]})")
+            continue
+        seen[name] = line
+        if rb.kb_classes and name not in rb.kb_classes:
+            diags.error(f, line, f"envelope: obstacle class '{name}' is not a class of the knowledge base "
+                        f"(its classes: {', '.join(rb.kb_classes)})")
+        elif rb.kb_classes and rb.kb_classes.index(name) >= 32:
+            diags.error(f, line, f"envelope: obstacle class '{name}' has index {rb.kb_classes.index(name)}; "
+                        "the envelope's class mask holds the first 32 classes")
+    dec = ev.deceleration if ev.deceleration is not None else rb.deceleration
+    if ev.deceleration is not None and ev.deceleration > rb.deceleration:
+        diags.warning(f, rb.lines["envelope/deceleration"], f"envelope deceleration {ev.deceleration:g} mm/s^2 "
+                      f"is above the ramp's {rb.deceleration:g}: the ramp itself never brakes that hard")
+    if round(dec * Q4) * rb.control_period // 1000 < 1:
+        diags.error(f, rb.lines.get("envelope/deceleration", ev.line), f"envelope deceleration {dec:g} mm/s^2 "
+                    "is below one Q4 step per control period")
+        return
+    low = lower_envelope(rb)
+    vr = low["vmax"] + 64
+    vr = vr + vr // 8192 + 2
+    k, a = low["brake"], low["brake2"]
+    if vr * vr + 4 * k * vr + k * k + 2 * a >= 2 ** 32:
+        diags.error(f, rb.lines.get("envelope/deceleration", ev.line), "envelope: speed limit "
+                    f"{rb.speed:g} mm/s with deceleration {dec:g} mm/s^2 is beyond the envelope's 32-bit "
+                    "arithmetic (keep (sqrt(2) speed + 2 deceleration * period)^2 below 2^32 in Q4)")
+    if low["reserve"] >= 2 ** 24:
+        diags.error(f, rb.lines["envelope/robot_radius"], "envelope: robot_radius + margin above 1 km")
+
+
+def lower_envelope(rb: Robot) -> dict:
+    """rb_envelope_cfg_t: each value rounded towards the safe side."""
+    ev = rb.envelope
+    if not ev.present:
+        return dict(enabled=0, classes=0, reserve=0, brake=1, brake2=2,
+                    vmax=int(math.ceil(math.sqrt(2.0) * round(rb.speed * Q4))), drift_mm=0.0,
+                    radius_mm=0.0, margin_mm=0.0, decel_mm=rb.deceleration, class_names=[])
+    dec = ev.deceleration if ev.deceleration is not None else rb.deceleration
+    dec_q = int(round(dec * Q4))
+    t = rb.control_period / 1000.0
+    vmax = int(math.ceil(math.sqrt(2.0) * round(rb.speed * Q4)))
+    # drift in one control period that the robot-frame caps cannot see: the
+    # frame turns by up to 3 periods of the jog limit between the snapshot
+    # and the end of the period the command acts in, plus the rounding of
+    # the wheel velocities (half a drive unit each) and of the caps
+    inv = _inverse(rb.matrix())
+    wheel_err = math.hypot(sum(abs(c) for c in inv[0]), sum(abs(c) for c in inv[1])) * 0.5
+    drift = 3.0 * (vmax / Q4) * math.radians(rb.jog) * t * t + (wheel_err + 4.0 / Q4) * t
+    mask = 0
+    for name, _line in ev.classes:
+        if name in rb.kb_classes:
+            mask |= 1 << rb.kb_classes.index(name)
+    return dict(enabled=int(ev.enabled), classes=mask,
+                reserve=int(math.ceil((ev.robot_radius + ev.margin + drift) * Q4)),
+                brake=-((-dec_q * rb.control_period) // 1000), brake2=2 * dec_q, vmax=vmax,
+                drift_mm=drift, radius_mm=ev.robot_radius, margin_mm=ev.margin, decel_mm=dec,
+                class_names=[n for n, _ in ev.classes])
 
 
 def _det(m) -> float:
@@ -434,8 +527,19 @@ def _inverse(m):
     return [[c[j][i] / d for j in range(3)] for i in range(3)]  # adjugate / det
 
 
-def load_robot(kb_dir: Path, diags: Diagnostics) -> "Robot | None":
-    """Parse, validate, model and check kb_dir/robot.xml. None if any error."""
+def kb_class_names(kb_dir: Path) -> list[str]:
+    """The classes of kb_dir/kb.xml in index order (for a robot checked
+    without the knowledge compiler, e.g. tests/motion/render_robot.py)."""
+    root = xmlio.parse(Path(kb_dir) / "kb.xml", Diagnostics(), str(Path(kb_dir) / "kb.xml"))
+    if root is None or root.find("classes") is None:
+        return []
+    return [c.get("name") for c in root.find("classes") if isinstance(c.tag, str) and c.get("name")]
+
+
+def load_robot(kb_dir: Path, diags: Diagnostics, classes: list[str] | None = None) -> "Robot | None":
+    """Parse, validate, model and check kb_dir/robot.xml. None if any error.
+    classes: the KB's object classes in index order (read from kb.xml when
+    not given); the envelope's obstacle classes are checked against them."""
     path = Path(kb_dir) / "robot.xml"
     display = str(path)
     before = len(diags.errors)
@@ -446,6 +550,7 @@ def load_robot(kb_dir: Path, diags: Diagnostics) -> "Robot | None":
         return None
     try:
         rb = _build(root, display, diags)
+        rb.kb_classes = list(classes) if classes is not None else kb_class_names(kb_dir)
     except (ValueError, AttributeError) as exc:  # schema-valid input cannot get here
         diags.error(display, root.sourceline, f"cannot read the robot description: {exc}")
         return None
@@ -500,6 +605,7 @@ def lower(rb: Robot) -> dict:
         sdo=[dict(index=s.index, subindex=s.subindex, size=s.size, value=s.value,
                   add_node_id=int(s.add_node_id), name=s.name) for s in sdos],
         units_per_mm_s=rb.units_per_mm_s, velocity_unit=rb.velocity_unit,
+        envelope=lower_envelope(rb),
     )
 
 

@@ -89,4 +89,13 @@
       <sdo><name>quick stop option: ramp, then switch on disabled</name><index>0x605A</index><subindex>0</subindex><size>2</size><value>2</value></sdo>
     </startup>
   </canopen>
+  <!-- the safety envelope between inference and the wheels (docs/safety.md):
+       the robot's footprint radius, the clearance it keeps, and the classes
+       of objects it must never touch. Deceleration: the ramp's (omitted). -->
+  <envelope>
+    <enabled>true</enabled>
+    <robot_radius>250</robot_radius>
+    <margin>50</margin>
+    <obstacle_class>obstacle</obstacle_class>
+  </envelope>
 </robot>

@@ -1,0 +1,98 @@
+/*
+ * rb_envelope.h - the safety envelope between inference and the wheels
+ * (issue 15, docs/safety.md "The safety envelope").
+ *
+ * The fuzzy layer proposes a motion and the envelope disposes: for every
+ * object of a class that robot.xml marks as an obstacle
+ * (rb_robot_t.envelope.classes) it caps the component of the body
+ * velocity towards the object's centre, so that the robot can still stop
+ * before the margin with the envelope's deceleration, after one control
+ * period of latency. The component across the line of sight is kept, so
+ * the robot slides past instead of freezing.
+ *
+ * For an obstacle at usable gap x (centre distance - object radius -
+ * robot radius - margin - drift - the way the robot goes towards it in
+ * the period before the command acts), the cap is
+ *
+ *   W(x) = sqrt(K^2 + A x) - K   (x > 0),   0 otherwise
+ *
+ * with K = deceleration * period and A = 2 * deceleration: the largest
+ * speed w with w^2 / (2 a) + w T <= x, the one from which braking at a
+ * after one more period at w stops within x (docs/safety.md shows why that
+ * suffices period after period).
+ *
+ * One control step:
+ *   rb_envelope_prepare(&e, snap, &moving, &target)  caps of this snapshot
+ *   rb_envelope_limit(&e, &target)                    the ramp's target
+ *   rb_ramp_step(...)
+ *   rb_envelope_limit(&e, &ramped)                    what the wheels get
+ * where moving is the twist the wheels do now (the ramp's last output).
+ *
+ * Fixed point (mm, mm/s in Q4, unit vectors in Q15), no heap, no division
+ * by a variable on the path of an obstacle that cannot bind; every loop is
+ * bounded by RB_KB_MAX_OBJECTS or 16.
+ */
+#ifndef RB_ENVELOPE_H
+#define RB_ENVELOPE_H
+
+#include <stdint.h>
+#include "rb_engine.h"
+#include "rb_kin.h"
+#include "rb_robot.h"
+#include "rb_status.h"
+
+/* One obstacle close enough to bind, as rb_envelope_prepare left it. */
+typedef struct {
+    int32_t ux, uy;     /* unit vector towards its centre (fwd, right), Q15 */
+    int32_t cap;        /* largest approach speed allowed, mm/s Q4, >= 0 */
+    uint16_t obj;       /* its index in the snapshot */
+    uint16_t reserved;
+} rb_envelope_near_t;
+
+typedef struct {
+    const rb_robot_t *robot;
+    uint8_t enabled;        /* rb_envelope_enable; starts as robot.xml says */
+    uint8_t limited;        /* the current step was limited */
+    uint16_t n_near;        /* entries of near[] this step */
+    int32_t vlim;           /* |twist| bound rb_envelope_limit accepts this step, mm/s Q4 */
+    /* report of the current step: the object that cut the most, and how
+     * much approach speed it removed (mm/s Q4; 0: not limited) */
+    uint16_t worst_obj;
+    uint16_t reserved;
+    int32_t worst_cut;
+    uint32_t limited_steps; /* steps limited since init (the firmware's counter) */
+    rb_envelope_near_t near[RB_KB_MAX_OBJECTS];
+} rb_envelope_t;
+
+/* Bind to a robot (its envelope configuration); counter 0. RB_ERR_NULL,
+ * RB_ERR_KB (format, or a configuration the arithmetic cannot hold). */
+rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot);
+
+/* Switch it on (1) or off (0), overriding robot.xml. RB_ERR_NULL. */
+rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on);
+
+/*
+ * Start a step: the caps of every obstacle of snap that could bind a
+ * twist no faster than max(|moving|, |target|). moving: the twist the
+ * wheels do until the new command acts (its approach shortens each gap by
+ * one period). Clears the step's report. Off: nothing is kept, RB_OK.
+ * RB_ERR_NULL; RB_ERR_ARG if a twist is beyond the robot's max_speed or
+ * snap has more than RB_KB_MAX_OBJECTS objects (nothing then binds: the
+ * caller must stop).
+ */
+rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,
+                                const rb_twist_t *target);
+
+/*
+ * Cap tw's approach to every prepared obstacle (in place): first the
+ * excess towards each obstacle is removed along its line of sight, then
+ * any cap still exceeded scales (fwd, right) down. jog is not touched.
+ * RB_ERR_NULL; RB_ERR_ARG if |tw| is above what prepare was told (tw is
+ * then zeroed: the caller's safe path).
+ */
+rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw);
+
+/* W(x) above, exposed for the tests: mm Q4 -> mm/s Q4. */
+int32_t rb_envelope_cap(const rb_robot_t *robot, int32_t gap_q4);
+
+#endif /* RB_ENVELOPE_H */

@@ -1,0 +1,240 @@
+/*
+ * rb_envelope.c - the safety envelope (rb_envelope.h, docs/safety.md).
+ *
+ * Rounding: every quantity is rounded in the direction that keeps the
+ * robot farther from an obstacle: gaps down, the latency's way up, caps
+ * down (isqrt floors, K is rounded up by the generator), approach speeds
+ * up (by the bound of rb_trig's error), cuts away from zero.
+ */
+#include "rb_envelope.h"
+
+#include <stddef.h>
+
+#include "rb_trig.h"
+
+/* floor(sqrt(v)); 16 rounds at most. */
+static uint32_t isqrt32(uint32_t v)
+{
+    uint32_t r = 0u;
+    uint32_t bit = 1u << 30;
+    while (bit > v) {
+        bit >>= 2;
+    }
+    while (bit != 0u) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+static uint32_t mag(int32_t v)
+{
+    return v < 0 ? (uint32_t)0u - (uint32_t)v : (uint32_t)v;
+}
+
+/* ceil(speed * T) in mm Q4 for a speed in mm/s Q4, >= 0. */
+static int32_t way_in_period(const rb_robot_t *robot, int32_t speed)
+{
+    if (speed <= 0) {
+        return 0;
+    }
+    return (int32_t)(((uint32_t)speed * robot->control_period_ms + 999u) / 1000u);
+}
+
+/* Upper bound of the true approach speed of (f, r) along n: the Q15
+ * product rounded up, + the trig error rounded up (2 LSB per component of
+ * u: 2 (|f| + |r|) / 32768). 0 for (0, 0), so a robot at rest is never
+ * "limited". */
+static int32_t approach(int32_t f, int32_t r, const rb_envelope_near_t *n)
+{
+    int64_t p = (int64_t)f * n->ux + (int64_t)r * n->uy;
+    return (int32_t)((p + 32767) >> 15) + (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
+}
+
+/* cut * u / 32768, rounded away from zero. */
+static int32_t away(int32_t cut, int32_t u)
+{
+    int64_t p = (int64_t)cut * u;
+    return p >= 0 ? (int32_t)((p + 32767) >> 15) : -(int32_t)((32767 - p) >> 15);
+}
+
+/* v * q / 32768 towards zero, 0 <= q < 32768. */
+static int32_t shrink(int32_t v, uint32_t q)
+{
+    uint32_t m = (uint32_t)(((uint64_t)mag(v) * q) >> 15);
+    return v < 0 ? -(int32_t)m : (int32_t)m;
+}
+
+int32_t rb_envelope_cap(const rb_robot_t *robot, int32_t gap_q4)
+{
+    if (robot == NULL || gap_q4 <= 0) {
+        return 0;
+    }
+    const rb_envelope_cfg_t *c = &robot->envelope;
+    uint32_t k = (uint32_t)c->brake;
+    /* fits: the generator checks (K + 2 vmax)^2 + 2A < 2^32 and
+     * rb_envelope_prepare only asks for gaps below its reach */
+    uint32_t arg = k * k + (uint32_t)c->brake2 * (uint32_t)gap_q4;
+    return (int32_t)(isqrt32(arg) - k);
+}
+
+rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot)
+{
+    if (e == NULL || robot == NULL) {
+        return RB_ERR_NULL;
+    }
+    const rb_envelope_cfg_t *c = &robot->envelope;
+    if (robot->format != RB_ROBOT_FORMAT_VERSION || robot->control_period_ms == 0u || c->brake <= 0 ||
+        c->brake2 <= 0 || c->vmax <= 0 || c->vmax > 65535 || c->reserve < 0) {
+        return RB_ERR_KB;
+    }
+    e->robot = robot;
+    e->enabled = c->enabled != 0u ? 1u : 0u;
+    e->limited = 0u;
+    e->n_near = 0u;
+    e->vlim = 0;
+    e->worst_obj = 0u;
+    e->reserved = 0u;
+    e->worst_cut = 0;
+    e->limited_steps = 0u;
+    return RB_OK;
+}
+
+rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
+{
+    if (e == NULL) {
+        return RB_ERR_NULL;
+    }
+    e->enabled = on != 0u ? 1u : 0u;
+    e->n_near = 0u;
+    return RB_OK;
+}
+
+static int twist_ok(const rb_robot_t *robot, const rb_twist_t *t)
+{
+    return mag(t->fwd) <= (uint32_t)robot->max_speed && mag(t->right) <= (uint32_t)robot->max_speed;
+}
+
+rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,
+                                const rb_twist_t *target)
+{
+    if (e == NULL || snap == NULL || moving == NULL || target == NULL || e->robot == NULL) {
+        return RB_ERR_NULL;
+    }
+    e->limited = 0u;
+    e->worst_cut = 0;
+    e->worst_obj = 0u;
+    e->n_near = 0u;
+    if (e->enabled == 0u) {
+        return RB_OK;
+    }
+    const rb_robot_t *robot = e->robot;
+    const rb_envelope_cfg_t *c = &robot->envelope;
+    e->vlim = 0;
+    if (!twist_ok(robot, moving) || !twist_ok(robot, target) || snap->count > RB_KB_MAX_OBJECTS) {
+        return RB_ERR_ARG;
+    }
+    /* the fastest twist of this step: squares fit 32 bits since each
+     * component is within max_speed and 2 max_speed^2 <= vmax^2 < 2^32 */
+    uint32_t m2 = mag(moving->fwd) * mag(moving->fwd) + mag(moving->right) * mag(moving->right);
+    uint32_t t2 = mag(target->fwd) * mag(target->fwd) + mag(target->right) * mag(target->right);
+    /* + room for the ramp's rounding, one LSB per period over many periods
+     * when robutt-sim runs a time slice of several periods */
+    int32_t v = (int32_t)isqrt32(m2 > t2 ? m2 : t2) + 64;
+    e->vlim = v;
+    /* an obstacle whose usable gap is at least D(vr) cannot bind: its cap is
+     * at least vr, above any approach (plus error) of a twist within vlim */
+    uint32_t vr = (uint32_t)v + ((uint32_t)v >> 13) + 2u;
+    uint32_t k = (uint32_t)c->brake;
+    uint32_t a = (uint32_t)c->brake2;
+    int32_t reach = way_in_period(robot, (int32_t)vr) + (int32_t)((vr * vr + 2u * k * vr + a - 1u) / a);
+    uint32_t classes = c->classes;
+    int32_t reserve = c->reserve;
+    uint16_t n = 0u;
+    for (uint16_t i = 0u; i < snap->count; i++) {
+        const rb_object_t *o = &snap->obj[i];
+        if (((classes >> (o->cls & 31u)) & 1u) == 0u || o->cls >= 32u) {
+            continue;
+        }
+        int32_t x = o->distance - o->radius - reserve;
+        if (x >= reach) {
+            continue;
+        }
+        rb_envelope_near_t *nr = &e->near[n];
+        (void)rb_trig_sincos(o->heading, &nr->uy, &nr->ux);
+        nr->obj = i;
+        nr->reserved = 0u;
+        /* the period before the command acts, at the motion of now */
+        x -= way_in_period(robot, approach(moving->fwd, moving->right, nr));
+        nr->cap = rb_envelope_cap(robot, x);
+        n++;
+    }
+    e->n_near = n;
+    return RB_OK;
+}
+
+static void note(rb_envelope_t *e, const rb_envelope_near_t *n, int32_t cut)
+{
+    if (e->limited == 0u) {
+        e->limited = 1u;
+        e->limited_steps++;
+    }
+    if (cut > e->worst_cut) {
+        e->worst_cut = cut;
+        e->worst_obj = n->obj;
+    }
+}
+
+rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
+{
+    if (e == NULL || tw == NULL) {
+        return RB_ERR_NULL;
+    }
+    if (e->enabled == 0u || e->n_near == 0u) {
+        return RB_OK;
+    }
+    uint32_t vl = (uint32_t)e->vlim;
+    if (mag(tw->fwd) > vl || mag(tw->right) > vl ||
+        (uint64_t)mag(tw->fwd) * mag(tw->fwd) + (uint64_t)mag(tw->right) * mag(tw->right) >
+            (uint64_t)vl * vl) {
+        tw->fwd = 0;
+        tw->right = 0;
+        tw->jog = 0;
+        return RB_ERR_ARG;
+    }
+    int32_t f = tw->fwd, r = tw->right;
+    /* 1. remove each excess along its line of sight: the tangential part
+     * stays, and the speed never grows (the cut is at most the approach) */
+    for (uint16_t j = 0u; j < e->n_near; j++) {
+        const rb_envelope_near_t *n = &e->near[j];
+        int32_t w = approach(f, r, n);
+        if (w > n->cap) {
+            int32_t cut = w - n->cap;
+            f -= away(cut, n->ux);
+            r -= away(cut, n->uy);
+            note(e, n, cut);
+        }
+    }
+    /* 2. a later cut may have pushed an earlier obstacle's approach up
+     * again (two obstacles on opposite sides): scaling (fwd, right) down
+     * towards zero keeps every cap that holds (they are >= 0) */
+    for (uint16_t j = 0u; j < e->n_near; j++) {
+        const rb_envelope_near_t *n = &e->near[j];
+        int32_t w = approach(f, r, n);
+        if (w > n->cap) {
+            /* cap < w < 2^16 + 2^16: cap << 15 fits 32 bits */
+            uint32_t q = ((uint32_t)n->cap << 15) / (uint32_t)w;
+            f = shrink(f, q);
+            r = shrink(r, q);
+            note(e, n, w - n->cap);
+        }
+    }
+    tw->fwd = f;
+    tw->right = r;
+    return RB_OK;
+}
