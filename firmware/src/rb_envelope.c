@@ -12,6 +12,10 @@
 
 #include "rb_trig.h"
 
+#if RB_KB_N_CLASSES > 32
+#error "rb_envelope_cfg_t.classes holds 32 object classes"
+#endif
+
 /* floor(sqrt(v)); 16 rounds at most. */
 static uint32_t isqrt32(uint32_t v)
 {
@@ -158,7 +162,7 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint16_t n = 0u;
     for (uint16_t i = 0u; i < snap->count; i++) {
         const rb_object_t *o = &snap->obj[i];
-        if (((classes >> (o->cls & 31u)) & 1u) == 0u || o->cls >= 32u) {
+        if (((classes >> (o->cls & 31u)) & 1u) == 0u) { /* cls < RB_KB_N_CLASSES <= 32 */
             continue;
         }
         int32_t x = o->distance - o->radius - reserve;

@@ -459,9 +459,6 @@ def _check_envelope(rb: Robot, diags: Diagnostics) -> None:
         if rb.kb_classes and name not in rb.kb_classes:
             diags.error(f, line, f"envelope: obstacle class '{name}' is not a class of the knowledge base "
                         f"(its classes: {', '.join(rb.kb_classes)})")
-        elif rb.kb_classes and rb.kb_classes.index(name) >= 32:
-            diags.error(f, line, f"envelope: obstacle class '{name}' has index {rb.kb_classes.index(name)}; "
-                        "the envelope's class mask holds the first 32 classes")
     dec = ev.deceleration if ev.deceleration is not None else rb.deceleration
     if ev.deceleration is not None and ev.deceleration > rb.deceleration:
         diags.warning(f, rb.lines["envelope/deceleration"], f"envelope deceleration {ev.deceleration:g} mm/s^2 "
@@ -470,7 +467,12 @@ def _check_envelope(rb: Robot, diags: Diagnostics) -> None:
         diags.error(f, rb.lines.get("envelope/deceleration", ev.line), f"envelope deceleration {dec:g} mm/s^2 "
                     "is below one Q4 step per control period")
         return
-    low = lower_envelope(rb)
+    if diags.errors:
+        return  # the arithmetic below needs a geometry that checked clean
+    try:
+        low = lower_envelope(rb)
+    except (ValueError, ZeroDivisionError):
+        return  # reported by the geometry checks
     vr = low["vmax"] + 64
     vr = vr + vr // 8192 + 2
     k, a = low["brake"], low["brake2"]
@@ -500,7 +502,7 @@ def lower_envelope(rb: Robot) -> dict:
     inv = _inverse(rb.matrix())
     wheel_err = math.hypot(sum(abs(c) for c in inv[0]), sum(abs(c) for c in inv[1])) * 0.5
     drift = 3.0 * (vmax / Q4) * math.radians(rb.jog) * t * t + (wheel_err + 4.0 / Q4) * t
-    mask = 0
+    mask = 0  # a uint32_t: kb.xsd allows 16 classes, rb_envelope.c stops a build with more than 32
     for name, _line in ev.classes:
         if name in rb.kb_classes:
             mask |= 1 << rb.kb_classes.index(name)

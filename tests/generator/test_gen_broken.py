@@ -47,6 +47,19 @@ CASES = {
     "shared_set_name": [
         "robot_input.xml:10: error: set name 'close' is used by input variables 'distance' and 'heading'; "
         "predicates name sets only, so input set names must be unique (first at line 4)"],
+    # -- the robot's safety envelope (copies of knowledge/marmot) ------------
+    "envelope_unknown_class": [
+        "robot.xml:100: error: envelope: obstacle class 'wall' is not a class of the knowledge base "
+        "(its classes: target, obstacle)",
+        "robot.xml:101: error: envelope: obstacle class 'obstacle' is listed twice (first at line 99)"],
+    "envelope_arithmetic": [
+        "robot.xml:97: error: envelope: robot_radius + margin above 1 km",
+        "robot.xml:99: error: envelope: speed limit 2000 mm/s with deceleration 900000 mm/s^2 is beyond the "
+        "envelope's 32-bit arithmetic (keep (sqrt(2) speed + 2 deceleration * period)^2 below 2^32 in Q4)",
+        "robot.xml:99: warning: envelope deceleration 900000 mm/s^2 is above the ramp's 1000: the ramp itself "
+        "never brakes that hard"],
+    "envelope_tiny_deceleration": [
+        "robot.xml:99: error: envelope deceleration 0.001 mm/s^2 is below one Q4 step per control period"],
     # -- sets ---------------------------------------------------------------
     "too_many_breakpoints": [  # one variable, 64 sets, 256 distinct points
         "kb.xml:15: error: input variable 'distance' has 256 distinct set breakpoints; the limit is 255"],
