@@ -298,7 +298,7 @@ static void test_set_velocity_errors(void **state)
         bad.wheel[2].node_id = 1u; /* duplicate node id */
         assert_int_equal(rb_co_master_init(&m, &bad, &b->port), RB_ERR_KB);
         bad = rb_robot;
-        bad.format = 2u;
+        bad.format = RB_ROBOT_FORMAT_VERSION + 1u; /* any other layout */
         assert_int_equal(rb_co_master_init(&m, &bad, &b->port), RB_ERR_KB);
         assert_int_equal(rb_co_master_init(&m, &rb_robot, NULL), RB_ERR_NULL);
     }
