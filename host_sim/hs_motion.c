@@ -210,9 +210,8 @@ static void period_work(hs_motion_t *m)
         uint8_t scaled = 0;
         (void)rb_ramp_step(&m->ramp, &m->target, m->now_ms, &tw);
         /* as rb_app: what the ramp lets through is capped again, and the
-         * ramp goes on from what the wheels get (RB_ERR_ARG zeroes tw) */
-        (void)rb_envelope_limit(&m->env, &tw);
-        m->ramp.cur = tw;
+         * ramp goes on from what the wheels get (an error zeroes tw) */
+        (void)rb_envelope_output(&m->env, &m->ramp, &tw);
         m->twist = tw;
         m->last_kin = rb_kin_wheels(m->robot, &tw, m->wheel_cmd, &scaled);
         (void)rb_co_master_set_velocity(&m->master, m->wheel_cmd);
@@ -268,11 +267,7 @@ rb_status_t hs_motion_command(hs_motion_t *m, int32_t speed, int32_t phy, int32_
         st = rb_kin_limit(m->robot, &t, &scaled);
     /* the envelope, as rb_app does it: caps of this snapshot, on the target */
     if (st == RB_OK)
-        st = rb_envelope_prepare(&m->env, valid && snap != NULL ? snap : &none, &m->ramp.cur, &t);
-    if (st == RB_OK)
-        st = rb_envelope_limit(&m->env, &t);
-    if (st == RB_OK && m->env.limited)
-        st = rb_kin_limit(m->robot, &t, &scaled);
+        st = rb_envelope_command(&m->env, valid && snap != NULL ? snap : &none, &m->ramp.cur, m->robot, &t);
     if (st != RB_OK) {
         memset(&t, 0, sizeof t); /* unsure: stop */
         valid = 0;

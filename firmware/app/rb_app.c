@@ -166,20 +166,13 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     /* the safety envelope caps the approach to every obstacle, on the
      * ramp's target and on what the ramp lets through (rb_envelope.h) */
     if (st == RB_OK) {
-        st = rb_envelope_prepare(&app->env, snap, &app->ramp.cur, &tw);
-    }
-    if (st == RB_OK) {
-        st = rb_envelope_limit(&app->env, &tw);
-    }
-    if (st == RB_OK && app->env.limited != 0u) {
-        st = rb_kin_limit(app->robot, &tw, NULL); /* a cut may raise one wheel */
+        st = rb_envelope_command(&app->env, snap, &app->ramp.cur, app->robot, &tw);
     }
     if (st == RB_OK) {
         st = rb_ramp_step(&app->ramp, &tw, now_ms, &tw);
     }
     if (st == RB_OK) {
-        st = rb_envelope_limit(&app->env, &tw);
-        app->ramp.cur = tw; /* the ramp goes on from what the wheels get */
+        st = rb_envelope_output(&app->env, &app->ramp, &tw);
     }
     if (st == RB_OK) {
         st = rb_kin_wheels(app->robot, &tw, app->wheel_vel, NULL);

@@ -21,12 +21,16 @@
  * after one more period at w stops within x (docs/safety.md shows why that
  * suffices period after period).
  *
- * One control step:
- *   rb_envelope_prepare(&e, snap, &moving, &target)  caps of this snapshot
- *   rb_envelope_limit(&e, &target)                    the ramp's target
- *   rb_ramp_step(...)
- *   rb_envelope_limit(&e, &ramped)                    what the wheels get
- * where moving is the twist the wheels do now (the ramp's last output).
+ * One control step (rb_app.c and host_sim/hs_motion.c run exactly this):
+ *   rb_kin_body, rb_kin_limit                        the fuzzy command
+ *   rb_envelope_command(&e, snap, &ramp.cur, robot, &target)
+ *                  = rb_envelope_prepare (caps of this snapshot, moving =
+ *                    the twist the wheels do now) + rb_envelope_limit on
+ *                    the ramp's target (+ rb_kin_limit again if it cut)
+ *   rb_ramp_step(&ramp, &target, now, &tw)
+ *   rb_envelope_output(&e, &ramp, &tw)               what the wheels get; the
+ *                                                    ramp goes on from it
+ *   rb_kin_wheels
  *
  * Fixed point (mm, mm/s in Q4, unit vectors in Q15), no heap, no division
  * by a variable on the path of an obstacle that cannot bind; every loop is
@@ -91,6 +95,16 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
  * then zeroed: the caller's safe path).
  */
 rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw);
+
+/* prepare(snap, moving, target) + limit(target), then rb_kin_limit(robot,
+ * target) when it cut (a cut may raise one wheel above its limit). Errors
+ * of those; on any, the caller stops. */
+rb_status_t rb_envelope_command(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,
+                                const rb_robot_t *robot, rb_twist_t *target);
+
+/* limit(tw) on the ramp's output, which then becomes the ramp's current
+ * motion (the wheels do tw, not what the ramp proposed). */
+rb_status_t rb_envelope_output(rb_envelope_t *e, rb_ramp_t *ramp, rb_twist_t *tw);
 
 /* W(x) above, exposed for the tests: mm Q4 -> mm/s Q4. */
 int32_t rb_envelope_cap(const rb_robot_t *robot, int32_t gap_q4);

@@ -242,3 +242,30 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
     tw->right = r;
     return RB_OK;
 }
+
+rb_status_t rb_envelope_command(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,
+                                const rb_robot_t *robot, rb_twist_t *target)
+{
+    rb_status_t st = rb_envelope_prepare(e, snap, moving, target);
+    if (st == RB_OK) {
+        st = rb_envelope_limit(e, target);
+    }
+    if (st == RB_OK && e->limited != 0u) {
+        st = rb_kin_limit(robot, target, NULL);
+    }
+    return st;
+}
+
+rb_status_t rb_envelope_output(rb_envelope_t *e, rb_ramp_t *ramp, rb_twist_t *tw)
+{
+    if (ramp == NULL) {
+        return RB_ERR_NULL;
+    }
+    rb_status_t st = rb_envelope_limit(e, tw);
+    if (st == RB_OK) {
+        ramp->cur = *tw;
+    } else {
+        (void)rb_ramp_reset(ramp, NULL); /* tw is zero: the next start ramps up from rest */
+    }
+    return st;
+}

@@ -304,11 +304,10 @@ static loop_result_t closed_loop(rb_twist_t want, double ox, double oy, double r
                 (int32_t)lround(head * 16.0) % (360 * 16), (int32_t)lround(r * 16.0));
         rb_twist_t tw = want;
         assert_int_equal(rb_kin_limit(&rb_robot, &tw, NULL), RB_OK);
-        assert_int_equal(rb_envelope_prepare(&g_env, &g_snap, &ramp.cur, &tw), RB_OK);
-        assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
+        assert_int_equal(rb_envelope_command(&g_env, &g_snap, &ramp.cur, &rb_robot, &tw), RB_OK);
         assert_int_equal(rb_ramp_step(&ramp, &tw, (uint32_t)(k * 10), &tw), RB_OK);
-        assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
-        ramp.cur = tw;
+        assert_int_equal(rb_envelope_output(&g_env, &ramp, &tw), RB_OK);
+        assert_int_equal(ramp.cur.fwd, tw.fwd);
         /* this period the wheels still do the previous command */
         double ux = dx / hypot(dx, dy), uy = dy / hypot(dx, dy);
         double w_old = ((double)applied.fwd * ux + (double)applied.right * uy) / 16.0;
