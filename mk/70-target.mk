@@ -144,18 +144,21 @@ target-qemu-smoke: deps $(TG_DIR)/smoke.elf
 # Bit-exact: the same vectors through the same engine, host build vs M4 build.
 TG_ENGINE_SRC = $(filter firmware/src/rb_engine%.c firmware/src/rb_fuzzify.c \
   firmware/src/rb_program.c firmware/src/rb_defuzz.c,$(FW_CORE_SRC)) $(FW_GEN)/robutt_kb.c
-TG_BX_SRC = tests/target/bitexact_main.c tests/target/vectors.c
+# ... and the motion chain after it (kinematics, the safety envelope, the ramp)
+TG_MOTION_SRC = tests/target/motion_chain.c firmware/src/rb_envelope.c firmware/src/rb_kin.c \
+  firmware/src/rb_trig.c $(FW_GEN)/robutt_robot.c
+TG_BX_SRC = tests/target/bitexact_main.c tests/target/vectors.c $(TG_MOTION_SRC)
 TG_BX_INC = -Ifirmware/include -I$(FW_GEN) -Itests/target
 
 target-bitexact: deps $(FW_GEN_DEP)
 	@$(MAKE) --no-print-directory $(TG_DIR)/bitexact-host $(TG_DIR)/bitexact-m4.elf
 	@sh tests/target/run_bitexact.sh "$(QEMU_ARM) $(QEMU_FLAGS)" $(TG_DIR) 10000
 
-$(TG_DIR)/bitexact-host: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h
+$(TG_DIR)/bitexact-host: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h tests/target/motion_chain.h
 	@mkdir -p $(@D)
 	gcc $(FW_WARN) -O2 -fsanitize=address,undefined -fno-sanitize-recover=all $(TG_BX_INC) \
 	  -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC)
-$(TG_DIR)/bitexact-m4.elf: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h $(TG_MPS2)
+$(TG_DIR)/bitexact-m4.elf: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h tests/target/motion_chain.h $(TG_MPS2)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
 
@@ -177,10 +180,11 @@ target-noheap: firmware
 	@sh tests/target/check_noheap.sh $(ARM_NM) $(FW_ELF)
 
 # ---- Figures: instructions per step on the Cortex-M4 (QEMU trace count) ------
-$(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
+$(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) \
+  tests/target/motion_chain.h $(TG_MPS2)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
-	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MPS2)
+	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) $(TG_MPS2)
 bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz
 	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf
 	@$(PY) tests/target/icount.py --qemu "$(QEMU_ARM) $(QEMU_FLAGS)" --elf $(TG_DIR)/icount-m4.elf \

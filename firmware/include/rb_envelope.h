@@ -32,9 +32,11 @@
  *                                                    ramp goes on from it
  *   rb_kin_wheels
  *
- * Fixed point (mm, mm/s in Q4, unit vectors in Q15), no heap, no division
- * by a variable on the path of an obstacle that cannot bind; every loop is
- * bounded by RB_KB_MAX_OBJECTS or 16.
+ * Fixed point (mm, mm/s in Q4, unit vectors in Q15), no heap; every loop
+ * is bounded by RB_KB_MAX_OBJECTS or 16. Cost: an obstacle farther than
+ * the stopping distance of this step's speed costs one compare; a nearer
+ * one a sine, a cosine and a dot product per twist; only one that a twist
+ * approaches faster than its cap costs a square root and a cut.
  */
 #ifndef RB_ENVELOPE_H
 #define RB_ENVELOPE_H
@@ -48,7 +50,10 @@
 /* One obstacle close enough to bind, as rb_envelope_prepare left it. */
 typedef struct {
     int32_t ux, uy;     /* unit vector towards its centre (fwd, right), Q15 */
-    int32_t cap;        /* largest approach speed allowed, mm/s Q4, >= 0 */
+    int32_t gap;        /* usable gap x, mm Q4 (<= 0: inside the reserve) */
+    int32_t cap;        /* W(gap), mm/s Q4, >= 0; -1 until a twist needs it
+                           (the square root is taken only for an obstacle
+                           that some twist approaches faster than W) */
     uint16_t obj;       /* its index in the snapshot */
     uint16_t reserved;
 } rb_envelope_near_t;
@@ -76,7 +81,8 @@ rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot);
 rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on);
 
 /*
- * Start a step: the caps of every obstacle of snap that could bind a
+ * Start a step: the caps of every obstacle of snap (one rb_engine_step
+ * accepted: distances, radii and classes within their bounds) that could bind a
  * twist no faster than max(|moving|, |target|). moving: the twist the
  * wheels do until the new command acts (its approach shortens each gap by
  * one period). Clears the step's report. Off: nothing is kept, RB_OK.
@@ -98,7 +104,7 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw);
 
 /* prepare(snap, moving, target) + limit(target), then rb_kin_limit(robot,
  * target) when it cut (a cut may raise one wheel above its limit). Errors
- * of those; on any, the caller stops. */
+ * of those; on any, target is zeroed and the caller stops. */
 rb_status_t rb_envelope_command(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,
                                 const rb_robot_t *robot, rb_twist_t *target);
 

@@ -16,24 +16,35 @@
 #error "rb_envelope_cfg_t.classes holds 32 object classes"
 #endif
 
-/* floor(sqrt(v)); 16 rounds at most. */
+/* floor(sqrt(v)) by Newton's method from a power of two above the root:
+ * the iterates fall monotonically to the floor of the root, in at most 6
+ * steps from a start within a factor of 2 (one 32-bit division each). */
 static uint32_t isqrt32(uint32_t v)
 {
-    uint32_t r = 0u;
-    uint32_t bit = 1u << 30;
-    while (bit > v) {
-        bit >>= 2;
+    if (v < 2u) {
+        return v;
     }
-    while (bit != 0u) {
-        if (v >= r + bit) {
-            v -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
+    /* x = 2^ceil(bits / 2) >= sqrt(v), by halving the search */
+    uint32_t bits = 1u;
+    uint32_t t = v;
+    for (uint32_t step = 16u; step != 0u; step >>= 1) {
+        if ((t >> step) != 0u) {
+            t >>= step;
+            bits += step;
         }
-        bit >>= 2;
     }
-    return r;
+    uint32_t x = (uint32_t)1u << ((bits + 1u) >> 1);
+    if (x > 65535u) {
+        x = 65535u; /* sqrt(2^32 - 1) < 65536: still above the root */
+    }
+    for (uint32_t i = 0u; i < 8u; i++) {
+        uint32_t y = (x + v / x) >> 1;
+        if (y >= x) {
+            break;
+        }
+        x = y;
+    }
+    return x;
 }
 
 static uint32_t mag(int32_t v)
@@ -81,10 +92,12 @@ int32_t rb_envelope_cap(const rb_robot_t *robot, int32_t gap_q4)
     }
     const rb_envelope_cfg_t *c = &robot->envelope;
     uint32_t k = (uint32_t)c->brake;
-    /* fits: the generator checks (K + 2 vmax)^2 + 2A < 2^32 and
-     * rb_envelope_prepare only asks for gaps below its reach */
-    uint32_t arg = k * k + (uint32_t)c->brake2 * (uint32_t)gap_q4;
-    return (int32_t)(isqrt32(arg) - k);
+    /* rb_envelope_prepare only keeps gaps below its reach, for which this
+     * fits (the generator checks (K + 2 vmax)^2 + 2A < 2^32); a larger gap
+     * saturates, which only the tests ask for */
+    uint32_t g = (uint32_t)gap_q4;
+    uint32_t gmax = (0xFFFFFFFFu - k * k) / (uint32_t)c->brake2;
+    return (int32_t)(isqrt32(k * k + (uint32_t)c->brake2 * (g < gmax ? g : gmax)) - k);
 }
 
 rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot)
@@ -117,6 +130,19 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
     e->enabled = on != 0u ? 1u : 0u;
     e->n_near = 0u;
     return RB_OK;
+}
+
+/* An obstacle that may bind: its line of sight and its usable gap, less
+ * the way the robot goes towards it in the period before the command acts. */
+static void add_near(const rb_envelope_t *e, rb_envelope_near_t *nr, const rb_object_t *o,
+                     const rb_twist_t *moving)
+{
+    (void)rb_trig_sincos(o->heading, &nr->uy, &nr->ux);
+    nr->reserved = 0u;
+    int32_t x = o->distance - o->radius - e->robot->envelope.reserve;
+    x -= way_in_period(e->robot, approach(moving->fwd, moving->right, nr));
+    nr->gap = x;
+    nr->cap = x > 0 ? -1 : 0;
 }
 
 static int twist_ok(const rb_robot_t *robot, const rb_twist_t *t)
@@ -158,27 +184,23 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint32_t a = (uint32_t)c->brake2;
     int32_t reach = way_in_period(robot, (int32_t)vr) + (int32_t)((vr * vr + 2u * k * vr + a - 1u) / a);
     uint32_t classes = c->classes;
-    int32_t reserve = c->reserve;
-    uint16_t n = 0u;
-    for (uint16_t i = 0u; i < snap->count; i++) {
-        const rb_object_t *o = &snap->obj[i];
-        if (((classes >> (o->cls & 31u)) & 1u) == 0u) { /* cls < RB_KB_N_CLASSES <= 32 */
-            continue;
+    /* x = distance - radius - reserve < reach, one compare */
+    int32_t reach_c = reach + c->reserve;
+    /* 1. which objects are near: a loop without calls, in registers */
+    uint32_t count = snap->count;
+    uint32_t n = 0u;
+    const rb_object_t *o = snap->obj;
+    for (uint32_t i = 0u; i < count; i++, o++) {
+        if (((classes >> (o->cls & 31u)) & 1u) != 0u && o->distance - o->radius < reach_c) {
+            e->near[n].obj = (uint16_t)i;
+            n++;
         }
-        int32_t x = o->distance - o->radius - reserve;
-        if (x >= reach) {
-            continue;
-        }
-        rb_envelope_near_t *nr = &e->near[n];
-        (void)rb_trig_sincos(o->heading, &nr->uy, &nr->ux);
-        nr->obj = i;
-        nr->reserved = 0u;
-        /* the period before the command acts, at the motion of now */
-        x -= way_in_period(robot, approach(moving->fwd, moving->right, nr));
-        nr->cap = rb_envelope_cap(robot, x);
-        n++;
     }
-    e->n_near = n;
+    /* 2. their lines of sight and gaps */
+    for (uint32_t j = 0u; j < n; j++) {
+        add_near(e, &e->near[j], &snap->obj[e->near[j].obj], moving);
+    }
+    e->n_near = (uint16_t)n;
     return RB_OK;
 }
 
@@ -192,6 +214,22 @@ static void note(rb_envelope_t *e, const rb_envelope_near_t *n, int32_t cut)
         e->worst_cut = cut;
         e->worst_obj = n->obj;
     }
+}
+
+/* 1 if approach speed w > 0 exceeds n's cap; the cap is computed the
+ * first time it is needed. W(x) >= w exactly when K^2 + A x >= (w + K)^2
+ * (isqrt floors): two multiplies instead of the root. */
+static int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
+{
+    if (n->cap < 0) {
+        uint32_t k = (uint32_t)robot->envelope.brake;
+        uint32_t wk = (uint32_t)w + k; /* < 2^16 + 2^16: the generator's bound */
+        if (k * k + (uint32_t)robot->envelope.brake2 * (uint32_t)n->gap >= wk * wk) {
+            return 0;
+        }
+        n->cap = rb_envelope_cap(robot, n->gap);
+    }
+    return w > n->cap;
 }
 
 rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
@@ -211,26 +249,29 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
         tw->jog = 0;
         return RB_ERR_ARG;
     }
+    const rb_robot_t *robot = e->robot;
     int32_t f = tw->fwd, r = tw->right;
+    uint8_t cuts = 0u;
     /* 1. remove each excess along its line of sight: the tangential part
      * stays, and the speed never grows (the cut is at most the approach) */
     for (uint16_t j = 0u; j < e->n_near; j++) {
-        const rb_envelope_near_t *n = &e->near[j];
+        rb_envelope_near_t *n = &e->near[j];
         int32_t w = approach(f, r, n);
-        if (w > n->cap) {
+        if (w > 0 && exceeds(robot, n, w)) {
             int32_t cut = w - n->cap;
             f -= away(cut, n->ux);
             r -= away(cut, n->uy);
             note(e, n, cut);
+            cuts = 1u;
         }
     }
     /* 2. a later cut may have pushed an earlier obstacle's approach up
      * again (two obstacles on opposite sides): scaling (fwd, right) down
      * towards zero keeps every cap that holds (they are >= 0) */
-    for (uint16_t j = 0u; j < e->n_near; j++) {
-        const rb_envelope_near_t *n = &e->near[j];
+    for (uint16_t j = 0u; cuts != 0u && j < e->n_near; j++) {
+        rb_envelope_near_t *n = &e->near[j];
         int32_t w = approach(f, r, n);
-        if (w > n->cap) {
+        if (w > 0 && exceeds(robot, n, w)) {
             /* cap < w < 2^16 + 2^16: cap << 15 fits 32 bits */
             uint32_t q = ((uint32_t)n->cap << 15) / (uint32_t)w;
             f = shrink(f, q);
@@ -252,6 +293,9 @@ rb_status_t rb_envelope_command(rb_envelope_t *e, const rb_snapshot_t *snap, con
     }
     if (st == RB_OK && e->limited != 0u) {
         st = rb_kin_limit(robot, target, NULL);
+    }
+    if (st != RB_OK && target != NULL) {
+        *target = (rb_twist_t){ 0, 0, 0 }; /* unsure: stop */
     }
     return st;
 }

@@ -73,7 +73,31 @@ rb_status_t rb_trig_sincos(int32_t deg_q4, int32_t *sin_q15, int32_t *cos_q15)
     if (sin_q15 == NULL || cos_q15 == NULL) {
         return RB_ERR_NULL;
     }
-    *sin_q15 = rb_trig_sin(deg_q4);
-    *cos_q15 = rb_trig_cos(deg_q4);
+    /* one reduction and two table reads for both, bit for bit what
+     * rb_trig_sin and rb_trig_cos give (cos(x) = sin(x + 90): the next
+     * quadrant, same remainder) */
+    int32_t a = rb_trig_wrap(deg_q4);
+    int32_t q = a / QUARTER;
+    int32_t r = a - q * QUARTER;
+    int32_t up = sin_quarter(r);            /* sin of the remainder */
+    int32_t down = sin_quarter(QUARTER - r); /* its cosine */
+    switch (q) {
+    case 0:
+        *sin_q15 = up;
+        *cos_q15 = down;
+        break;
+    case 1:
+        *sin_q15 = down;
+        *cos_q15 = -up;
+        break;
+    case 2:
+        *sin_q15 = -up;
+        *cos_q15 = -down;
+        break;
+    default:
+        *sin_q15 = -down;
+        *cos_q15 = up;
+        break;
+    }
     return RB_OK;
 }

@@ -107,8 +107,10 @@ static void test_head_on_is_cut_to_the_cap(void **state)
     /* approach of moving: 12800 + trig error ceil(12800 / 16384) = 12801;
      * one period of it: ceil(128.01) = 129; x = 1600 - 129 = 1471;
      * cap = isqrt(25600 + 32000 * 1471) - 160 = 6862 - 160 = 6702 */
-    assert_int_equal(g_env.near[0].cap, 6702);
+    assert_int_equal(g_env.near[0].gap, 1471);
+    assert_int_equal(g_env.near[0].cap, -1); /* not needed yet */
     assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
+    assert_int_equal(g_env.near[0].cap, 6702);
     /* cut = 12801 - 6702 = 6099, all of it along fwd */
     assert_int_equal(tw.fwd, 12800 - 6099);
     assert_int_equal(tw.right, 0);
@@ -133,8 +135,9 @@ static void test_tangential_part_is_kept(void **state)
     assert_int_equal(rb_envelope_prepare(&g_env, &g_snap, &moving, &tw), RB_OK);
     /* approach of moving: 0 + ceil(12800 / 16384) = 1 -> 1 mm Q4 of latency;
      * cap = isqrt(25600 + 32000 * 1599) - 160 = 7154 - 160 = 6994 */
-    assert_int_equal(g_env.near[0].cap, 6994);
+    assert_int_equal(g_env.near[0].gap, 1599);
     assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
+    assert_int_equal(g_env.near[0].cap, 6994);
     /* approach of tw: 8000 + ceil(20800 / 16384) = 8002, cut 1008 */
     assert_int_equal(tw.fwd, 12800);
     assert_int_equal(tw.right, 8000 - 1008);
@@ -168,7 +171,7 @@ static void test_at_rest_is_never_limited(void **state)
     (void)state;
     add_obj(&g_snap, RB_KB_CLASS_OBSTACLE, RESERVE - 100, 30 * 16, 0); /* inside the margin */
     assert_int_equal(rb_envelope_prepare(&g_env, &g_snap, &zero, &tw), RB_OK);
-    assert_int_equal(g_env.near[0].cap, 0);
+    assert_int_equal(g_env.near[0].cap, 0); /* inside: known at once */
     assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
     assert_int_equal(g_env.limited, 0);
     /* moving away is allowed, moving closer is not */

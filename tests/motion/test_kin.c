@@ -45,6 +45,20 @@ static int32_t q4(double x)
 
 /* ---- trig --------------------------------------------------------------- */
 
+/* rb_trig_sincos reduces once for both (the envelope's hot path): it must
+ * give exactly rb_trig_sin and rb_trig_cos, over four turns either way. */
+static void test_sincos_is_sin_and_cos_bit_for_bit(void **state)
+{
+    (void)state;
+    for (int32_t a = -4 * RB_TRIG_TURN; a <= 4 * RB_TRIG_TURN; a++) {
+        int32_t s = 0, c = 0;
+        assert_int_equal(rb_trig_sincos(a, &s, &c), RB_OK);
+        assert_int_equal(s, rb_trig_sin(a));
+        assert_int_equal(c, rb_trig_cos(a));
+    }
+    assert_int_equal(rb_trig_sincos(0, NULL, NULL), RB_ERR_NULL);
+}
+
 static void test_trig_matches_libm_over_a_turn(void **state)
 {
     int32_t a;
@@ -354,6 +368,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_trig_matches_libm_over_a_turn),
+        cmocka_unit_test(test_sincos_is_sin_and_cos_bit_for_bit),
         cmocka_unit_test(test_trig_exact_points_and_wrap),
         cmocka_unit_test(test_pure_rotation_hand_value),
         cmocka_unit_test(test_translation_hand_values),

@@ -6,11 +6,18 @@
  *
  * Usage (host): bitexact [N]   N vectors, default 10000.
  * Line: index status seq | values | out_status | activation | active | rules
+ *       || motion status | twist | wheels | envelope limited object cut near
+ * The motion part runs the step's outputs through the motion chain as
+ * rb_app does (motion_chain.c: kinematics, the safety envelope, the ramp),
+ * and then once more a fast synthetic command in a direction of the
+ * vector's own, so that the envelope's cuts are exercised in every vector
+ * whatever the knowledge answers.
  */
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "motion_chain.h"
 #include "rb_engine.h"
 #include "vectors.h"
 
@@ -28,6 +35,16 @@ static uint32_t fnv(uint32_t h, const char *s)
 static rb_engine_t eng;
 static rb_snapshot_t snap;
 static rb_output_t out;
+static motion_chain_t chain;
+
+static int motion_fields(char *line, size_t size, rb_status_t st)
+{
+    const rb_envelope_t *e = &chain.env;
+    return snprintf(line, size, " || %d %" PRId32 " %" PRId32 " %" PRId32 " %" PRId32 " %" PRId32 " %" PRId32
+                    " %u %u %" PRId32 " %u", (int)st, chain.tw.fwd, chain.tw.right, chain.tw.jog, chain.wheel[0],
+                    chain.wheel[1], chain.wheel[2], (unsigned)e->limited, (unsigned)e->worst_obj, e->worst_cut,
+                    (unsigned)e->n_near);
+}
 
 int main(int argc, char **argv)
 {
@@ -35,15 +52,15 @@ int main(int argc, char **argv)
     if (argc > 1 && argv[1] != NULL) {
         n = (uint32_t)strtoul(argv[1], NULL, 10);
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
-        printf("bitexact_main.c:%d: error: rb_engine_init failed\n", __LINE__);
+    if (rb_engine_init(&eng, &rb_kb) != RB_OK || motion_chain_init(&chain) != RB_OK) {
+        printf("bitexact_main.c:%d: error: rb_engine_init or motion_chain_init failed\n", __LINE__);
         return 1;
     }
     printf("robutt bit-exact vectors kb=%s n=%" PRIu32 " edge=%" PRIu32 "\n", RB_KB_NAME, n,
            vec_n_edge(&rb_kb));
     uint32_t h = 2166136261u;
     uint32_t errors = 0;
-    char line[512];
+    char line[768];
     for (uint32_t i = 0; i < n; i++) {
         if (i % RESET_EVERY == 0u) {
             (void)rb_engine_reset(&eng);
@@ -63,7 +80,19 @@ int main(int argc, char **argv)
                             (unsigned)out.activation[b], (unsigned)out.active[b]);
         }
         if (len > 0 && (size_t)len < sizeof line) {
-            (void)snprintf(line + len, sizeof line - (size_t)len, " | %u", (unsigned)out.rules_evaluated);
+            len += snprintf(line + len, sizeof line - (size_t)len, " | %u", (unsigned)out.rules_evaluated);
+        }
+        rb_status_t mst = motion_chain_step(&chain, &snap, out.value[RB_KB_ROLE_SPEED],
+                                            out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION]);
+        if (len > 0 && (size_t)len < sizeof line) {
+            len += motion_fields(line + len, sizeof line - (size_t)len, mst);
+        }
+        /* up to 1500 mm/s (within MARMOT's wheel limit in every direction)
+         * in one of 5760 directions, from the vector's index */
+        uint32_t x = (i + 1u) * 2654435761u;
+        mst = motion_chain_step(&chain, &snap, (int32_t)((x >> 8) % 24000u), (int32_t)(x % 5760u), 0);
+        if (len > 0 && (size_t)len < sizeof line) {
+            (void)motion_fields(line + len, sizeof line - (size_t)len, mst);
         }
         puts(line);
         h = fnv(h, line);

@@ -61,9 +61,9 @@ def main(argv=None) -> int:
             if inside is not None:
                 inside = (inside[0] + 1, inside[1])
                 inside[1][fn] += 1
-    if len(windows) != 1 + len(CASES):
-        print(f"{a.log}:1: error: found {len(windows)} marker windows, want {1 + len(CASES)}",
-              file=sys.stderr)
+    want = 1 + 3 * len(CASES)  # calibration, engine steps, motion chain envelope on / off
+    if len(windows) != want:
+        print(f"{a.log}:1: error: found {len(windows)} marker windows, want {want}", file=sys.stderr)
         return 1
     base = windows[0][0]
     print(f"Instructions per rb_engine_step on Cortex-M4 (QEMU mps2-an386, -Os, "
@@ -77,6 +77,17 @@ def main(argv=None) -> int:
         print("      " + ", ".join(f"{fn} {c}" for fn, c in top))
     for r in results:
         print(f"  output: {r}")
+    print("The safety envelope (rb_envelope_command + rb_envelope_output): the motion chain of the step "
+          "with it on minus with it off, from the same state")
+    print(f"  {'case':<24}{'on':>8}{'off':>8}{'envelope':>10}   of the inference step")
+    for i, name in enumerate(CASES):
+        on = windows[1 + len(CASES) + 2 * i][0] - base
+        off = windows[2 + len(CASES) + 2 * i][0] - base
+        step = windows[i + 1][0] - base
+        print(f"  {name:<24}{on:>8}{off:>8}{on - off:>10}   {100.0 * (on - off) / step:5.1f} %")
+    for r in run.stdout.splitlines():
+        if r.startswith("motion "):
+            print(f"  chain: {r}")
     return 0
 
 
