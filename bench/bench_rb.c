@@ -4,6 +4,11 @@
  *   bench_rb time N_OBSTACLES        ns/step: median over batches of warm steps
  *   bench_rb count N_OBSTACLES STEPS run STEPS steps for valgrind --tool=callgrind
  *                                    --toggle-collect=rb_engine_step
+ *   bench_rb envcount N_OBSTACLES STEPS  the same, each step followed by the
+ *                                    motion chain with the safety envelope
+ *                                    (tests/target/motion_chain.c; built with
+ *                                    -DBENCH_ENVELOPE), for callgrind on
+ *                                    rb_envelope_command + rb_envelope_output
  *
  * 256 environments (envgen.h) are prepared first; the steps cycle through
  * them, so the figures include the work of changing inputs but no I/O.
@@ -17,6 +22,10 @@
 
 #include "envgen.h"
 #include "rb_engine.h"
+#ifdef BENCH_ENVELOPE
+#include "motion_chain.h"
+static motion_chain_t chain;
+#endif
 
 #define N_ENVS 256
 #define BATCHES 101
@@ -42,8 +51,9 @@ static double now_ns(void)
 
 int main(int argc, char **argv)
 {
-    if (argc < 3 || (strcmp(argv[1], "time") != 0 && strcmp(argv[1], "count") != 0)) {
-        fprintf(stderr, "usage: bench_rb time N_OBSTACLES | bench_rb count N_OBSTACLES STEPS\n");
+    if (argc < 3 || (strcmp(argv[1], "time") != 0 && strcmp(argv[1], "count") != 0 &&
+                     strcmp(argv[1], "envcount") != 0)) {
+        fprintf(stderr, "usage: bench_rb time N_OBSTACLES | bench_rb count|envcount N_OBSTACLES STEPS\n");
         return 2;
     }
     int n_obs = atoi(argv[2]);
@@ -70,6 +80,28 @@ int main(int argc, char **argv)
         }
     }
     unsigned long rules = 0, ok = 0, steps = 0;
+#ifdef BENCH_ENVELOPE
+    if (strcmp(argv[1], "envcount") == 0) {
+        long n_steps = argc > 3 ? atol(argv[3]) : 1000;
+        unsigned long limited = 0, near = 0;
+        if (motion_chain_init(&chain) != RB_OK) {
+            fprintf(stderr, "bench/bench_rb.c:%d: error: motion_chain_init failed\n", __LINE__);
+            return 1;
+        }
+        for (long s = 0; s < n_steps; s++) {
+            const rb_snapshot_t *sn = &snaps[s % N_ENVS];
+            rb_status_t st = rb_engine_step(&eng, sn, &out);
+            (void)motion_chain_step(&chain, sn, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
+                                    out.value[RB_KB_ROLE_ROTATION]);
+            limited += chain.env.limited;
+            near += chain.env.n_near;
+            ok += st == RB_OK;
+            steps++;
+        }
+        printf("%ld %.3f %.3f\n", n_steps, (double)limited / (double)steps, (double)near / (double)steps);
+        return 0;
+    }
+#endif
     if (strcmp(argv[1], "count") == 0) {
         long n_steps = argc > 3 ? atol(argv[3]) : 1000;
         for (long s = 0; s < n_steps; s++) {

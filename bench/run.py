@@ -43,6 +43,7 @@ CFLAGS = ["-std=c11", "-O2", "-Wall", "-Wextra", "-Wconversion", "-Wshadow", "-W
           "-DRB_CFG_TRACE=0"]
 CXXFLAGS = ["-std=c++14", "-O2", "-Wall", "-Wextra", "-Wshadow", "-Werror"]
 ENGINE_SRC = ["rb_engine.c", "rb_fuzzify.c", "rb_program.c", "rb_defuzz.c"]
+ENVELOPE_SRC = ["rb_envelope.c", "rb_kin.c", "rb_trig.c"]
 CASES = (0, 5, 9, 50)
 TIME_RUNS = 5  # timed runs per engine and case: the lowest median is reported
 CHEAP = 20
@@ -82,6 +83,25 @@ def build_rb(gen_dir: Path, exe: Path):
     inc = [f"-I{ROOT / 'firmware' / 'include'}", f"-I{gen_dir}", f"-I{ROOT / 'tests' / 'crosscheck'}"]
     srcs = [ROOT / "firmware" / "src" / s for s in ENGINE_SRC] + [gen_dir / "robutt_kb.c", ROOT / "bench" / "bench_rb.c"]
     sh(["gcc", *CFLAGS, *inc, "-g", "-o", exe, *srcs])
+
+
+def build_rb_envelope(gen_dir: Path, exe: Path):
+    """bench_rb with the motion chain and the safety envelope (envcount)."""
+    inc = [f"-I{ROOT / 'firmware' / 'include'}", f"-I{gen_dir}", f"-I{ROOT / 'tests' / 'crosscheck'}",
+           f"-I{ROOT / 'tests' / 'target'}"]
+    srcs = [ROOT / "firmware" / "src" / s for s in ENGINE_SRC + ENVELOPE_SRC] + [
+        gen_dir / "robutt_kb.c", gen_dir / "robutt_robot.c", ROOT / "tests" / "target" / "motion_chain.c",
+        ROOT / "bench" / "bench_rb.c"]
+    sh(["gcc", *CFLAGS, "-DBENCH_ENVELOPE", *inc, "-g", "-o", exe, *srcs])
+
+
+def envelope_ir(exe: Path, outdir: Path, n: int, steps: int = 2000) -> tuple[float, float, float]:
+    """(envelope instructions per step, limited share, near obstacles per step)."""
+    out = outdir / f"callgrind.env{n}"
+    r = sh(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--toggle-collect=rb_envelope_command",
+            "--toggle-collect=rb_envelope_output", exe, "envcount", n, steps]).split()
+    m = re.search(r"^totals:\s+(\d+)", out.read_text(), re.M) or re.search(r"^summary:\s+(\d+)", out.read_text(), re.M)
+    return int(m.group(1)) / steps, float(r[1]), float(r[2])
 
 
 def build_fl(gen_dir: Path, exe: Path):
@@ -124,6 +144,11 @@ def machine() -> str:
             f"gcc {gcc} -O2; fuzzylite {flv} (Debian libfuzzylite-dev)")
 
 
+def r50_env(rows) -> float:
+    r = next(r for r in rows if r["n"] == 50)
+    return r["env_ir"] / r["rb_ir"]
+
+
 def fmt_ns(ns: float) -> str:
     return f"{ns:,.0f}" if ns >= 100 else f"{ns:.1f}"
 
@@ -144,6 +169,7 @@ def main(argv=None) -> int:
     # ---- default base and its flat variant -----------------------------------
     kb = gen(kb_dir, B / "default" / "gen")
     build_rb(B / "default" / "gen", B / "default" / "bench_rb")
+    build_rb_envelope(B / "default" / "gen", B / "default" / "bench_rb_env")
     flat = flat_variant(kb_dir, B / "flat" / "kb")
     kbf = gen(flat, B / "flat" / "gen")
     build_rb(B / "flat" / "gen", B / "flat" / "bench_rb")
@@ -177,6 +203,7 @@ def main(argv=None) -> int:
         rb_ns, rb_rules = min(runs["rb"]), float(rb[1])
         fl100, flc, flk = min(runs["fl100"]), min(runs["flc"]), min(runs["flk"])
         rb_ir = callgrind([B / "default" / "bench_rb", "count", n, 2000], "rb_engine_step", B, f"rb{n}", 2000)
+        env_ir, env_limited, env_near = envelope_ir(B / "default" / "bench_rb_env", B, n)
         steps = 10 if n >= 50 else 30
         fl100_ir = callgrind([B / "flat" / "bench_fl", "count", f1, n, 100, steps], "fl::Engine::process()", B,
                              f"fl{n}", steps)
@@ -189,7 +216,8 @@ def main(argv=None) -> int:
             agree[res]["_counts"] = lines[-1]
         rows.append(dict(n=n, rb_ns=rb_ns, rb_rules=rb_rules, rb_ok=float(rb[2]), rbf_ns=min(runs["rbf"]),
                          rb_spread=(min(runs["rb"]), max(runs["rb"])),
-                         rbf_rules=float(rbf[1]), rb_ir=rb_ir, fl100=fl100, flc=flc, fl100_ir=fl100_ir, flc_ir=flc_ir, flk=flk,
+                         rbf_rules=float(rbf[1]), rb_ir=rb_ir, env_ir=env_ir, env_limited=env_limited,
+                         env_near=env_near, fl100=fl100, flc=flc, fl100_ir=fl100_ir, flc_ir=flc_ir, flk=flk,
                          agree=agree))
 
     # ---- scaling ------------------------------------------------------------------
@@ -261,6 +289,17 @@ def main(argv=None) -> int:
           f"Robutt ns over the {TIME_RUNS} runs (lowest - highest median): " +
           "; ".join(f"target + {r['n']}: {fmt_ns(r['rb_spread'][0])} - {fmt_ns(r['rb_spread'][1])}" for r in rows) +
           ".", ""]
+    L += ["", "## The safety envelope", "",
+          "Instructions per step of `rb_envelope_command` + `rb_envelope_output` (callgrind), each step's outputs "
+          "run through the motion chain as on the board (tests/target/motion_chain.c), the robot's motion "
+          "carried from one environment to the next; against the inference step above.", "",
+          "| case | envelope instr | of the inference step | near obstacles / step | steps limited |",
+          "|---|---:|---:|---:|---:|"]
+    for r in rows:
+        L.append(f"| target + {r['n']} | {r['env_ir']:,.0f} | {100.0 * r['env_ir'] / r['rb_ir']:.1f} % | "
+                 f"{r['env_near']:.2f} | {100.0 * r['env_limited']:.1f} % |")
+    L += ["", "Goal: at most 15 % more instructions per step at target + 50: "
+          f"{100.0 * r50_env(rows):.1f} % ({'met' if r50_env(rows) <= 0.15 else 'NOT met'}).", ""]
     L += ["", "Goals: Robutt <= 300 ns at target + 9 and <= 500 ns at target + 50; fuzzylite (centroid 100) "
           ">= 100x slower in every case.", ""]
     r9 = next(r for r in rows if r["n"] == 9)

@@ -67,7 +67,8 @@ typedef struct {
     /* report of the current step: the object that cut the most, and how
      * much approach speed it removed (mm/s Q4; 0: not limited) */
     uint16_t worst_obj;
-    uint16_t reserved;
+    uint8_t moving_over;    /* the motion of now exceeds a cap of this step */
+    uint8_t reserved;
     int32_t worst_cut;
     uint32_t limited_steps; /* steps limited since init (the firmware's counter) */
     rb_envelope_near_t near[RB_KB_MAX_OBJECTS];
@@ -109,7 +110,11 @@ rb_status_t rb_envelope_command(rb_envelope_t *e, const rb_snapshot_t *snap, con
                                 const rb_robot_t *robot, rb_twist_t *target);
 
 /* limit(tw) on the ramp's output, which then becomes the ramp's current
- * motion (the wheels do tw, not what the ramp proposed). */
+ * motion (the wheels do tw, not what the ramp proposed). The ramp's output
+ * lies between its current motion and the (capped) target, and the caps
+ * are half-planes: when the current motion keeps every cap of this step
+ * (moving_over 0) the output does too, but for the ramp's rounding (2 LSB,
+ * within the drift of the reserve), and the limit is skipped. */
 rb_status_t rb_envelope_output(rb_envelope_t *e, rb_ramp_t *ramp, rb_twist_t *tw);
 
 /* W(x) above, exposed for the tests: mm Q4 -> mm/s Q4. */

@@ -16,35 +16,62 @@
 #error "rb_envelope_cfg_t.classes holds 32 object classes"
 #endif
 
-/* floor(sqrt(v)) by Newton's method from a power of two above the root:
- * the iterates fall monotonically to the floor of the root, in at most 6
- * steps from a start within a factor of 2 (one 32-bit division each). */
-static uint32_t isqrt32(uint32_t v)
+/* floor(sqrt(v)) by Newton's method. From any start x > 0 the first
+ * integer step lands at or above the floor of the root, and from there the
+ * iterates fall monotonically to it; a start near the root (guess: the
+ * previous step's, 0 for none) takes two or three steps, 2^ceil(bits / 2)
+ * at most six. The bound of 24 steps covers any start below 2^16; were it
+ * ever reached, the bitwise method below gives the floor. */
+static uint32_t isqrt_bitwise(uint32_t v)
+{
+    uint32_t r = 0u;
+    uint32_t bit = 1u << 30;
+    while (bit > v) {
+        bit >>= 2;
+    }
+    while (bit != 0u) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+static uint32_t isqrt32(uint32_t v, uint32_t guess)
 {
     if (v < 2u) {
         return v;
     }
-    /* x = 2^ceil(bits / 2) >= sqrt(v), by halving the search */
-    uint32_t bits = 1u;
-    uint32_t t = v;
-    for (uint32_t step = 16u; step != 0u; step >>= 1) {
-        if ((t >> step) != 0u) {
-            t >>= step;
-            bits += step;
+    uint32_t x = guess;
+    if (x == 0u || x > 65535u) {
+        /* 2^ceil(bits / 2) >= sqrt(v), the bit length by halving the search */
+        uint32_t bits = 1u;
+        uint32_t t = v;
+        for (uint32_t step = 16u; step != 0u; step >>= 1) {
+            if ((t >> step) != 0u) {
+                t >>= step;
+                bits += step;
+            }
         }
+        x = bits >= 31u ? 65535u : (uint32_t)1u << ((bits + 1u) >> 1);
     }
-    uint32_t x = (uint32_t)1u << ((bits + 1u) >> 1);
+    uint32_t q = v / x;
+    x = (x >> 1) + (q >> 1) + (x & q & 1u); /* (x + q) / 2 without overflow: now >= floor(sqrt(v)) */
     if (x > 65535u) {
-        x = 65535u; /* sqrt(2^32 - 1) < 65536: still above the root */
+        x = 65535u; /* sqrt(2^32 - 1) < 65536: still at or above the floor */
     }
-    for (uint32_t i = 0u; i < 8u; i++) {
+    for (uint32_t i = 0u; i < 24u; i++) {
         uint32_t y = (x + v / x) >> 1;
         if (y >= x) {
-            break;
+            return x;
         }
         x = y;
     }
-    return x;
+    return isqrt_bitwise(v);
 }
 
 static uint32_t mag(int32_t v)
@@ -97,7 +124,7 @@ int32_t rb_envelope_cap(const rb_robot_t *robot, int32_t gap_q4)
      * saturates, which only the tests ask for */
     uint32_t g = (uint32_t)gap_q4;
     uint32_t gmax = (0xFFFFFFFFu - k * k) / (uint32_t)c->brake2;
-    return (int32_t)(isqrt32(k * k + (uint32_t)c->brake2 * (g < gmax ? g : gmax)) - k);
+    return (int32_t)(isqrt32(k * k + (uint32_t)c->brake2 * (g < gmax ? g : gmax), 0u) - k);
 }
 
 rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot)
@@ -134,15 +161,19 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
 
 /* An obstacle that may bind: its line of sight and its usable gap, less
  * the way the robot goes towards it in the period before the command acts. */
-static void add_near(const rb_envelope_t *e, rb_envelope_near_t *nr, const rb_object_t *o,
-                     const rb_twist_t *moving)
+static int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
+
+/* ... and 1 if the motion of now exceeds its cap. */
+static int add_near(const rb_envelope_t *e, rb_envelope_near_t *nr, const rb_object_t *o,
+                    const rb_twist_t *moving)
 {
     (void)rb_trig_sincos(o->heading, &nr->uy, &nr->ux);
     nr->reserved = 0u;
-    int32_t x = o->distance - o->radius - e->robot->envelope.reserve;
-    x -= way_in_period(e->robot, approach(moving->fwd, moving->right, nr));
+    int32_t w = approach(moving->fwd, moving->right, nr);
+    int32_t x = o->distance - o->radius - e->robot->envelope.reserve - way_in_period(e->robot, w);
     nr->gap = x;
     nr->cap = x > 0 ? -1 : 0;
+    return w > 0 && exceeds(e->robot, nr, w);
 }
 
 static int twist_ok(const rb_robot_t *robot, const rb_twist_t *t)
@@ -160,13 +191,14 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     e->worst_cut = 0;
     e->worst_obj = 0u;
     e->n_near = 0u;
+    e->moving_over = 0u;
     if (e->enabled == 0u) {
         return RB_OK;
     }
     const rb_robot_t *robot = e->robot;
     const rb_envelope_cfg_t *c = &robot->envelope;
-    e->vlim = 0;
     if (!twist_ok(robot, moving) || !twist_ok(robot, target) || snap->count > RB_KB_MAX_OBJECTS) {
+        e->vlim = 0;
         return RB_ERR_ARG;
     }
     /* the fastest twist of this step: squares fit 32 bits since each
@@ -175,7 +207,7 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint32_t t2 = mag(target->fwd) * mag(target->fwd) + mag(target->right) * mag(target->right);
     /* + room for the ramp's rounding, one LSB per period over many periods
      * when robutt-sim runs a time slice of several periods */
-    int32_t v = (int32_t)isqrt32(m2 > t2 ? m2 : t2) + 64;
+    int32_t v = (int32_t)isqrt32(m2 > t2 ? m2 : t2, e->vlim > 64 ? (uint32_t)e->vlim - 64u : 0u) + 64;
     e->vlim = v;
     /* an obstacle whose usable gap is at least D(vr) cannot bind: its cap is
      * at least vr, above any approach (plus error) of a twist within vlim */
@@ -197,9 +229,11 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
         }
     }
     /* 2. their lines of sight and gaps */
+    uint8_t over = 0u;
     for (uint32_t j = 0u; j < n; j++) {
-        add_near(e, &e->near[j], &snap->obj[e->near[j].obj], moving);
+        over |= (uint8_t)add_near(e, &e->near[j], &snap->obj[e->near[j].obj], moving);
     }
+    e->moving_over = over;
     e->n_near = (uint16_t)n;
     return RB_OK;
 }
@@ -251,7 +285,7 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
     }
     const rb_robot_t *robot = e->robot;
     int32_t f = tw->fwd, r = tw->right;
-    uint8_t cuts = 0u;
+    uint32_t cuts = 0u; /* 1 + the index of the last cut */
     /* 1. remove each excess along its line of sight: the tangential part
      * stays, and the speed never grows (the cut is at most the approach) */
     for (uint16_t j = 0u; j < e->n_near; j++) {
@@ -262,13 +296,14 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
             f -= away(cut, n->ux);
             r -= away(cut, n->uy);
             note(e, n, cut);
-            cuts = 1u;
+            cuts = (uint32_t)j + 1u;
         }
     }
     /* 2. a later cut may have pushed an earlier obstacle's approach up
      * again (two obstacles on opposite sides): scaling (fwd, right) down
-     * towards zero keeps every cap that holds (they are >= 0) */
-    for (uint16_t j = 0u; cuts != 0u && j < e->n_near; j++) {
+     * towards zero keeps every cap that holds (they are >= 0). Those after
+     * the last cut saw the final twist already. */
+    for (uint16_t j = 0u; j < cuts; j++) {
         rb_envelope_near_t *n = &e->near[j];
         int32_t w = approach(f, r, n);
         if (w > 0 && exceeds(robot, n, w)) {
@@ -305,7 +340,7 @@ rb_status_t rb_envelope_output(rb_envelope_t *e, rb_ramp_t *ramp, rb_twist_t *tw
     if (ramp == NULL) {
         return RB_ERR_NULL;
     }
-    rb_status_t st = rb_envelope_limit(e, tw);
+    rb_status_t st = e != NULL && e->moving_over == 0u ? RB_OK : rb_envelope_limit(e, tw);
     if (st == RB_OK) {
         ramp->cur = *tw;
     } else {

@@ -108,9 +108,9 @@ static void test_head_on_is_cut_to_the_cap(void **state)
      * one period of it: ceil(128.01) = 129; x = 1600 - 129 = 1471;
      * cap = isqrt(25600 + 32000 * 1471) - 160 = 6862 - 160 = 6702 */
     assert_int_equal(g_env.near[0].gap, 1471);
-    assert_int_equal(g_env.near[0].cap, -1); /* not needed yet */
+    assert_int_equal(g_env.near[0].cap, 6702); /* needed already: moving exceeds it */
+    assert_int_equal(g_env.moving_over, 1);
     assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
-    assert_int_equal(g_env.near[0].cap, 6702);
     /* cut = 12801 - 6702 = 6099, all of it along fwd */
     assert_int_equal(tw.fwd, 12800 - 6099);
     assert_int_equal(tw.right, 0);
@@ -136,6 +136,8 @@ static void test_tangential_part_is_kept(void **state)
     /* approach of moving: 0 + ceil(12800 / 16384) = 1 -> 1 mm Q4 of latency;
      * cap = isqrt(25600 + 32000 * 1599) - 160 = 7154 - 160 = 6994 */
     assert_int_equal(g_env.near[0].gap, 1599);
+    assert_int_equal(g_env.near[0].cap, -1); /* not needed yet: moving runs along it */
+    assert_int_equal(g_env.moving_over, 0);
     assert_int_equal(rb_envelope_limit(&g_env, &tw), RB_OK);
     assert_int_equal(g_env.near[0].cap, 6994);
     /* approach of tw: 8000 + ceil(20800 / 16384) = 8002, cut 1008 */
