@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 
 COMPONENTS = [
-    ("runtime", re.compile(r"/obj/(core/rb_(engine|fuzzify|program|defuzz|envlink|kin|trig)\w*|app/\w+)\.o$")),
+    ("runtime", re.compile(r"/obj/(core/rb_(engine|fuzzify|program|defuzz|envlink|envelope|kin|trig)\w*|app/\w+)\.o$")),
     ("knowledge tables", re.compile(r"/obj/kb/\w+\.o$")),
     ("CANopen", re.compile(r"/obj/core/rb_co_\w+\.o$")),
     ("board code", re.compile(r"/obj/board/\w+\.o$")),
