@@ -143,6 +143,7 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
     cfg.can_log = can_log->f;
     cfg.log_rx = o->can_log_rx;
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
+    cfg.envelope = o->envelope;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
         g_node_ids[i] = rb_robot.wheel[i].node_id;
     if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
@@ -195,6 +196,7 @@ typedef struct {
     uint8_t have_pending;
     hs_step_out_t pending;
     rb_output_t pending_out;
+    char pending_limit_name[HS_NAME_MAX]; /* the envelope's object: env is gone when the step is written */
 } replay_t;
 
 static rb_snapshot_t g_snap;
@@ -297,16 +299,20 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (valid)
         (void)hs_motion_snapshot(m, &g_snap);
     (void)hs_motion_command(m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                            out.value[RB_KB_ROLE_ROTATION], valid);
+                            out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
     r->tm.cur[TM_KINCAN] += now_ns() - t4;
     tm_close_step(&r->tm);
     if (r->emit && valid)
         emit_env(r, &g_snap, rel_ms);
     hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, NULL, NULL, g_node_ids,
-                         NULL };
+                         NULL, hs_output_limit(&m->env, env) };
     r->pending = so;
     r->pending_out = out;
     r->pending.out = &r->pending_out;
+    if (so.limit.object != NULL) {
+        (void)snprintf(r->pending_limit_name, sizeof r->pending_limit_name, "%s", so.limit.object);
+        r->pending.limit.object = r->pending_limit_name;
+    }
     r->have_pending = 1;
     r->step++;
     r->parse_start = now_ns();
@@ -509,13 +515,13 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(trace, ",%s", hs_kb_out_names[i]);
         for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",wheel%d", i);
-        fprintf(trace, ",status,clearance,target_gap");
+        fprintf(trace, ",status,clearance,target_gap,envelope_cut");
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",%s", hs_kb_behaviour_names[i]);
         fprintf(trace, ",canopen\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
         for (int i = 0; i < RB_KB_N_OUTPUTS + RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",0");
-        fprintf(trace, ",start,%.3f,%.3f", w->min_clearance, w->target_gap);
+        fprintf(trace, ",start,%.3f,%.3f,0", w->min_clearance, w->target_gap);
         for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
             fprintf(trace, ",0");
         fprintf(trace, ",RUN\n");
@@ -575,7 +581,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         if (valid)
             (void)hs_motion_snapshot(&m, &g_snap);
         (void)hs_motion_command(&m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                                out.value[RB_KB_ROLE_ROTATION], valid);
+                                out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
         tm.cur[TM_KINCAN] += now_ns() - t3;
         int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
         for (uint32_t left = slice_ms; left > 0u && outcome == HS_RUNNING;) {
@@ -593,7 +599,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         /* every report shows what the bus carried at the end of the loop */
         hs_sent_t sent;
         hs_sent_read(&m, &sent);
-        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, sent.wheel, g_node_ids, sent.master };
+        hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, sent.wheel, g_node_ids, sent.master,
+                             hs_output_limit(&m.env, &env) };
         if (sent.stopped) {
             so.engine = RB_ERR_FAULT;
             if (so.reason == NULL)
@@ -609,7 +616,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                 fprintf(trace, ",%.4f", (double)out.value[i] / 16.0);
             for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
                 fprintf(trace, ",%d", (int)sent.wheel[i]);
-            fprintf(trace, ",%s,%.3f,%.3f", hs_output_status(so.engine), w->min_clearance, w->target_gap);
+            fprintf(trace, ",%s,%.3f,%.3f,%.4f", hs_output_status(so.engine), w->min_clearance, w->target_gap,
+                    so.limit.cut);
             for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
                 fprintf(trace, ",%.6f", (double)out.activation[i] / 32768.0);
             fprintf(trace, ",%s\n", sent.stopped ? "STOP" : "RUN");
@@ -641,6 +649,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         fprintf(f, "  final pose         x %.1f mm, y %.1f mm, heading %.1f deg\n", w->pose.x, w->pose.y,
                 w->pose.heading);
         fprintf(f, "  safe stops         %u\n", (unsigned)n_bad);
+        fprintf(f, "  envelope           %s, %u limited steps\n", m.env.enabled ? "on" : "off",
+                (unsigned)m.env.limited_steps);
         fprintf(f, "  CANopen            start-up %u ms (simulated), master %s\n", (unsigned)m.startup_ms, master);
         tm_print(f, &tm, "snapshot building");
     }
@@ -682,7 +692,10 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, ",\n  \"wheels_sent\": [");
             for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
                 fprintf(f, "%s%d", i ? ", " : "", (int)end.wheel[i]);
-            fprintf(f, "],\n");
+            fprintf(f, "]");
+            fprintf(f, ",\n  \"envelope\": %s,\n  \"limited_steps\": %u", m.env.enabled ? "true" : "false",
+                    (unsigned)m.env.limited_steps);
+            fprintf(f, ",\n");
             tm_json(f, &tm);
             fprintf(f, "\n}\n");
             if (hs_out_commit(&res) != RB_OK)

@@ -100,6 +100,9 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
         st = rb_ramp_init(&app->ramp, robot);
     }
     if (st == RB_OK) {
+        st = rb_envelope_init(&app->env, robot);
+    }
+    if (st == RB_OK) {
         st = rb_co_master_init(&app->master, robot, &app->tap);
     }
     if (st != RB_OK) {
@@ -160,8 +163,16 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
         rb_twist_t rest = { 0, 0, 0 };
         st = rb_ramp_reset(&app->ramp, &rest);
     }
+    /* the safety envelope caps the approach to every obstacle, on the
+     * ramp's target and on what the ramp lets through (rb_envelope.h) */
+    if (st == RB_OK) {
+        st = rb_envelope_command(&app->env, snap, &app->ramp.cur, app->robot, &tw);
+    }
     if (st == RB_OK) {
         st = rb_ramp_step(&app->ramp, &tw, now_ms, &tw);
+    }
+    if (st == RB_OK) {
+        st = rb_envelope_output(&app->env, &app->ramp, &tw);
     }
     if (st == RB_OK) {
         st = rb_kin_wheels(app->robot, &tw, app->wheel_vel, NULL);
@@ -174,6 +185,7 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     }
     /* 4. the master sends them with the next RPDOs */
     app->cnt.fresh++;
+    app->cnt.limited = app->env.limited_steps;
     app->last_snapshot_ok = 1;
     /* freshness is the snapshot's arrival, not this period's: a silent
      * perception node then stops the robot env_timeout_ms after its last word */

@@ -31,8 +31,8 @@ def load(kb_dir: Path, diags: Diagnostics):
             rpath = kb_dir / kb.robot_file
             rm = _robot_module()
             if rm is not None:
-                robot = rm.load_robot(kb_dir, diags, kb.robot_file)
-            root = xmlio.parse(rpath, Diagnostics(), str(rpath))
+                robot = rm.load_robot(kb_dir, diags, kb.robot_file, classes=kb.classes)
+            root = xmlio.parse(rpath, Diagnostics(), str(rpath)) if rpath.is_file() else None
             if root is not None:
                 extra.append((rpath.name, root))
     diags.raise_if_errors()
