@@ -11,8 +11,9 @@ deps:
 
 venv: $(VENV)/.installed
 
-$(VENV)/.installed: requirements.txt requirements-dev.txt generator/pyproject.toml | deps
+$(VENV)/.installed: requirements.txt requirements-dev.txt generator/pyproject.toml host_sim/sweep/pyproject.toml | deps
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements-dev.txt
 	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e generator
+	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e host_sim/sweep
 	@touch $@
