@@ -24,6 +24,7 @@
 #include "hs_motion.h"
 #include "hs_output.h"
 #include "hs_scenario.h"
+#include "hs_vfh.h"
 #include "hs_world.h"
 #include "rb_envlink.h"
 #include "robutt_robot.h"
@@ -476,7 +477,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         rb_status_t est = env_ok ? hs_kb_snapshot(&env, loop, &g_snap) : RB_ERR_ARG;
         double t2 = now_ns();
         if (est == RB_OK) {
-            est = rb_engine_step(&eng, &g_snap, &out);
+            /* --planner vfh: the sweep's comparison planner instead of the KB (hs_vfh.h) */
+            est = o->planner_vfh ? hs_vfh_step(&env, sc, &out) : rb_engine_step(&eng, &g_snap, &out);
             if (est != RB_OK && est != RB_DEFAULTED)
                 reason = "snapshot rejected by the engine";
         } else {

@@ -30,6 +30,7 @@ typedef struct {
     const char *result;       /* JSON */
     const char *env_out;      /* folder for env-NNNNNN.xml */
     uint8_t via_xml;          /* round-trip every snapshot through Table I text */
+    uint8_t planner_vfh;      /* --planner vfh: the sweep's baseline drives, not the KB */
 } hs_opts_t;
 
 /* Exit codes. */

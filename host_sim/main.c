@@ -7,6 +7,7 @@
  *   robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]
+ *                    [--planner kb|vfh]
  *
  * docs/host-sim.md describes every option and exit code.
  */
@@ -29,7 +30,7 @@ static void usage(FILE *f)
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
-            "                  [--fault-reset-at MS]\n");
+            "                  [--fault-reset-at MS] [--planner kb|vfh]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -130,6 +131,13 @@ int main(int argc, char **argv)
             o.env_out = v;
         } else if (is_run && strcmp(a, "--via-xml") == 0) {
             o.via_xml = 1;
+        } else if (is_run && strcmp(a, "--planner") == 0) {
+            NEED_VALUE();
+            if (strcmp(v, "kb") != 0 && strcmp(v, "vfh") != 0) {
+                hs_diag_error("robutt-sim", 0, "--planner: '%s' is not kb or vfh", v);
+                return HS_EXIT_USAGE;
+            }
+            o.planner_vfh = strcmp(v, "vfh") == 0;
         } else if (a[0] == '-' && a[1] == '-') {
             hs_diag_error("robutt-sim", 0, "unknown option '%s' for '%s'", a, argv[1]);
             usage(stderr);

@@ -24,12 +24,17 @@ class _Parser(argparse.ArgumentParser):
         raise FamilyError(message)
 
 
-def add_family_args(p: argparse.ArgumentParser, need_seed: bool = True) -> None:
-    p.add_argument("--family", help="family name (or from --family-file)")
+def add_family_args(p: argparse.ArgumentParser, several: bool = False) -> None:
+    if several:
+        p.add_argument("--family", action="append", metavar="NAME[:COUNT]",
+                       help="a family, with its own count after ':' (repeatable; or from --family-file)")
+    else:
+        p.add_argument("--family", help="family name (or from --family-file)")
     p.add_argument("--family-file", type=Path, help="TOML file: family = NAME, [params] K = V")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="a family parameter (repeatable; overrides the family file)")
-    p.add_argument("--seed", type=int, required=need_seed)
+                   help="a family parameter, FAMILY.NAME=VALUE for one of several (repeatable; "
+                        "overrides the family file)")
+    p.add_argument("--seed", type=int, required=True)
 
 
 def family_and_params(args) -> tuple[str, dict]:
@@ -77,11 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--index", type=int, required=True)
     p.add_argument("-o", "--output", help="scenario file to write (default: stdout)")
     p.set_defaults(func=cmd_generate)
-    try:
-        from .run_cli import add_run_parsers
-        add_run_parsers(sub)
-    except ImportError:   # the sweep half is optional for the families alone
-        pass
+    from .run_cli import add_run_parsers
+    add_run_parsers(sub)
     return ap
 
 

@@ -12,6 +12,7 @@ import random
 from .scenario_xml import Disc
 
 ATTEMPTS_PER_DISC = 400   # rejection-sampling budget (bounded, deterministic)
+GIVE_UP_AFTER = 300       # consecutive rejections that mean "the band is full"
 
 
 class Way:
@@ -41,12 +42,14 @@ def place(rng: random.Random, n: int, way: Way, along: tuple[float, float], off:
     """Up to n discs with centres in the band along x off, radius drawn in
     `radius` (whole mm), centres at least `spacing` apart (from each other and
     from `others`), and each edge at least c mm from every (x, y, c) of
-    keep_clear. Stops at n or when the budget runs out (a dense draw keeps
-    what fits)."""
+    keep_clear. Stops at n, or after GIVE_UP_AFTER rejections in a row (a
+    dense draw keeps what fits)."""
     out: list[Disc] = []
+    misses = 0
     for _ in range(ATTEMPTS_PER_DISC * max(n, 1)):
-        if len(out) == n:
+        if len(out) == n or misses >= GIVE_UP_AFTER:
             break
+        misses += 1
         a, o = rng.uniform(*along), rng.uniform(*off)
         r = float(round(rng.uniform(*radius)))
         x, y = way.point(a, o)
@@ -56,6 +59,7 @@ def place(rng: random.Random, n: int, way: Way, along: tuple[float, float], off:
         if any(math.hypot(x - d.x, y - d.y) < spacing for d in (*others, *out)):
             continue
         out.append(Disc(x, y, r))
+        misses = 0
     return out
 
 

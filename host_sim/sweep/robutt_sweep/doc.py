@@ -1,0 +1,48 @@
+"""doc.py - one document, two renderings: report.md and report.html.
+
+A document is a list of blocks: ("h", level, text), ("p", text),
+("table", header, rows), ("img", relative path, caption).
+"""
+from __future__ import annotations
+
+import html
+
+
+def markdown(blocks: list[tuple]) -> str:
+    out = []
+    for b in blocks:
+        if b[0] == "h":
+            out.append("#" * b[1] + " " + b[2])
+        elif b[0] == "p":
+            out.append(b[1])
+        elif b[0] == "table":
+            head, rows = b[1], b[2]
+            out.append("| " + " | ".join(head) + " |")
+            out.append("|" + "|".join("---" if i == 0 else "---:" for i in range(len(head))) + "|")
+            out += ["| " + " | ".join(str(c).replace("|", "/") for c in r) + " |" for r in rows]
+        elif b[0] == "img":
+            out.append(f"![{b[2]}]({b[1]})")
+        out.append("")
+    return "\n".join(out)
+
+
+def to_html(title: str, blocks: list[tuple]) -> str:
+    e = html.escape
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">', f"<title>{e(title)}</title>",
+           "<style>body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em}"
+           "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.2em .6em}"
+           "td{text-align:right}td:first-child{text-align:left}img{max-width:100%}</style>",
+           "</head><body>"]
+    for b in blocks:
+        if b[0] == "h":
+            out.append(f"<h{b[1]}>{e(b[2])}</h{b[1]}>")
+        elif b[0] == "p":
+            out.append(f"<p>{e(b[1])}</p>")
+        elif b[0] == "table":
+            out.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in b[1]) + "</tr>")
+            out += ["<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in b[2]]
+            out.append("</table>")
+        elif b[0] == "img":
+            out.append(f'<figure><img src="{e(b[1])}" alt="{e(b[2])}"><figcaption>{e(b[2])}</figcaption></figure>')
+    out.append("</body></html>\n")
+    return "\n".join(out)
