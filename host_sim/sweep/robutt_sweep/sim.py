@@ -116,17 +116,21 @@ def _run_one(sim: str, text: str, planner: str, time_limit: float, row: dict) ->
         scen, res = os.path.join(folder, "field.xml"), os.path.join(folder, "result.json")
         Path(scen).write_text(text)
         cmd = [sim, "run", scen, "--result", res, "--quiet"] + (["--planner", "vfh"] if planner == "vfh" else [])
-        try:
-            p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               timeout=time_limit, cwd=folder)
-        except subprocess.TimeoutExpired:
-            return {**_error(row, f"robutt-sim exceeded the time limit of {time_limit:g} s", folder),
-                    "scenario": text}
+        # its own session, so that a time-out kills the simulator and anything it started
+        with subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, cwd=folder,
+                              start_new_session=True) as p:
+            try:
+                _, err = p.communicate(timeout=time_limit)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.communicate()
+                return {**_error(row, f"robutt-sim exceeded the time limit of {time_limit:g} s", folder),
+                        "scenario": text}
         if p.returncode < 0:
             name = signal.Signals(-p.returncode).name
             return {**_error(row, f"robutt-sim was killed by {name}", folder), "scenario": text}
         if p.returncode not in OUTCOMES or not os.path.exists(res):
-            last = (p.stderr.strip().splitlines() or ["no message"])[-1]
+            last = (err.strip().splitlines() or ["no message"])[-1]
             return {**_error(row, f"robutt-sim exited with status {p.returncode}: {last}", folder),
                     "scenario": text}
         try:

@@ -1,0 +1,163 @@
+"""robutt-sweep's guarantees: the same results.csv byte for byte with 1 and 2
+local workers, a plain pool and a real Dask cluster; no field lost or
+duplicated when a worker dies; a crashing or hanging simulator gives an
+`error` row; Ctrl-C keeps the rows done; bad input exits 2 in one line."""
+from __future__ import annotations
+
+import csv
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import PLAN, ROOT, dask_cluster, sweep, wrapper
+
+N_FIELDS = 32
+
+
+def rows(folder):
+    with open(folder / "results.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, sim):
+    """One worker, the simulator built from KB_DIR by `make host` (the default path)."""
+    out = tmp_path_factory.mktemp("ref")
+    r = sweep("run", ROOT / "knowledge" / "marmot", *PLAN, "--workers", 1, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(f"sweep: {N_FIELDS} fields in ")
+    return out
+
+
+def test_reference_is_complete_and_ordered(reference):
+    got = rows(reference)
+    assert [(r["family"], int(r["index"])) for r in got] == \
+        [("clutter", i) for i in range(24)] + [("gap", i) for i in range(8)]
+    assert len(rows(reference / "baseline")) == N_FIELDS
+    outcomes = {r["outcome"] for r in got}
+    assert outcomes <= {"reached", "collision", "timeout"} and "reached" in outcomes
+    # every field not reached is saved and reproduces its row
+    failed = [r for r in got if r["outcome"] != "reached"]
+    assert sorted(p.name for p in (reference / "fields").iterdir()) == \
+        sorted(f"{r['family']}-5-{r['index']}.xml" for r in failed)
+    # header exactly as issue 16 gives it; limited_steps 0 until the envelope writes it
+    assert (reference / "results.csv").read_text().splitlines()[0] == \
+        "family,seed,index,outcome,loops,sim_time_s,path_length_mm,straight_mm,min_clearance_mm,hit,limited_steps"
+    assert all(r["limited_steps"] == "0" for r in got)
+    for name in ("report.md", "report.html", "clearance.png", "sweep.json"):
+        assert (reference / name).is_file()
+    assert "VFH baseline" in (reference / "report.md").read_text()
+
+
+def test_reproduced_field(reference, sim, tmp_path):
+    r = next(r for r in rows(reference) if r["outcome"] == "collision")
+    res = tmp_path / "r.json"
+    p = subprocess.run([sim, "run", reference / "fields" / f"{r['family']}-5-{r['index']}.xml", "--quiet",
+                        "--result", res])
+    assert p.returncode == 3
+    assert f'"loops": {r["loops"]},' in res.read_text()
+
+
+@pytest.mark.parametrize("how", [["--workers", 2], ["--pool", "--workers", 2]])
+def test_same_csv_with_two_workers_and_a_pool(reference, sim, tmp_path, how):
+    r = sweep("run", "-", *PLAN, *how, "--sim", sim, "--out", tmp_path, "--quiet", "--no-report")
+    assert r.returncode == 0, r.stderr
+    for sub in ("results.csv", "baseline/results.csv"):
+        assert (tmp_path / sub).read_bytes() == (reference / sub).read_bytes()
+
+
+def test_same_csv_through_a_real_cluster(reference, sim, tmp_path):
+    with dask_cluster(tmp_path) as (address, _):
+        assert address.startswith("tcp://127.0.0.1:")
+        r = sweep("run", "-", *PLAN, "--scheduler", address, "--sim", sim, "--out", tmp_path / "o", "--quiet",
+                  "--no-report")
+    assert r.returncode == 0, r.stderr
+    for sub in ("results.csv", "baseline/results.csv"):
+        assert (tmp_path / "o" / sub).read_bytes() == (reference / sub).read_bytes()
+
+
+def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(reference, sim, tmp_path):
+    slow = wrapper(tmp_path, sim, "sleep 0.1")   # about 4 s of work per worker
+    out = tmp_path / "o"
+    with dask_cluster(tmp_path, workers=2) as (address, workers):
+        p = subprocess.Popen([sys.executable, "-m", "robutt_sweep.cli", "run", "-", *PLAN, "--scheduler", address,
+                              "--sim", str(slow), "--out", str(out), "--quiet", "--no-report", "--batch", "2"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        partial = out / ".partial.csv"
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if partial.exists() and len(partial.read_text().splitlines()) >= 8:
+                break
+            time.sleep(0.05)
+        done_before = len(partial.read_text().splitlines())
+        workers[0].send_signal(signal.SIGKILL)
+        so, se = p.communicate(timeout=120)
+    assert p.returncode == 0, se
+    assert 8 <= done_before < 2 * N_FIELDS, "the worker was not killed in the middle of the sweep"
+    for sub in ("results.csv", "baseline/results.csv"):
+        assert (out / sub).read_bytes() == (reference / sub).read_bytes()
+
+
+def test_crash_and_hang_give_error_rows(reference, sim, tmp_path):
+    body = ('grep -q \'name="clutter-5-3"\' "$2" && kill -SEGV $$\n'
+            'grep -q \'name="clutter-5-7"\' "$2" && exec sleep 60')
+    bad = wrapper(tmp_path, sim, body)
+    t0 = time.monotonic()
+    r = sweep("run", "-", *PLAN, "--workers", 2, "--sim", bad, "--out", tmp_path / "o", "--quiet",
+              "--time-limit", 3, "--no-report")
+    assert r.returncode == 0, r.stderr
+    assert time.monotonic() - t0 < 60
+    got, ref = rows(tmp_path / "o"), rows(reference)
+    for g, want in zip(got, ref):
+        if (g["family"], g["index"]) == ("clutter", "3"):
+            assert (g["outcome"], g["hit"]) == ("error", "robutt-sim was killed by SIGSEGV")
+        elif (g["family"], g["index"]) == ("clutter", "7"):
+            assert (g["outcome"], g["hit"]) == ("error", "robutt-sim exceeded the time limit of 3 s")
+        else:
+            assert g == want
+    assert len(got) == len(ref)
+    assert (tmp_path / "o" / "fields" / "clutter-5-3.xml").is_file()
+
+
+def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
+    slow = wrapper(tmp_path, sim, "sleep 0.2")
+    out = tmp_path / "o"
+    p = subprocess.Popen([sys.executable, "-m", "robutt_sweep.cli", "run", "-", "--family", "clutter", "--count",
+                          "200", "--seed", "5", "--workers", "2", "--sim", str(slow), "--out", str(out), "--quiet"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    partial = out / ".partial.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (partial.exists() and len(partial.read_text().splitlines()) >= 6):
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    so, se = p.communicate(timeout=60)
+    assert p.returncode == 130, se
+    got = rows(out)
+    assert 3 <= len(got) < 200
+    assert "robutt-sweep: interrupted: kept the" in se
+    assert "INTERRUPTED (Ctrl-C)" in (out / "report.md").read_text()
+    assert len({r["index"] for r in got}) == len(got)
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["--family", "clutter", "-p", "band=-1"], "robutt-sweep: error: family clutter: parameter band = -1 is "
+                                               "outside [0, 20000]"),
+    (["--family", "mud"], "robutt-sweep: error: unknown family 'mud' (known: paper, sparse, clutter, corridor, "
+                          "gap, crossing)"),
+    (["--family", "clutter:x"], "robutt-sweep: error: --family 'clutter:x': the count after ':' must be a whole "
+                                "number >= 1"),
+    (["--family", "clutter", "-p", "gap.gap_min=1"], "robutt-sweep: error: parameter 'gap.gap_min': gap is not "
+                                                     "one of the families given"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args, msg):
+    r = sweep("run", ROOT / "knowledge" / "marmot", *args, "--seed", 1, "--out", tmp_path)
+    assert (r.returncode, r.stderr, r.stdout) == (2, msg + "\n", "")
+    assert not (tmp_path / "results.csv").exists()
+
+
+def test_not_a_kb_folder(tmp_path):
+    r = sweep("run", tmp_path, "--family", "clutter", "--seed", 1, "--out", tmp_path / "o")
+    assert (r.returncode, r.stderr) == (2, f"{tmp_path}: error: not a knowledge base folder (no kb.xml)\n")
