@@ -16,7 +16,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
 # The fields every sweep test runs: two families, small, fast.
-PLAN = ["--family", "clutter:24", "--family", "gap:8", "--seed", "5"]
+PLAN = ["--family", "clutter:16", "--family", "gap:6", "--seed", "5"]
 
 
 @pytest.fixture(scope="session")

@@ -3,6 +3,7 @@ free path in every field, one-line errors for bad parameters."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 import subprocess
 import sys
 
@@ -107,3 +108,12 @@ def test_bad_parameter_on_the_command_line_is_one_line_and_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "robutt_sweep.cli", "generate", "--family-file", str(ff),
                         "--seed", "1", "--index", "0"], capture_output=True, text=True)
     assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "gap_min = 2000 is greater" in r.stderr
+
+
+def test_every_family_and_parameter_is_documented():
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "sweep.md").read_text()
+    for name, fam in FAMILIES.items():
+        assert f"### `{name}`" in doc
+        section = doc.split(f"### `{name}`")[1].split("### `")[0]
+        for k, p in fam.params.items():
+            assert f"| `{k}` | {p.default:g} |" in section, (name, k)

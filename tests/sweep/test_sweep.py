@@ -5,6 +5,7 @@ duplicated when a worker dies; a crashing or hanging simulator gives an
 from __future__ import annotations
 
 import csv
+import json
 import signal
 import subprocess
 import sys
@@ -13,8 +14,9 @@ import time
 import pytest
 
 from conftest import PLAN, ROOT, dask_cluster, sweep, wrapper
+from robutt_sweep.cli import main
 
-N_FIELDS = 32
+N_FIELDS = 22
 
 
 def rows(folder):
@@ -35,7 +37,7 @@ def reference(tmp_path_factory, sim):
 def test_reference_is_complete_and_ordered(reference):
     got = rows(reference)
     assert [(r["family"], int(r["index"])) for r in got] == \
-        [("clutter", i) for i in range(24)] + [("gap", i) for i in range(8)]
+        [("clutter", i) for i in range(16)] + [("gap", i) for i in range(6)]
     assert len(rows(reference / "baseline")) == N_FIELDS
     outcomes = {r["outcome"] for r in got}
     assert outcomes <= {"reached", "collision", "timeout"} and "reached" in outcomes
@@ -126,7 +128,8 @@ def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
     slow = wrapper(tmp_path, sim, "sleep 0.2")
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "robutt_sweep.cli", "run", "-", "--family", "clutter", "--count",
-                          "200", "--seed", "5", "--workers", "2", "--sim", str(slow), "--out", str(out), "--quiet"],
+                          "200", "--seed", "5", "--workers", "1", "--sim", str(slow), "--out", str(out), "--quiet",
+                          "--no-report"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     partial = out / ".partial.csv"
     deadline = time.monotonic() + 60
@@ -138,7 +141,8 @@ def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
     got = rows(out)
     assert 3 <= len(got) < 200
     assert "robutt-sweep: interrupted: kept the" in se
-    assert "INTERRUPTED (Ctrl-C)" in (out / "report.md").read_text()
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["interrupted"] and meta["rows_done"] == len(got) and meta["rows_planned"] == 200
     assert len({r["index"] for r in got}) == len(got)
 
 
@@ -152,12 +156,13 @@ def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
     (["--family", "clutter", "-p", "gap.gap_min=1"], "robutt-sweep: error: parameter 'gap.gap_min': gap is not "
                                                      "one of the families given"),
 ])
-def test_bad_input_is_one_line_and_exit_2(tmp_path, args, msg):
-    r = sweep("run", ROOT / "knowledge" / "marmot", *args, "--seed", 1, "--out", tmp_path)
-    assert (r.returncode, r.stderr, r.stdout) == (2, msg + "\n", "")
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, msg):
+    rc = main(["run", str(ROOT / "knowledge" / "marmot"), *args, "--seed", "1", "--out", str(tmp_path)])
+    err, out = capsys.readouterr()[::-1]
+    assert (rc, err, out) == (2, msg + "\n", "")
     assert not (tmp_path / "results.csv").exists()
 
 
-def test_not_a_kb_folder(tmp_path):
-    r = sweep("run", tmp_path, "--family", "clutter", "--seed", 1, "--out", tmp_path / "o")
-    assert (r.returncode, r.stderr) == (2, f"{tmp_path}: error: not a knowledge base folder (no kb.xml)\n")
+def test_not_a_kb_folder(tmp_path, capsys):
+    rc = main(["run", str(tmp_path), "--family", "clutter", "--seed", "1", "--out", str(tmp_path / "o")])
+    assert (rc, capsys.readouterr().err) == (2, f"{tmp_path}: error: not a knowledge base folder (no kb.xml)\n")

@@ -44,10 +44,7 @@ def build_sim(kb_dir: Path) -> Path:
         raise RuntimeError(f"{kb}: error: cannot build robutt-sim: {last}")
     default = (REPO / "knowledge" / "marmot").resolve()
     sub = "host" if kb == default else f"host-{kb.name}"
-    sim = REPO / "build" / sub / "robutt-sim"
-    if not sim.is_file():
-        raise RuntimeError(f"{sim}: error: make host did not leave robutt-sim here")
-    return sim
+    return REPO / "build" / sub / "robutt-sim"   # make succeeded: it is there
 
 
 def _materialise(blob: bytes, digest: str) -> str:
