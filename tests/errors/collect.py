@@ -110,15 +110,16 @@ def canlog() -> list[Produced]:
 
 
 def cli() -> list[Produced]:
-    """tests/errors/cases/cli.txt: one command line a line (robutt-gen or
-    robutt-sim, run from the repo root); # comments."""
+    """tests/errors/cases/cli.txt: one command line a line (robutt-gen,
+    robutt-sim or robutt-sweep, run from the repo root); # comments."""
     out = []
     for line in (HERE / "cases" / "cli.txt").read_text().splitlines():
         line = line.strip()
         if not line or line.startswith("#"):
             continue
         args = shlex.split(line)
-        tool = [PY, "-m", "robutt_gen"] if args[0] == "robutt-gen" else [sim_path()]
+        tool = {"robutt-gen": [PY, "-m", "robutt_gen"], "robutt-sweep": [PY, "-m", "robutt_sweep.cli"]}.get(
+            args[0], [sim_path()])
         r = run(tool + args[1:])
         out += parse("cli", line, r)
         # argparse: `robutt-gen SUB: error: ...` has no file; keep it too

@@ -41,7 +41,7 @@ def build_sim(kb_dir: Path) -> Path:
                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
         last = (r.stderr.strip().splitlines() or ["make host failed"])[-1]
-        raise RuntimeError(f"{kb}: error: cannot build robutt-sim: {last}")
+        raise RuntimeError(f"{kb_dir}: error: cannot build robutt-sim: {last}")
     default = (REPO / "knowledge" / "marmot").resolve()
     sub = "host" if kb == default else f"host-{kb.name}"
     return REPO / "build" / sub / "robutt-sim"   # make succeeded: it is there
