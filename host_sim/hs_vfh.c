@@ -8,8 +8,10 @@
  *  2. Direction: of the free sectors, the one nearest the target bearing
  *     (the exact bearing when its sector is free).
  *  3. Speed: proportional to the free distance along that direction (ray to
- *     the nearest enlarged disc), capped at MAX_SPEED and slowed on the
- *     final approach to the target. No rotation: the robot is holonomic.
+ *     the nearest enlarged disc) and to the nearest obstacle's clearance
+ *     (the ramp turns the velocity vector slowly: fast only in the open),
+ *     capped at MAX_SPEED and slowed on the final approach to the target.
+ *     No rotation: the robot is holonomic.
  * Untuned on purpose: the numbers below are round values, not fitted.
  */
 #include "hs_vfh.h"
@@ -26,6 +28,8 @@
 #define MAX_SPEED 600.0      /* mm/s: the default knowledge base's top speed */
 #define SPEED_PER_MM 0.8     /* mm/s of speed per mm of free distance */
 #define APPROACH_GAIN 1.5    /* mm/s per mm to the target on the final approach */
+#define CLEAR_GAIN 4.0       /* mm/s per mm of the nearest obstacle's clearance: the ramp
+                              * turns the velocity slowly, so slow down near anything */
 
 static double wrap180(double d)
 {
@@ -84,16 +88,17 @@ rb_status_t hs_vfh_step(const hs_env_t *env, const hs_scenario_t *sc, rb_output_
     }
     if (!isfinite(best))
         return RB_DEFAULTED; /* boxed in: stop */
-    double free_mm = LOOKAHEAD_MM + rr;
+    double free_mm = LOOKAHEAD_MM + rr, nearest = INFINITY;
     for (uint16_t i = 0; i < env->count && i < sc->n_obj; i++) {
         if (i == sc->target)
             continue;
+        nearest = fmin(nearest, (env->obj[i].distance - env->obj[i].radius) / 16.0 - rr);
         double t = ray_hit(dir, env->obj[i].distance / 16.0, env->obj[i].heading / 16.0,
                            env->obj[i].radius / 16.0 + rr);
         if (t < free_mm)
             free_mm = t;
     }
-    double v = fmin(MAX_SPEED, SPEED_PER_MM * free_mm);
+    double v = fmin(MAX_SPEED, fmin(SPEED_PER_MM * free_mm, CLEAR_GAIN * fmax(nearest, 0.0) + 20.0));
     v = fmin(v, APPROACH_GAIN * fmax(tdist, 0.0) + 20.0);
     double phy = fmod(fmod(dir, 360.0) + 360.0, 360.0);
     out->value[RB_KB_ROLE_SPEED] = (int32_t)lround(v * 16.0);
