@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -128,16 +129,17 @@ def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
     slow = wrapper(tmp_path, sim, "sleep 0.2")
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "robutt_sweep.cli", "run", "-", "--family", "clutter", "--count",
-                          "200", "--seed", "5", "--workers", "1", "--sim", str(slow), "--out", str(out), "--quiet",
+                          "200", "--seed", "5", "--workers", "1", "--sim", str(slow), "--out", str(out), "--quiet", "--batch", "2",
                           "--no-report"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     partial = out / ".partial.csv"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (partial.exists() and len(partial.read_text().splitlines()) >= 6):
         time.sleep(0.05)
-    p.send_signal(signal.SIGINT)
+    os.killpg(p.pid, signal.SIGINT)   # as a terminal's Ctrl-C: the whole process group
     so, se = p.communicate(timeout=60)
     assert p.returncode == 130, se
+    assert "Traceback" not in se
     got = rows(out)
     assert 3 <= len(got) < 200
     assert "robutt-sweep: interrupted: kept the" in se

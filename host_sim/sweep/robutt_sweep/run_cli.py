@@ -38,7 +38,7 @@ def add_run_parsers(sub) -> None:
     p.add_argument("--pool", action="store_true", help="a plain process pool instead of Dask (for figures)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
     p.add_argument("--time-limit", type=_positive(float), default=30.0, help="seconds per field (default 30)")
-    p.add_argument("--batch", type=_positive(int), default=8, help="fields per Dask task (default 8)")
+    p.add_argument("--batch", type=_positive(int), default=16, help="fields per task (default 16)")
     p.add_argument("--no-baseline", action="store_true", help="skip the VFH comparison planner")
     p.add_argument("--sim", type=Path, help="this robutt-sim instead of building one for KB_DIR")
     p.add_argument("--no-report", action="store_true", help="results only")

@@ -13,6 +13,7 @@ import hashlib
 import json
 import logging
 import os
+import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,8 +92,15 @@ def _dask_client(workers: int | None, scheduler: str | None):
     from dask.distributed import Client, LocalCluster
     if scheduler:
         return Client(scheduler, timeout="20s"), None
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR, host="127.0.0.1")
+    # Ctrl-C on a terminal reaches the whole process group: the worker
+    # processes inherit SIGINT ignored (Python keeps an inherited SIG_IGN),
+    # so only this process reacts, cancels the tasks and closes the cluster.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR, host="127.0.0.1")
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 
