@@ -24,6 +24,7 @@
 #include "hs_motion.h"
 #include "hs_output.h"
 #include "hs_scenario.h"
+#include "hs_wb_rec.h"
 #include "hs_world.h"
 #include "rb_envlink.h"
 #include "robutt_robot.h"
@@ -188,6 +189,7 @@ typedef struct {
 
 static rb_snapshot_t g_snap;
 static replay_t g_rp;
+static hs_wb_rec_t g_wb; /* --html */
 
 static void emit_env(replay_t *r, const rb_snapshot_t *snap, uint32_t at_ms)
 {
@@ -263,6 +265,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, &out, wheel, g_node_ids };
     if (write_step(r->o, &so) != RB_OK)
         r->io_error = 1;
+    hs_wb_rec_step(&g_wb, &so, &r->eng, valid ? &g_snap : NULL, &m->master, NULL);
     r->step++;
     r->parse_start = now_ns();
     if (!valid && r->o->strict)
@@ -309,6 +312,10 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     }
     r->t0_ms = m.now_ms;
     r->last_ms = m.now_ms;
+    if (hs_wb_rec_open(&g_wb, o->html, "replay", NULL, NULL, NULL) != RB_OK) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
     for (int i = 0; i < n_inputs; i++) {
         r->parse_start = now_ns();
         rb_status_t st = hs_env_read_path(inputs[i], &hs_kb_classes, on_snapshot, r);
@@ -327,6 +334,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
         rc = HS_EXIT_INPUT;
+    if (hs_wb_rec_close(&g_wb, NULL, NULL) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         char ms[96];
@@ -421,6 +430,10 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         goto done;
     }
     hs_world_init(w, sc);
+    if (hs_wb_rec_open(&g_wb, o->html, "run", sc, scenario, w) != RB_OK) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
     if (trace != NULL) {
         fprintf(trace, "loop,t,x,y,heading");
         for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
@@ -512,6 +525,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             rc = HS_EXIT_USAGE;
             break;
         }
+        hs_wb_rec_step(&g_wb, &so, &eng, valid ? &g_snap : NULL, &m.master, w);
         if (trace != NULL) {
             fprintf(trace, "%u,%.6f,%.3f,%.3f,%.3f", (unsigned)loops, w->t, w->pose.x, w->pose.y, w->pose.heading);
             for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
@@ -531,6 +545,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     char master[96];
     hs_motion_describe(&m, master, sizeof master);
     const char *hit = w->hit >= 0 ? sc->obj[w->hit].name : NULL;
+    if (hs_wb_rec_close(&g_wb, k_outcome[outcome], hit) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,

@@ -30,6 +30,8 @@ typedef struct {
     const char *result;       /* JSON */
     const char *env_out;      /* folder for env-NNNNNN.xml */
     uint8_t via_xml;          /* round-trip every snapshot through Table I text */
+    /* replay and run */
+    const char *html;         /* the workbench page (hs_wb_rec.h), NULL = none */
 } hs_opts_t;
 
 /* Exit codes. */

@@ -25,11 +25,11 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
-            "                  [--fault-reset-at MS]\n"
+            "                  [--fault-reset-at MS] [--html FILE]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
-            "                  [--fault-reset-at MS]\n");
+            "                  [--fault-reset-at MS] [--html FILE]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -91,6 +91,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--can-in") == 0) {
             NEED_VALUE();
             o.can_in = v;
+        } else if (strcmp(a, "--html") == 0) {
+            NEED_VALUE();
+            o.html = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {

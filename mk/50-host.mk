@@ -105,10 +105,10 @@ DEMO_SCENARIO ?= host_sim/scenarios/paper-T50-0.01.xml
 demo: deps venv host ## the main job: simulate the paper's target + 50 obstacles run, plots in out/demo/
 	@mkdir -p $(DEMO_OUT)
 	$(HOST_SIM) run $(DEMO_SCENARIO) --trace $(DEMO_OUT)/trace.csv --result $(DEMO_OUT)/result.json \
-	  --can-log $(DEMO_OUT)/can.log; rc=$$?; test $$rc -le 4 || exit $$rc
+	  --can-log $(DEMO_OUT)/can.log --html $(DEMO_OUT)/run.html; rc=$$?; test $$rc -le 4 || exit $$rc
 	$(PY) host_sim/tools/plot_trajectory.py $(DEMO_SCENARIO) $(DEMO_OUT)/trace.csv -o $(DEMO_OUT)/trajectory
 	$(PY) -m robutt_gen plot $(KB) -o $(DEMO_OUT)/mf
-	@echo "demo: wrote $(DEMO_OUT)/trajectory.png, trajectory.svg, mf/, trace.csv, result.json, can.log"
+	@echo "demo: wrote $(DEMO_OUT)/run.html (the workbench page), trajectory.png, trajectory.svg, mf/, trace.csv, result.json, can.log"
 
 # ---- figures: steps per second with plots and logs off.
 host-bench: host ## figures: robutt-sim steps per second on the paper's cases (no logs, no plots)

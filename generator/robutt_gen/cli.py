@@ -134,7 +134,7 @@ COMMANDS = {}
 
 # Modules that add subcommands through register(); each is optional so the
 # compiler keeps working while one of them is being written.
-PLUGINS = ("fll",)
+PLUGINS = ("fll", "workbench")
 
 
 def _load_plugins():
