@@ -1,6 +1,6 @@
 /*
  * page.js - the Robutt workbench: reads the run JSON embedded in the page
- * (<script type="application/json" id="robutt-run">, docs/workbench.md) and
+ * (the application/json script element robutt-run, docs/workbench.md) and
  * draws, for the shown step, the world from above, the behaviours, the
  * fired rules with their XML, the clipped output sets with the centroid,
  * the input sets with every object's value, the wheels and the CANopen

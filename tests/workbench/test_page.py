@@ -1,0 +1,209 @@
+"""The recorded page of the demo run (paper target + 50) in headless Chromium:
+clean load, size and time, the timeline keys against trace.csv, the fired
+rules and outputs against the output XML, the JSON against the schema of
+docs/workbench.md, replay pages, determinism."""
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+
+from conftest import ROOT, console_errors, page_json, read_output_xml, run, wait_ready
+
+MAX_BYTES = 3 * 1024 * 1024
+MAX_READY_MS = 1000.0
+
+
+def open_page(browser, path):
+    browser.get(path.as_uri())
+    wait_ready(browser)
+
+
+def shown_step(browser) -> int:
+    return int(browser.find_element(By.CSS_SELECTOR, '[data-robutt="step"]').text)
+
+
+def shown_pose(browser):
+    p = browser.find_element(By.CSS_SELECTOR, '[data-robutt="robot-pose"]')
+    return tuple(float(p.get_attribute(k)) for k in ("data-x", "data-y", "data-heading"))
+
+
+def press(browser, key, n=1):
+    body = browser.find_element(By.TAG_NAME, "body")
+    for _ in range(n):
+        body.send_keys(key)
+
+
+def scrub_to(browser, i):
+    """The scrub bar, as a user drags it (its own input event)."""
+    browser.execute_script(
+        "var s = document.getElementById('tl-scrub'); s.value = arguments[0];"
+        "s.dispatchEvent(new Event('input'));", str(i))
+    assert shown_step(browser) == i
+
+
+def test_loads_clean_small_and_fast(browser, demo, shots):
+    size = demo["html"].stat().st_size
+    assert size < MAX_BYTES, f"page is {size} bytes"
+    open_page(browser, demo["html"])
+    assert console_errors(browser) == []
+    ready = browser.execute_script("return window.robuttReadyMs")
+    print(f"\nworkbench page: {size} bytes, interactive {ready:.0f} ms after navigation start")
+    assert 0 < ready < MAX_READY_MS
+    assert shown_step(browser) == 0
+    browser.save_screenshot(str(shots / "demo-step-0.png"))
+
+
+def test_self_contained(demo):
+    text = demo["html"].read_text(encoding="utf-8")
+    assert not re.search(r"<(script|link|img|iframe)[^>]*\b(src|href)=", text, re.I)
+    assert "http://" not in text and "https://" not in text
+    assert text.count('id="robutt-run"') == 1
+
+
+def test_keys_follow_trace(browser, demo, shots):
+    open_page(browser, demo["html"])
+    trace = demo["trace"]
+    n = len(page_json(demo["html"])["steps"])
+
+    def check(i):
+        assert shown_step(browser) == i
+        x, y, h = shown_pose(browser)
+        row = trace[i]  # the pose the step's snapshot was taken at
+        assert (x, y, h) == (float(row["x"]), float(row["y"]), float(row["heading"])), i
+
+    check(0)
+    press(browser, Keys.ARROW_RIGHT, 5)
+    check(5)
+    press(browser, Keys.ARROW_LEFT, 2)
+    check(3)
+    press(browser, Keys.END)
+    check(n - 1)
+    browser.save_screenshot(str(shots / "demo-end.png"))
+    press(browser, Keys.ARROW_LEFT)
+    check(n - 2)
+    press(browser, Keys.ARROW_RIGHT, 3)  # stops at the last step
+    check(n - 1)
+    press(browser, Keys.HOME)
+    check(0)
+    press(browser, Keys.ARROW_LEFT)      # and at the first
+    check(0)
+    scrub_to(browser, 150)
+    check(150)
+    press(browser, Keys.ARROW_RIGHT)
+    check(151)
+    assert console_errors(browser) == []
+
+
+def test_space_plays_and_pauses(browser, demo):
+    import time
+    open_page(browser, demo["html"])
+    press(browser, " ")  # 1x: 100 steps of 10 ms per second
+    time.sleep(0.5)
+    press(browser, " ")
+    a = shown_step(browser)
+    time.sleep(0.3)
+    assert shown_step(browser) == a, "still moving after pause"
+    assert 10 < a < 316, f"1x for about 0.5 s should pass some tens of 10 ms steps, at {a}"
+    assert browser.find_element(By.ID, "tl-play").text == "play"
+
+
+@pytest.mark.parametrize("i", [0, 1, 60, 100, 200, 316])
+def test_fired_rules_and_outputs_match_xml(browser, demo, shots, i):
+    open_page(browser, demo["html"])
+    scrub_to(browser, i)
+    xml = read_output_xml(demo["out"] / f"step-{i:06d}.xml")
+    items = browser.find_elements(By.CSS_SELECTOR, '[data-robutt="fired"] li')
+    shown = [(int(li.get_attribute("data-rule")), li.get_attribute("data-at"), float(li.get_attribute("data-strength")))
+             for li in items]
+    assert shown == xml["fired"]
+    assert shown, "every demo step fires rules"
+    # each entry shows its line and the rule's own XML text
+    first = items[0]
+    assert xml["fired"][0][1] in first.text
+    kb = page_json(demo["html"])["kb"]
+    assert first.find_element(By.TAG_NAME, "pre").get_attribute("textContent") == kb["rules"][xml["fired"][0][0]]["xml"]
+    for name, v in xml["outputs"].items():
+        lab = browser.find_element(By.CSS_SELECTOR, f'[data-output="{name}"] .olabel')
+        assert float(lab.get_attribute("data-value")) == v
+    wheels = [int(td.text) for td in browser.find_elements(By.CSS_SELECTOR, '[data-robutt="drives"] tr[data-wheel] td:nth-child(3)')]
+    assert wheels == xml["wheels"]
+    if i == 100:
+        browser.save_screenshot(str(shots / "demo-step-100.png"))
+
+
+def test_json_matches_schema_and_run(demo):
+    import jsonschema
+    doc = (ROOT / "docs" / "workbench.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```json\n(.*?)```", doc, re.S)
+    assert len(blocks) == 1
+    schema = json.loads(blocks[0])
+    jsonschema.Draft202012Validator.check_schema(schema)
+    data = page_json(demo["html"])
+    jsonschema.Draft202012Validator(schema).validate(data)
+    steps = data["steps"]
+    assert [s["step"] for s in steps] == list(range(len(steps)))
+    assert len(steps) == len(list(demo["out"].glob("step-*.xml"))) == data["result"]["steps"]
+    assert data["result"]["outcome"] == "reached"
+    # the final pose is the trace's last row
+    last = demo["trace"][len(steps)]
+    assert data["result"]["final_pose"] == [float(last["x"]), float(last["y"]), float(last["heading"])]
+    # each output's clipped heights: as many as it has sets
+    assert all(len(s["alpha"]) == sum(len(v["sets"]) for v in data["kb"]["outputs"]) for s in steps)
+    # a wrong page is caught: the schema is not a formality
+    bad = json.loads(json.dumps(data))
+    bad["steps"][3]["fired"][0][1] = 0
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.Draft202012Validator(schema).validate(bad)
+
+
+def test_kb_description_matches_the_tables(demo, kb):
+    data = page_json(demo["html"])["kb"]
+    h = (ROOT / "build" / "gen" / "robutt_kb.h").read_text()
+    lines = [int(x) for x in re.search(r"#define RB_KB_RULE_LINES \{ ([^}]*) \}", h).group(1).split(",")]
+    assert [r["line"] for r in data["rules"]] == lines
+    assert re.search(r'#define RB_KB_FINGERPRINT "([0-9a-f]+)"', h).group(1) == data["fingerprint"]
+    src = (kb / data["rules_file"]).read_text().split("\n")
+    for r in data["rules"]:
+        assert r["xml"].startswith("<rule>") and r["xml"].endswith("</rule>")
+        assert src[r["line"] - 1].strip().startswith("<rule")
+
+
+def test_page_is_deterministic(sim, demo, tmp_path):
+    from conftest import DEMO_SCENARIO
+    r = run([sim, "run", DEMO_SCENARIO, "--html", tmp_path / "again.html", "--quiet"])
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "again.html").read_bytes() == demo["html"].read_bytes()
+    assert not (tmp_path / "again.html.tmp").exists()
+
+
+def test_replay_page(browser, sim, tmp_path, shots):
+    """Recorded snapshots (the demo run's Table I files) replayed into a page:
+    robot-centred, no world; fired rules as the replay's output XML."""
+    from conftest import DEMO_SCENARIO
+    env = tmp_path / "env"
+    r = run([sim, "run", DEMO_SCENARIO, "--env-out", env, "--timeout-loops", "40", "--quiet"])
+    assert r.returncode in (0, 4), r.stderr
+    r = run([sim, "replay", env, "--html", tmp_path / "replay.html", "--out", tmp_path / "out", "--quiet"])
+    assert r.returncode == 0, r.stderr
+    data = page_json(tmp_path / "replay.html")
+    assert data["mode"] == "replay" and data["scenario"] is None and len(data["steps"]) == 40
+    open_page(browser, tmp_path / "replay.html")
+    assert console_errors(browser) == []
+    press(browser, Keys.ARROW_RIGHT, 7)
+    assert shown_step(browser) == 7
+    xml = read_output_xml(tmp_path / "out" / "step-000007.xml")
+    shown = [(int(li.get_attribute("data-rule")), li.get_attribute("data-at"), float(li.get_attribute("data-strength")))
+             for li in browser.find_elements(By.CSS_SELECTOR, '[data-robutt="fired"] li')]
+    assert shown == xml["fired"]
+    browser.save_screenshot(str(shots / "replay-step-7.png"))
+
+
+def test_html_unwritable_is_an_error(sim, tmp_path):
+    from conftest import DEMO_SCENARIO
+    r = run([sim, "run", DEMO_SCENARIO, "--html", tmp_path / "no" / "such" / "run.html", "--quiet"])
+    assert r.returncode == 1
+    assert "error: cannot write" in r.stderr
