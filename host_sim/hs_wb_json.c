@@ -7,6 +7,10 @@
 #include "robutt_kb_desc.h"
 #include "robutt_robot.h"
 
+/* the page's description of the KB must be the engine's */
+#if RB_KB_DESC_FINGERPRINT32 != RB_KB_FINGERPRINT32
+#error "robutt_kb_desc.h was generated from another knowledge base: rerun robutt-gen describe"
+#endif
 #if !RB_CFG_TRACE
 #error "the workbench shows the fired rules: build robutt-sim with RB_CFG_TRACE=1"
 #endif
@@ -54,10 +58,8 @@ static int scenario_moves(const hs_sc_obj_t *o)
     return o->n_wp > 0u || o->vx != 0.0 || o->vy != 0.0;
 }
 
-int hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const char *scenario_path)
+void hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const char *scenario_path)
 {
-    if (strcmp(RB_KB_DESC_FINGERPRINT, RB_KB_FINGERPRINT) != 0)
-        return -1;
     fprintf(f, "{\"format\":1,\"mode\":");
     hs_wb_json_str(f, mode);
     fprintf(f, ",\"kb\":");
@@ -107,7 +109,6 @@ int hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const ch
         fputs("]}", f);
     }
     fprintf(f, ",\"steps\":[");
-    return 0;
 }
 
 static void json_q(FILE *f, const char *key, const int32_t *v, unsigned n, double scale, int decimals)

@@ -36,9 +36,8 @@ void hs_wb_json_str(FILE *f, const char *s);
 void hs_wb_json_num(FILE *f, double v, int decimals);
 
 /* '{' and every field before "steps", then `"steps":[`. mode: "run",
- * "replay" or "live". sc and scenario_path may be NULL (replay). Returns 0,
- * or -1 when the compiled-in KB description is not the engine's. */
-int hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const char *scenario_path);
+ * "replay" or "live". sc and scenario_path may be NULL (replay). */
+void hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const char *scenario_path);
 
 /* One step object (no separator). */
 void hs_wb_json_step(FILE *f, const hs_wb_step_t *s);

@@ -22,7 +22,7 @@ rb_status_t hs_wb_rec_open(hs_wb_rec_t *r, const char *path, const char *mode, c
         r->t = w->t;
     }
     if ((size_t)snprintf(r->tmp, sizeof r->tmp, "%s.tmp", path) >= sizeof r->tmp) {
-        hs_diag_error(path, 0, "path too long");
+        hs_diag_error(path, 0, "cannot write: %s", strerror(ENAMETOOLONG));
         return RB_ERR_IO;
     }
     r->f = fopen(r->tmp, "w");
@@ -30,13 +30,8 @@ rb_status_t hs_wb_rec_open(hs_wb_rec_t *r, const char *path, const char *mode, c
         hs_diag_error(path, 0, "cannot write: %s", strerror(errno));
         return RB_ERR_IO;
     }
-    if (hs_wb_page_head(r->f) != 0 || hs_wb_json_head(r->f, mode, sc, scenario_path) != 0) {
-        hs_diag_error(path, 0, "the compiled-in KB description is not the engine's (rebuild robutt-sim)");
-        fclose(r->f);
-        r->f = NULL;
-        (void)remove(r->tmp);
-        return RB_ERR_IO;
-    }
+    (void)hs_wb_page_head(r->f); /* write errors: seen by ferror at close */
+    hs_wb_json_head(r->f, mode, sc, scenario_path);
     return RB_OK;
 }
 
@@ -62,13 +57,14 @@ rb_status_t hs_wb_rec_close(hs_wb_rec_t *r, const char *outcome, const char *hit
     if (r->f == NULL)
         return RB_OK;
     hs_wb_json_tail(r->f, outcome, hit, r->sc != NULL ? &r->pose : NULL, r->n);
+    errno = 0;
     int bad = hs_wb_page_tail(r->f) != 0;
     bad |= ferror(r->f) != 0;
     bad |= fclose(r->f) != 0;
     r->f = NULL;
     if (!bad && rename(r->tmp, r->path) == 0)
         return RB_OK;
-    hs_diag_error(r->path, 0, "cannot write the page: %s", strerror(errno));
+    hs_diag_error(r->path, 0, "cannot write: %s", strerror(errno != 0 ? errno : EIO));
     (void)remove(r->tmp);
     return RB_ERR_IO;
 }
