@@ -7,6 +7,7 @@
  *   robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]
+ *   robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]      (hs_wb_serve.h)
  *
  * docs/host-sim.md describes every option and exit code.
  */
@@ -17,6 +18,7 @@
 #include "hs_app.h"
 #include "hs_diag.h"
 #include "hs_env.h"
+#include "hs_wb_serve.h"
 #include "robutt_kb.h"
 
 static void usage(FILE *f)
@@ -29,7 +31,8 @@ static void usage(FILE *f)
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
-            "                  [--fault-reset-at MS] [--html FILE]\n");
+            "                  [--fault-reset-at MS] [--html FILE]\n"
+            "       robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -56,6 +59,8 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
+    if (argc >= 2 && strcmp(argv[1], "serve") == 0)
+        return hs_wb_serve(argc - 1, argv + 1); /* the workbench's live mode */
     if (argc < 3 || (strcmp(argv[1], "replay") != 0 && strcmp(argv[1], "run") != 0)) {
         usage(stderr);
         return HS_EXIT_USAGE;
