@@ -88,8 +88,15 @@
     (s.moving || []).forEach(function (m) { if (m[0] === k) { x = m[1]; y = m[2]; } });
     return [x, y];
   }
+  var FOLLOW_MM = 3000;
   function fitView() {
     var xs = [], ys = [];
+    var s0 = cur();
+    if ($("follow").checked && s0) {
+      var c = s0.pose || [0, 0];
+      xs.push(c[0] - FOLLOW_MM / 2, c[0] + FOLLOW_MM / 2); ys.push(c[1] - FOLLOW_MM / 2, c[1] + FOLLOW_MM / 2);
+      return fitBounds(xs, ys);
+    }
     if (RUN.scenario) {
       RUN.scenario.objects.forEach(function (o) { xs.push(o.x - o.radius, o.x + o.radius); ys.push(o.y - o.radius, o.y + o.radius); });
       steps.forEach(function (s) {
@@ -104,6 +111,9 @@
       steps.forEach(function (s) { (s.objects || []).forEach(function (o) { far = Math.max(far, Math.min(o[1] / 16 + o[3] / 16, 6000)); }); });
       xs.push(-far, far); ys.push(-far, far);
     }
+    fitBounds(xs, ys);
+  }
+  function fitBounds(xs, ys) {
     var x0 = Math.min.apply(null, xs), x1 = Math.max.apply(null, xs);
     var y0 = Math.min.apply(null, ys), y1 = Math.max.apply(null, ys);
     var m = 0.04 * Math.max(x1 - x0, y1 - y0, 1);
@@ -114,7 +124,7 @@
   }
   function wx(x) { return view.ox + view.s * x; }
   function wy(y) { return view.oy - view.s * y; }
-  function circle(ctx, x, y, r) { ctx.beginPath(); ctx.arc(x, y, Math.max(r, 1.5), 0, 2 * Math.PI); }
+  function circle(ctx, x, y, r) { ctx.beginPath(); ctx.arc(x, y, Math.max(r, 2.5), 0, 2 * Math.PI); }
 
   // world positions of the engine's objects of step s (robot-relative -> world)
   function snapshotWorld(s) {
@@ -163,14 +173,22 @@
     if (RUN.scenario) {
       var sc = RUN.scenario;
       sc.objects.forEach(function (o, k) {
-        var p = (LIVE && state.drag && state.drag.k === k) ? [state.drag.x, state.drag.y] : objPos(s, k);
-        if (LIVE && state.live && state.liveObjs && state.liveObjs[k]) p = state.liveObjs[k];
+        var p = (LIVE && state.liveObjs) ? state.liveObjs[k] : objPos(s, k);
         circle(ctx, wx(p[0]), wy(p[1]), o.radius * view.s);
         ctx.fillStyle = k === sc.target ? "rgba(27,158,58,0.8)" : (o.moving ? "rgba(194,87,26,0.55)" : "rgba(90,90,90,0.55)");
         ctx.fill();
         if (k === sc.target) {
           circle(ctx, wx(p[0]), wy(p[1]), (o.radius + sc.reach_distance_mm) * view.s);
           ctx.setLineDash([4, 3]); ctx.strokeStyle = "#1b9e3a"; ctx.lineWidth = 1; ctx.stroke(); ctx.setLineDash([]);
+        }
+        if (k === sc.target) { // a cross: a 5 mm target is a dot at this scale
+          ctx.strokeStyle = "#1b9e3a"; ctx.lineWidth = 2; ctx.beginPath();
+          ctx.moveTo(wx(p[0]) - 7, wy(p[1])); ctx.lineTo(wx(p[0]) + 7, wy(p[1]));
+          ctx.moveTo(wx(p[0]), wy(p[1]) - 7); ctx.lineTo(wx(p[0]), wy(p[1]) + 7); ctx.stroke();
+        }
+        if (LIVE && state.moved && state.moved[k]) { // moved by hand in live mode
+          circle(ctx, wx(p[0]), wy(p[1]), o.radius * view.s + 5);
+          ctx.strokeStyle = "#e08a00"; ctx.lineWidth = 2; ctx.stroke();
         }
         if (k === limit) {
           circle(ctx, wx(p[0]), wy(p[1]), o.radius * view.s + 6);
@@ -455,6 +473,7 @@
     renderFired(s);
     renderInputs(s);
     renderDrives(s);
+    if ($("follow").checked) fitView();
     drawWorld();
     drawCharts();
   }
@@ -462,7 +481,9 @@
   function go(i) {
     if (!steps.length) return;
     state.i = Math.max(0, Math.min(steps.length - 1, i));
-    state.live = null;
+    state.live = null; // back to the recorded run: moved objects are forgotten
+    state.liveObjs = null;
+    state.moved = null;
     render();
   }
   function setPlaying(p) {
@@ -497,6 +518,7 @@
     $("tl-play").addEventListener("click", function () { setPlaying(!state.playing); });
     $("tl-speed").addEventListener("change", function (e) { state.speed = Number(e.target.value); });
     $("tl-scrub").addEventListener("input", function (e) { go(Number(e.target.value)); });
+    $("follow").addEventListener("change", function () { fitView(); render(); });
     var keys = { " ": 1, "ArrowLeft": 1, "ArrowRight": 1, "Home": 1, "End": 1 };
     document.addEventListener("keydown", function (e) {
       if (!keys[e.key] || e.altKey || e.ctrlKey || e.metaKey) return;
@@ -537,6 +559,11 @@
     var objs = RUN.scenario.objects.map(function (o, k) { return objPos(s, k); });
     if (state.liveObjs) objs = state.liveObjs.map(function (p) { return p.slice(); });
     return objs;
+  }
+  function livePositionsOrScenario(k) {
+    if (!RUN.scenario) return null;
+    if (state.liveObjs) return state.liveObjs[k].slice();
+    return objPos(steps[state.i], k);
   }
   function liveBody(objs) {
     var s = steps[state.i];
@@ -598,6 +625,8 @@
       var h = hit(ev);
       var pos = state.drag.pos.map(function (p) { return p.slice(); });
       pos[state.drag.k] = [h.x, h.y];
+      state.moved = state.moved || {};
+      state.moved[state.drag.k] = true;
       state.liveObjs = pos;
       liveEval(pos);
       drawWorld();
@@ -609,14 +638,14 @@
       var body = liveBody(livePositions());
       $("live-status").textContent = "running...";
       post("/api/run", body).then(function (run) {
-        state.live = null; state.liveObjs = null;
+        state.live = null; state.liveObjs = null; state.moved = null;
         setRun(run); go(0);
         $("live-status").textContent = "ran " + run.result.steps + " steps: " + (run.result.outcome || "");
       }).catch(function (err) { $("live-status").textContent = "error: " + err.message; });
     });
     $("live-reset").addEventListener("click", function () {
       fetch("/api/scenario").then(function (r) { return r.json(); }).then(function (run) {
-        state.live = null; state.liveObjs = null; setRun(run); go(0);
+        state.live = null; state.liveObjs = null; state.moved = null; setRun(run); go(0);
         $("live-status").textContent = "scenario as loaded";
       }).catch(function (err) { $("live-status").textContent = "error: " + err.message; });
     });
@@ -652,6 +681,13 @@
   wireTimeline();
   if (LIVE) wireLive();
   go(0);
+  // for tools and tests: world -> canvas pixels, and the step on show
+  window.robutt = {
+    toCanvas: function (x, y) { return [wx(x), wy(y)]; },
+    shown: function () { return cur(); },
+    objectAt: function (k) { return livePositionsOrScenario(k); },
+    get busy() { return live.busy || !!live.pending; }
+  };
   window.robuttReadyMs = performance.now();
   document.body.setAttribute("data-ready", "1");
 })();

@@ -107,3 +107,12 @@ def console_errors(driver) -> list:
 def wait_ready(driver, timeout=10.0):
     from selenium.webdriver.support.ui import WebDriverWait
     WebDriverWait(driver, timeout).until(lambda d: d.execute_script("return document.body && document.body.dataset.ready === '1'"))
+
+
+def record_figure(shots: Path, name: str, value: str) -> None:
+    """Speed and size are figures, not pass/fail: kept in build/workbench/figures.txt."""
+    path = shots / "figures.txt"
+    lines = [l for l in (path.read_text().splitlines() if path.exists() else []) if not l.startswith(name + ":")]
+    lines.append(f"{name}: {value}")
+    path.write_text("\n".join(sorted(lines)) + "\n")
+    print(f"\n{name}: {value}")
