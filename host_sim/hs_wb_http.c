@@ -20,7 +20,7 @@ int hs_http_listen(unsigned port)
 {
     int fd = socket(AF_INET, SOCK_STREAM, 0);
     if (fd < 0) {
-        hs_diag_error("robutt-sim", 0, "serve: cannot open a socket: %s", strerror(errno));
+        hs_diag_error("robutt-sim", 0, "serve: cannot listen on 127.0.0.1:%u: %s", port, strerror(errno));
         return -1;
     }
     int one = 1;

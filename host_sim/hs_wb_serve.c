@@ -34,7 +34,7 @@ typedef struct {
     const char *kb_dir;
     unsigned port;
     char exe[PATH_MAX];       /* this binary, for `run` and for the restart after a rebuild */
-    char tmp[64];             /* private temporary folder */
+    char tmp[PATH_MAX];       /* private temporary folder */
     char **argv;              /* to restart with */
     hs_scenario_t sc;
     unsigned long long kb_sig0, kb_sig; /* the KB files' state at start, last seen */
@@ -104,7 +104,7 @@ static char *slurp(const char *path, size_t *len)
  * in *json (malloc'd), or NULL with the child's messages in msg. */
 static char *run_json(const char *scenario, size_t *len, char *msg, size_t msg_size)
 {
-    char page[128], log[128];
+    char page[PATH_MAX + 16], log[PATH_MAX + 16];
     (void)snprintf(page, sizeof page, "%s/run.html", g_sv.tmp);
     (void)snprintf(log, sizeof log, "%s/run.log", g_sv.tmp);
     char *argv[] = { g_sv.exe, "run", (char *)scenario, "--html", page, "--quiet", NULL };
@@ -178,7 +178,7 @@ static unsigned long long kb_signature(const char *dir)
 /* robutt-gen check on the KB: its error lines into kb_errors. */
 static void kb_check(void)
 {
-    char log[128];
+    char log[PATH_MAX + 16];
     (void)snprintf(log, sizeof log, "%s/check.log", g_sv.tmp);
     const char *gen = getenv("ROBUTT_GEN");
     char *argv[] = { (char *)(gen != NULL ? gen : ".venv/bin/robutt-gen"), "check", (char *)g_sv.kb_dir, NULL };
@@ -277,7 +277,7 @@ static void api_run(int fd)
         return;
     }
     hs_live_scenario(&g_sv.sc, &g_live, &g_run_sc);
-    char path[128];
+    char path[PATH_MAX + 16];
     (void)snprintf(path, sizeof path, "%s/from-here.xml", g_sv.tmp);
     FILE *f = fopen(path, "w");
     if (f == NULL || hs_live_write_scenario(f, &g_run_sc) != 0 || fclose(f) != 0) {
@@ -333,7 +333,7 @@ static int api_rebuild(int fd)
         hs_http_error(fd, 409, "the knowledge base has errors: the last good one keeps running");
         return 0;
     }
-    char log[128], kbarg[PATH_MAX + 8];
+    char log[PATH_MAX + 16], kbarg[PATH_MAX + 8];
     (void)snprintf(log, sizeof log, "%s/make.log", g_sv.tmp);
     (void)snprintf(kbarg, sizeof kbarg, "KB=%s", g_sv.kb_dir);
     const char *mk = getenv("ROBUTT_MAKE");
@@ -396,7 +396,7 @@ static void cleanup(void)
 {
     static const char *const names[] = { "run.html", "run.log", "check.log", "make.log", "from-here.xml" };
     for (unsigned i = 0; i < sizeof names / sizeof names[0]; i++) {
-        char path[128];
+        char path[PATH_MAX + 16];
         (void)snprintf(path, sizeof path, "%s/%s", g_sv.tmp, names[i]);
         (void)remove(path);
     }
@@ -446,14 +446,17 @@ int hs_wb_serve(int argc, char **argv)
     if (hs_scenario_load(s->scenario_path, &hs_kb_classes, &s->sc) != RB_OK)
         return 2;
     ssize_t n = readlink("/proc/self/exe", s->exe, sizeof s->exe - 1);
-    if (n <= 0) {
-        hs_diag_error("robutt-sim", 0, "serve: cannot find its own binary: %s", strerror(errno));
-        return 1;
-    }
-    s->exe[n] = '\0';
-    (void)snprintf(s->tmp, sizeof s->tmp, "/tmp/robutt-serve-XXXXXX");
-    if (mkdtemp(s->tmp) == NULL) {
-        hs_diag_error("robutt-sim", 0, "serve: cannot create a temporary folder: %s", strerror(errno));
+    if (n > 0)
+        s->exe[n] = '\0';
+    else
+        (void)snprintf(s->exe, sizeof s->exe, "%s", s->argv[0]); /* no /proc: as it was called */
+    const char *tmpdir = getenv("TMPDIR");
+    if (tmpdir == NULL || tmpdir[0] == '\0')
+        tmpdir = "/tmp";
+    if ((size_t)snprintf(s->tmp, sizeof s->tmp, "%s/robutt-serve-XXXXXX", tmpdir) >= sizeof s->tmp ||
+        mkdtemp(s->tmp) == NULL) {
+        hs_diag_error("robutt-sim", 0, "serve: cannot create a temporary folder in %s: %s", tmpdir,
+                      strerror(errno != 0 ? errno : ENAMETOOLONG));
         return 1;
     }
     s->lfd = hs_http_listen(s->port);

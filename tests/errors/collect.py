@@ -129,9 +129,61 @@ def cli() -> list[Produced]:
     return out
 
 
+def workbench(tmp: Path) -> list[Produced]:
+    """The workbench's build tool on bad pages, and robutt-sim serve where it
+    cannot start: its port taken, no temporary folder, its binary gone
+    when a rebuild restarts it."""
+    import http.client
+    import shutil
+    import socket
+    out = []
+    tool = ROOT / "host_sim" / "tools" / "embed_workbench.py"
+    pages = {"no-run.html": "<p>@@CSS a.css@@</p>", "two-runs.html": "@@RUN@@ @@RUN@@",
+             "bad-js.html": "@@JS b.js@@ @@RUN@@", "missing.html": "@@CSS none.css@@ @@RUN@@"}
+    (tmp / "a.css").write_text("p {}\n")
+    (tmp / "b.js").write_text("var s = '</script>';\n")
+    for name, text in pages.items():
+        (tmp / name).write_text(text)
+        r = run([PY, tool, tmp / name, "-o", tmp / "assets.h"])
+        out += parse("workbench", name, r)
+    scen = ROOT / "tests" / "host_sim" / "golden" / "short.xml"
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen(1)
+        r = run([sim_path(), "serve", scen, "--port", busy.getsockname()[1]])
+        out += parse("workbench", "serve on a port in use", r)
+    env = dict(os.environ, TMPDIR=str(tmp / "no-such-dir"))
+    r = subprocess.run([str(sim_path()), "serve", str(scen), "--port", "1025"], capture_output=True, text=True,
+                       cwd=ROOT, env=env, timeout=60)
+    out += parse("workbench", "serve without a temporary folder", r)
+    # restart after a rebuild ("make" that does nothing) with the binary gone
+    exe = tmp / "robutt-sim-copy"
+    shutil.copy(sim_path(), exe)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ, ROBUTT_MAKE="true", ROBUTT_GEN=str(Path(PY).parent / "robutt-gen"))
+    p = subprocess.Popen([str(exe), "serve", str(scen), "--port", str(port)], cwd=ROOT, env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p.stdout.readline()
+    exe.unlink()
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+    c.request("POST", "/api/rebuild", body="{}")
+    c.getresponse().read()
+    c.close()
+    try:
+        _, err = p.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        _, err = p.communicate()
+    out += parse("workbench", "serve restart with its binary gone",
+                 subprocess.CompletedProcess(p.args, p.returncode, "", err))
+    return out
+
+
 def collect(tmp: Path) -> list[Produced]:
     env, sc = generated(tmp)
-    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli()
+    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli() + workbench(tmp)
 
 
 if __name__ == "__main__":
