@@ -28,9 +28,12 @@ $(patsubst host_sim/%.c,$(HOST_DIR)/sim/%.o,$(wildcard host_sim/hs_wb_*.c)): \
   $(HOST_GEN)/robutt_kb_desc.h $(WB_GEN)/hs_wb_assets.h
 
 .PHONY: test-workbench
+# The pages come from the plain build (its figures); live mode's server runs
+# the ASan + UBSan build, so that every bad request is also a sanitizer test.
 test-workbench: venv ## workbench: the demo page and live mode in headless Chromium (screenshots in build/workbench/)
 	@sh tools/ensure-debs.sh chromium chromium-driver
 	$(MAKE) --no-print-directory host KB=$(KB)
+	$(MAKE) --no-print-directory host KB=$(KB) SANITIZE=1
 	@mkdir -p $(WB_OUT)
-	ROBUTT_SIM=$(HOST_SIM) ROBUTT_KB=$(KB) ROBUTT_BUILD=$(BUILD) WB_OUT=$(WB_OUT) \
+	ROBUTT_SIM=$(HOST_SIM) ROBUTT_SIM_ASAN=$(HOST_DIR)-asan/robutt-sim ROBUTT_KB=$(KB) ROBUTT_BUILD=$(BUILD) WB_OUT=$(WB_OUT) \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/workbench

@@ -2,7 +2,7 @@
 page, and one headless Chromium (Debian's chromium + chromium-driver,
 driven by selenium) for the whole session.
 
-`make test-workbench` sets ROBUTT_SIM, ROBUTT_KB and WB_OUT (screenshots,
+`make test-workbench` sets ROBUTT_SIM, ROBUTT_SIM_ASAN (the live server), ROBUTT_KB and WB_OUT (screenshots,
 build/workbench/); run by hand the defaults are build/host/robutt-sim,
 knowledge/marmot and build/workbench.
 """
@@ -32,6 +32,13 @@ def sim() -> Path:
     if not p.exists():
         pytest.fail(f"{p} is not built: run `make host`")
     return p
+
+
+@pytest.fixture(scope="session")
+def sim_asan(sim) -> Path:
+    """The ASan + UBSan build for the live server (the plain one if not given)."""
+    p = os.environ.get("ROBUTT_SIM_ASAN")
+    return _abs(p) if p else sim
 
 
 @pytest.fixture(scope="session")

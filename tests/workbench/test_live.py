@@ -31,18 +31,23 @@ def free_port() -> int:
 
 
 @pytest.fixture(scope="module")
-def server(sim, kb, tmp_path_factory):
+def server(sim_asan, kb, tmp_path_factory):
     kbdir = tmp_path_factory.mktemp("kb") / "marmot"
     shutil.copytree(kb, kbdir)
     port = free_port()
     env = dict(os.environ, ROBUTT_GEN=str(Path(sys.executable).parent / "robutt-gen"))
-    p = subprocess.Popen([str(sim), "serve", str(DEMO_SCENARIO), "--port", str(port), "--kb", str(kbdir)],
+    env.setdefault("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0")
+    env.setdefault("UBSAN_OPTIONS", "halt_on_error=1:print_stacktrace=1")
+    p = subprocess.Popen([str(sim_asan), "serve", str(DEMO_SCENARIO), "--port", str(port), "--kb", str(kbdir)],
                          cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = p.stdout.readline()
     assert line.startswith(f"robutt-sim serve: http://127.0.0.1:{port}/"), line + p.stderr.read()
     yield {"port": port, "proc": p, "kb": kbdir, "url": f"http://127.0.0.1:{port}/"}
+    assert p.poll() is None, "the server died: " + p.stderr.read()
     p.terminate()
-    p.wait(timeout=10)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 0, err
+    assert "Sanitizer" not in err and "runtime error" not in err, err
 
 
 def request(server, method, path, body=None, raw=None):
