@@ -350,7 +350,7 @@
       first += v.sets.length;
       var val = s.outputs[k];
       var lab = $("out-label-" + k);
-      lab.textContent = v.name + " = " + fmt(val, 4) + " " + v.unit + (s.defaulted[k] ? "  (no rule fired: the default)" : "");
+      lab.textContent = v.name + " = " + fmt(val, 4) + " " + v.unit + (s.status === "stop" ? "  (safe stop: the default)" : s.defaulted[k] ? "  (no rule fired: the default)" : "");
       lab.setAttribute("data-value", val);
       plotSets(outCanvases[k], v, h || v.sets.map(function () { return 0; }), null, val, null);
     });
@@ -440,7 +440,7 @@
         steps.forEach(function (s, i) {
           var v = f(s);
           if (v === null || v === undefined) { started = false; return; }
-          if (!started) { ctx.moveTo(px(i), py(v)); started = true; } else ctx.lineTo(px(i), py(v));
+          if (!started) { ctx.moveTo(px(i), py(v)); ctx.lineTo(px(i) + 0.5, py(v)); started = true; } else ctx.lineTo(px(i), py(v));
         });
         ctx.strokeStyle = SERIES_COLORS[k % SERIES_COLORS.length]; ctx.lineWidth = 1.2; ctx.stroke();
         if (sp.names.length > 1) { ctx.fillStyle = SERIES_COLORS[k]; ctx.fillText(sp.names[k], R - 110 * (sp.names.length - k), T - 2); }

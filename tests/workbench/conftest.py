@@ -123,3 +123,11 @@ def record_figure(shots: Path, name: str, value: str) -> None:
     lines.append(f"{name}: {value}")
     path.write_text("\n".join(sorted(lines)) + "\n")
     print(f"\n{name}: {value}")
+
+
+def load(driver, url: str) -> None:
+    """Open url with a clean console log (the last page's messages dropped)."""
+    driver.get("about:blank")
+    driver.get_log("browser")
+    driver.get(url)
+    wait_ready(driver)

@@ -21,7 +21,7 @@ from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
-from conftest import DEMO_SCENARIO, ROOT, console_errors, read_output_xml, record_figure, run, wait_ready
+from conftest import DEMO_SCENARIO, ROOT, console_errors, load, read_output_xml, record_figure, run
 
 
 def free_port() -> int:
@@ -77,8 +77,7 @@ def shown_fired(browser):
 
 
 def test_drag_obstacle_matches_replay(browser, server, sim, tmp_path, shots):
-    browser.get(server["url"])
-    wait_ready(browser)
+    load(browser, server["url"])
     assert console_errors(browser) == []
     page = browser.execute_script("return JSON.parse(document.getElementById('robutt-run').textContent)")
     assert page["mode"] == "live"
@@ -220,13 +219,34 @@ def test_kb_edit_shows_errors_and_keeps_the_last_good(browser, server, shots):
         # the last good KB keeps answering
         st, data = request(server, "POST", "/api/eval", {"objects": []})
         assert st == 200 and json.loads(data)["fired"]
-        browser.get(server["url"])
-        wait_ready(browser)
+        load(browser, server["url"])
         WebDriverWait(browser, 10).until(
             lambda d: "warp" in d.find_element(By.CSS_SELECTOR, '[data-robutt="kb-errors"]').text)
         assert f"rules.xml:{i + 1}: error:" in browser.find_element(By.CSS_SELECTOR, '[data-robutt="kb-errors"]').text
         browser.save_screenshot(str(shots / "live-kb-error.png"))
     finally:
         rules.write_text(good)
+        browser.get("about:blank")  # stop the page's polling before the server goes
     k = wait_kb(server, lambda k: not k["errors"])
     assert k["changed"] is True  # the files were touched: the page offers a rebuild
+
+
+def test_rebuild_restarts_in_place(sim, tmp_path):
+    """POST /api/rebuild runs the build (here ROBUTT_MAKE=true, a build that
+    changes nothing) and the server restarts on the same port."""
+    port = free_port()
+    env = dict(os.environ, ROBUTT_MAKE="true", ROBUTT_GEN=str(Path(sys.executable).parent / "robutt-gen"))
+    p = subprocess.Popen([str(sim), "serve", str(DEMO_SCENARIO), "--port", str(port)], cwd=ROOT, env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().startswith("robutt-sim serve:")
+        srv = {"port": port}
+        st, data = request(srv, "POST", "/api/rebuild", {})
+        assert st == 200 and json.loads(data)["ok"] is True
+        assert p.stdout.readline().startswith("robutt-sim serve:")  # the restarted server's banner
+        st, data = request(srv, "POST", "/api/eval", {"objects": []})
+        assert st == 200 and json.loads(data)["fired"]
+        assert p.poll() is None
+    finally:
+        p.terminate()
+        p.wait(timeout=20)

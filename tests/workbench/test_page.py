@@ -11,12 +11,11 @@ import pytest
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
-from conftest import ROOT, console_errors, page_json, read_output_xml, record_figure, run, wait_ready
+from conftest import ROOT, console_errors, load, page_json, read_output_xml, record_figure, run
 
 
 def open_page(browser, path):
-    browser.get(path.as_uri())
-    wait_ready(browser)
+    load(browser, path.as_uri())
 
 
 def shown_step(browser) -> int:
@@ -209,3 +208,41 @@ def test_html_unwritable_is_an_error(sim, tmp_path):
     r = run([sim, "run", DEMO_SCENARIO, "--html", tmp_path / "no" / "such" / "run.html", "--quiet"])
     assert r.returncode == 1
     assert "error: cannot write" in r.stderr
+
+
+def test_safe_stop_step_is_shown(browser, sim, tmp_path, shots):
+    """A bad snapshot in a replay is the safe stop: no snapshot, no clipped
+    sets; the page says so and draws the rest without a script error."""
+    good = ROOT / "tests" / "host_sim" / "replay" / "table1.xml"
+    bad = sorted((ROOT / "tests" / "host_sim" / "corpus" / "env").glob("*.xml"))[0]
+    r = run([sim, "replay", good, bad, good, "--html", tmp_path / "stop.html", "--quiet"])
+    assert r.returncode == 2, r.stderr
+    data = page_json(tmp_path / "stop.html")
+    assert [s["status"] for s in data["steps"]] == ["ok", "stop", "ok"]
+    assert data["steps"][1]["objects"] is None and data["steps"][1]["alpha"] is None
+    open_page(browser, tmp_path / "stop.html")
+    press(browser, Keys.ARROW_RIGHT)
+    assert shown_step(browser) == 1
+    st = browser.find_element(By.CSS_SELECTOR, '[data-robutt="status"]').text
+    assert st.startswith("stop: input error")
+    assert browser.find_elements(By.CSS_SELECTOR, '[data-robutt="fired"] li') == []
+    press(browser, Keys.ARROW_RIGHT)
+    assert browser.find_elements(By.CSS_SELECTOR, '[data-robutt="fired"] li')
+    assert console_errors(browser) == []
+    press(browser, Keys.ARROW_LEFT)
+    browser.save_screenshot(str(shots / "replay-safe-stop.png"))
+
+
+def test_generated_headers_are_deterministic(kb, tmp_path):
+    import sys
+    for i in (1, 2):
+        r = run([sys.executable, "-m", "robutt_gen", "describe", kb, "-o", tmp_path / f"d{i}" / "robutt_kb_desc.h"])
+        assert r.returncode == 0, r.stderr
+        r = run([sys.executable, ROOT / "host_sim" / "tools" / "embed_workbench.py",
+                 ROOT / "host_sim" / "workbench" / "page.html", "-o", tmp_path / f"d{i}" / "hs_wb_assets.h"])
+        assert r.returncode == 0, r.stderr
+    for name in ("robutt_kb_desc.h", "hs_wb_assets.h"):
+        a, b = (tmp_path / d / name for d in ("d1", "d2"))
+        assert a.read_bytes() == b.read_bytes()
+        assert str(ROOT) not in a.read_text() and str(tmp_path) not in a.read_text()
+    assert (tmp_path / "d1" / "robutt_kb_desc.h").read_bytes() == (ROOT / "build" / "gen" / "robutt_kb_desc.h").read_bytes()
