@@ -246,3 +246,27 @@ def test_generated_headers_are_deterministic(kb, tmp_path):
         assert a.read_bytes() == b.read_bytes()
         assert str(ROOT) not in a.read_text() and str(tmp_path) not in a.read_text()
     assert (tmp_path / "d1" / "robutt_kb_desc.h").read_bytes() == (ROOT / "build" / "gen" / "robutt_kb_desc.h").read_bytes()
+
+
+def test_limit_field_rings_the_object(browser, demo, tmp_path):
+    """The safety envelope's optional `limit` (docs/workbench.md): the page
+    rings that object in red; without it, no red ring."""
+    text = demo["html"].read_text(encoding="utf-8")
+    data = page_json(demo["html"])
+    k = next(i for i, o in enumerate(data["scenario"]["objects"]) if o["name"] == "O15")
+    marked = text.replace('{"step":0,', '{"step":0,"limit":%d,' % k, 1)
+    assert marked != text
+    (tmp_path / "limit.html").write_text(marked, encoding="utf-8")
+
+    def red_at_ring(path):
+        open_page(browser, path)
+        return browser.execute_script("""
+            var o = JSON.parse(document.getElementById('robutt-run').textContent).scenario.objects[arguments[0]];
+            var c = window.robutt.toCanvas(o.x, o.y), ctx = document.getElementById('world').getContext('2d');
+            var s = ctx.getImageData(Math.round(c[0]) - 14, Math.round(c[1]) - 14, 29, 29).data, n = 0;
+            for (var i = 0; i < s.length; i += 4) if (s[i] > 200 && s[i + 1] < 60 && s[i + 2] < 60) n++;
+            return n;""", k)
+
+    assert red_at_ring(tmp_path / "limit.html") > 10
+    assert red_at_ring(demo["html"]) == 0
+    assert console_errors(browser) == []
