@@ -118,6 +118,31 @@ int hs_http_read(int fd, hs_http_req_t *req)
     return 0;
 }
 
+int hs_http_header(const hs_http_req_t *req, const char *name, char *out, size_t size)
+{
+    size_t n = strlen(name);
+    out[0] = '\0';
+    const char *end = strstr(req->head, "\r\n\r\n");
+    for (const char *line = strstr(req->head, "\r\n"); line != NULL && line < end; line = strstr(line + 2, "\r\n")) {
+        const char *h = line + 2;
+        if (strncasecmp(h, name, n) != 0 || h[n] != ':')
+            continue;
+        const char *v = h + n + 1;
+        while (*v == ' ' || *v == '\t')
+            v++;
+        size_t k = 0;
+        while (v[k] != '\r' && v[k] != '\0' && k + 1 < size) {
+            out[k] = v[k];
+            k++;
+        }
+        while (k > 0 && (out[k - 1] == ' ' || out[k - 1] == '\t'))
+            k--;
+        out[k] = '\0';
+        return 1;
+    }
+    return 0;
+}
+
 static const char *reason(int status)
 {
     switch (status) {
@@ -129,6 +154,7 @@ static const char *reason(int status)
     case 413: return "Payload Too Large";
     case 431: return "Request Header Fields Too Large";
     case 409: return "Conflict";
+    case 403: return "Forbidden";
     default: return "Internal Server Error";
     }
 }

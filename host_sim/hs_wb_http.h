@@ -30,6 +30,10 @@ int hs_http_accept(int lfd, int timeout_ms);
  * 431) when it is not a request this server takes. */
 int hs_http_read(int fd, hs_http_req_t *req);
 
+/* The value of header `name` (case-insensitive) into out, trimmed. 1 if
+ * present, 0 if not (out is then ""). */
+int hs_http_header(const hs_http_req_t *req, const char *name, char *out, size_t size);
+
 /* Answer and close fd. */
 void hs_http_answer(int fd, int status, const char *type, const void *body, size_t len);
 

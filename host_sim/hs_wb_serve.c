@@ -364,6 +364,22 @@ static int handle(int fd)
                                           : "not an HTTP request");
         return 0;
     }
+    /* Only this page may drive the server: another site open in the same
+     * browser (its Origin) or a name that resolves here (DNS rebinding, its
+     * Host) is refused. Tools that send neither are let in. */
+    char value[160], want[2][64];
+    (void)snprintf(want[0], sizeof want[0], "127.0.0.1:%u", g_sv.port);
+    (void)snprintf(want[1], sizeof want[1], "localhost:%u", g_sv.port);
+    if (hs_http_header(&g_req, "Host", value, sizeof value) && strcmp(value, want[0]) != 0 &&
+        strcmp(value, want[1]) != 0) {
+        hs_http_error(fd, 403, "Host must be 127.0.0.1:PORT");
+        return 0;
+    }
+    if (hs_http_header(&g_req, "Origin", value, sizeof value) &&
+        (strncmp(value, "http://", 7) != 0 || (strcmp(value + 7, want[0]) != 0 && strcmp(value + 7, want[1]) != 0))) {
+        hs_http_error(fd, 403, "requests from other pages are refused");
+        return 0;
+    }
     int get = strcmp(g_req.method, "GET") == 0, post = strcmp(g_req.method, "POST") == 0;
     const char *p = g_req.path;
     if (get && (strcmp(p, "/") == 0 || strcmp(p, "/index.html") == 0))

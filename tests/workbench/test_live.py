@@ -50,10 +50,10 @@ def server(sim_asan, kb, tmp_path_factory):
     assert "Sanitizer" not in err and "runtime error" not in err, err
 
 
-def request(server, method, path, body=None, raw=None):
+def request(server, method, path, body=None, raw=None, headers=None):
     c = http.client.HTTPConnection("127.0.0.1", server["port"], timeout=20)
     data = raw if raw is not None else (json.dumps(body) if body is not None else None)
-    c.request(method, path, body=data, headers={"Content-Type": "application/json"})
+    c.request(method, path, body=data, headers=dict({"Content-Type": "application/json"}, **(headers or {})))
     r = c.getresponse()
     out = r.status, r.read()
     c.close()
@@ -167,6 +167,19 @@ def test_bad_requests_get_errors(server, method, path, raw, status):
     assert "error" in json.loads(data)
     st, _ = request(server, "GET", "/api/kb")
     assert st == 200, "the server went on"
+
+
+def test_other_origins_and_hosts_are_refused(server):
+    """A page of another site in the same browser, or a DNS name rebound to
+    127.0.0.1, cannot drive the server (rebuild, run)."""
+    body = {"objects": []}
+    st, data = request(server, "POST", "/api/rebuild", body, headers={"Origin": "http://evil.example"})
+    assert st == 403 and "error" in json.loads(data)
+    st, _ = request(server, "POST", "/api/eval", body, headers={"Host": "evil.example"})
+    assert st == 403
+    st, _ = request(server, "POST", "/api/eval", body,
+                    headers={"Origin": f"http://127.0.0.1:{server['port']}"})
+    assert st == 200
 
 
 def test_garbage_and_slow_clients(server):
