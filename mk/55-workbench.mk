@@ -15,13 +15,19 @@ WB_GEN := $(BUILD)/wb-assets
 WB_OUT := $(BUILD)/workbench
 HOST_INC += -I$(WB_GEN)
 
-$(WB_GEN)/hs_wb_assets.h: $(WB_SRC) host_sim/tools/embed_workbench.py | venv
+# the stamp runs the tool once per change; the header keeps its mtime when
+# its bytes do not change, so nothing recompiles for nothing
+$(WB_GEN)/.stamp: $(WB_SRC) host_sim/tools/embed_workbench.py | venv
 	@mkdir -p $(@D)
-	$(PY) host_sim/tools/embed_workbench.py host_sim/workbench/page.html -o $@
+	$(PY) host_sim/tools/embed_workbench.py host_sim/workbench/page.html -o $(WB_GEN)/hs_wb_assets.h
+	@touch $@
+$(WB_GEN)/hs_wb_assets.h: $(WB_GEN)/.stamp ;
 
-$(HOST_GEN)/robutt_kb_desc.h: $(HOST_KB_FILES) | venv
+$(HOST_GEN)/.stamp-desc: $(HOST_KB_FILES) | venv
 	@mkdir -p $(@D)
-	$(PY) -m robutt_gen describe $(KB) -o $@
+	$(PY) -m robutt_gen describe $(KB) -o $(HOST_GEN)/robutt_kb_desc.h
+	@touch $@
+$(HOST_GEN)/robutt_kb_desc.h: $(HOST_GEN)/.stamp-desc ;
 
 # every host_sim object may include them (the .d files take over once built)
 $(patsubst host_sim/%.c,$(HOST_DIR)/sim/%.o,$(wildcard host_sim/hs_wb_*.c)): \
