@@ -141,7 +141,7 @@
     ctx.translate(x, y);
     ctx.rotate(h); // canvas y points down: clockwise from north is a positive rotation
     circle(ctx, 0, 0, r);
-    ctx.fillStyle = "rgba(74,144,217,0.25)"; ctx.fill();
+    ctx.fillStyle = "rgba(74,144,217,0.18)"; ctx.fill();
     ctx.strokeStyle = "#1f4e89"; ctx.lineWidth = 1.5; ctx.stroke();
     ctx.beginPath(); ctx.moveTo(0, 0); ctx.lineTo(0, -r * 1.25);
     ctx.strokeStyle = "#1f4e89"; ctx.lineWidth = 2; ctx.stroke();
@@ -195,16 +195,26 @@
           ctx.strokeStyle = "#e00"; ctx.lineWidth = 2.5; ctx.stroke();
         }
       });
-      // the trail up to the shown step
-      ctx.beginPath();
-      var n = 0;
-      for (var i = 0; i <= state.i && i < steps.length; i++) {
-        var q = steps[i].pose;
-        if (!q) continue;
-        if (n++ === 0) ctx.moveTo(wx(q[0]), wy(q[1])); else ctx.lineTo(wx(q[0]), wy(q[1]));
-      }
-      ctx.strokeStyle = "#4a90d9"; ctx.lineWidth = 1.5; ctx.stroke();
       drawRobot(ctx, s.pose || sc.start, RUN.robot.radius_mm || 250);
+      // the whole path faintly, the trail up to the shown step on top (over the robot)
+      function path(from, to) {
+        ctx.beginPath();
+        var n = 0;
+        for (var i = from; i <= to && i < steps.length; i++) {
+          var q = steps[i].pose;
+          if (!q) continue;
+          if (n++ === 0) ctx.moveTo(wx(q[0]), wy(q[1])); else ctx.lineTo(wx(q[0]), wy(q[1]));
+        }
+        if (to >= steps.length && RUN.result && RUN.result.final_pose) {
+          ctx.lineTo(wx(RUN.result.final_pose[0]), wy(RUN.result.final_pose[1]));
+        }
+      }
+      if (!state.liveObjs) {
+        path(state.i, steps.length);
+        ctx.setLineDash([3, 3]); ctx.strokeStyle = "rgba(74,144,217,0.6)"; ctx.lineWidth = 1; ctx.stroke(); ctx.setLineDash([]);
+      }
+      path(0, state.i);
+      ctx.strokeStyle = "#0b4ea2"; ctx.lineWidth = 2; ctx.stroke();
     } else {
       snapshotWorld(s).forEach(function (o) {
         circle(ctx, wx(o[0]), wy(o[1]), o[2] * view.s);
