@@ -4,7 +4,7 @@
 # the figures and the catalogue.
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
-#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master livebody)
 #   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
@@ -21,7 +21,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
 FUZZ_SECONDS ?= 60
 FUZZ_CI_SECONDS ?= 30
 FUZZ_JOBS ?= 1
-FZ_HARNESSES := env scenario canlog envlink engine master
+FZ_HARNESSES := env scenario canlog envlink engine master livebody
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
@@ -34,6 +34,10 @@ FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src
 FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co_master.c \
   firmware/src/rb_co_sdo.c firmware/src/rb_co_frames.c firmware/src/rb_drive_sim.c \
   tests/canopen/bench.c tests/canopen/fault_port.c $(GEN)/robutt_robot.c
+FZ_SRC_livebody := host_sim/hs_wb_body.c host_sim/hs_world.c host_sim/hs_scenario.c host_sim/hs_env.c \
+  host_sim/hs_diag.c
+FZ_INC_livebody := $(FZ_HOST_INC)
+FZ_LIBS_livebody := -lexpat -lm
 FZ_INC_env := $(FZ_HOST_INC)
 FZ_INC_scenario := $(FZ_HOST_INC)
 FZ_INC_canlog := $(FZ_HOST_INC)
