@@ -28,6 +28,7 @@
 #include "hs_scenario.h"
 #include "hs_sent.h"
 #include "hs_vfh.h"
+#include "hs_wb_rec.h"
 #include "hs_world.h"
 #include "rb_envlink.h"
 #include "robutt_robot.h"
@@ -198,10 +199,12 @@ typedef struct {
     hs_step_out_t pending;
     rb_output_t pending_out;
     char pending_limit_name[HS_NAME_MAX]; /* the envelope's object: env is gone when the step is written */
+    uint8_t pending_valid;                /* g_snap holds the pending step's snapshot */
 } replay_t;
 
 static rb_snapshot_t g_snap;
 static replay_t g_rp;
+static hs_wb_rec_t g_wb; /* --html */
 
 static void emit_env(replay_t *r, const rb_snapshot_t *snap, uint32_t at_ms)
 {
@@ -245,6 +248,9 @@ static rb_status_t flush_step(replay_t *r)
     }
     so.wheel = sent.wheel;
     so.master = sent.master;
+    /* the engine and g_snap still hold this step's state: the next step's
+     * snapshot is built after the flush */
+    hs_wb_rec_step(&g_wb, &so, &r->eng, r->pending_valid ? &g_snap : NULL, &r->m->master, NULL);
     return write_step(r->o, &so);
 }
 
@@ -314,6 +320,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
         (void)snprintf(r->pending_limit_name, sizeof r->pending_limit_name, "%s", so.limit.object);
         r->pending.limit.object = r->pending_limit_name;
     }
+    r->pending_valid = (uint8_t)valid;
     r->have_pending = 1;
     r->step++;
     r->parse_start = now_ns();
@@ -365,6 +372,10 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     }
     r->t0_ms = m.now_ms;
     r->last_ms = m.now_ms;
+    if (hs_wb_rec_open(&g_wb, o->html, "replay", NULL, NULL, NULL) != RB_OK) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
     for (int i = 0; i < n_inputs; i++) {
         r->parse_start = now_ns();
         r->input = inputs[i];
@@ -393,6 +404,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     hs_sent_read(&m, &sent);
     if (hs_sent_report_stop(&sent) && rc == HS_EXIT_OK)
         rc = HS_EXIT_STOPPED;
+    if (hs_wb_rec_close(&g_wb, NULL, NULL) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         char ms[96];
@@ -510,6 +523,10 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         trace = trace_out.f;
     }
     hs_world_init(w, sc);
+    if (hs_wb_rec_open(&g_wb, o->html, "run", sc, scenario, w) != RB_OK) {
+        rc = HS_EXIT_USAGE;
+        goto done;
+    }
     if (trace != NULL) {
         fprintf(trace, "loop,t,x,y,heading");
         for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
@@ -612,6 +629,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             rc = HS_EXIT_USAGE;
             break;
         }
+        hs_wb_rec_step(&g_wb, &so, &eng, valid ? &g_snap : NULL, &m.master, w);
         if (trace != NULL) {
             fprintf(trace, "%u,%.6f,%.3f,%.3f,%.3f", (unsigned)loops, w->t, w->pose.x, w->pose.y, w->pose.heading);
             for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
@@ -636,6 +654,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     char master[96];
     hs_motion_describe(&m, master, sizeof master);
     const char *hit = w->hit >= 0 ? sc->obj[w->hit].name : NULL;
+    if (hs_wb_rec_close(&g_wb, k_outcome[outcome], hit) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,

@@ -8,6 +8,7 @@
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet] [--planner kb|vfh]
  *   both: [--envelope on|off] (the safety envelope, overriding robot.xml)
+ *   robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]      (hs_wb_serve.h)
  *
  * docs/host-sim.md describes every option and exit code.
  */
@@ -19,6 +20,7 @@
 #include "hs_diag.h"
 #include "hs_env.h"
 #include "hs_files.h"
+#include "hs_wb_serve.h"
 #include "robutt_kb.h"
 
 static void usage(FILE *f)
@@ -27,11 +29,13 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
-            "                  [--fault-reset-at MS] [--envelope on|off]\n"
+            "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
-            "                  [--fault-reset-at MS] [--envelope on|off] [--planner kb|vfh]\n");
+            "                  [--fault-reset-at MS] [--envelope on|off] [--planner kb|vfh]\n"
+            "                  [--html FILE]\n"
+            "       robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]\n");
 }
 
 static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
@@ -58,6 +62,8 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
+    if (argc >= 2 && strcmp(argv[1], "serve") == 0)
+        return hs_wb_serve(argc - 1, argv + 1); /* the workbench's live mode */
     if (argc < 3 || (strcmp(argv[1], "replay") != 0 && strcmp(argv[1], "run") != 0)) {
         usage(stderr);
         return HS_EXIT_USAGE;
@@ -93,6 +99,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--can-in") == 0) {
             NEED_VALUE();
             o.can_in = v;
+        } else if (strcmp(a, "--html") == 0) {
+            NEED_VALUE();
+            o.html = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {

@@ -4,7 +4,7 @@
 # the figures and the catalogue.
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
-#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody)
 #   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
@@ -22,7 +22,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
 FUZZ_SECONDS ?= 60
 FUZZ_CI_SECONDS ?= 30
 FUZZ_JOBS ?= 1
-FZ_HARNESSES := env scenario canlog envlink engine master closedloop
+FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
@@ -42,6 +42,10 @@ FZ_SRC_closedloop := $(filter-out host_sim/main.c,$(sort $(wildcard host_sim/*.c
   $(sort $(wildcard firmware/src/*.c)) $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
 FZ_INC_closedloop := -Ihost_sim -I$(GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
 FZ_LIBS_closedloop := -lexpat -lm
+FZ_SRC_livebody := host_sim/hs_wb_body.c host_sim/hs_world.c host_sim/hs_scenario.c host_sim/hs_env.c \
+  host_sim/hs_diag.c
+FZ_INC_livebody := $(FZ_HOST_INC)
+FZ_LIBS_livebody := -lexpat -lm
 FZ_INC_env := $(FZ_HOST_INC)
 FZ_INC_scenario := $(FZ_HOST_INC)
 FZ_INC_canlog := $(FZ_HOST_INC)
