@@ -131,6 +131,16 @@ void hs_wb_json_step(FILE *f, const hs_wb_step_t *s)
     hs_wb_json_num(f, so->t, 6);
     fprintf(f, ",\"status\":\"%s\",\"reason\":", hs_output_status(so->engine));
     hs_wb_json_str(f, so->reason);
+    /* the object the safety envelope capped this step for, as an index of
+     * scenario.objects (run only: replay has no scenario) */
+    if (s->sc != NULL && so->limit.object != NULL) {
+        for (uint16_t i = 0; i < s->sc->n_obj; i++) {
+            if (strcmp(s->sc->obj[i].name, so->limit.object) == 0) {
+                fprintf(f, ",\"limit\":%u", (unsigned)i);
+                break;
+            }
+        }
+    }
     fprintf(f, ",\"pose\":");
     if (s->pose != NULL) {
         fputc('[', f);

@@ -58,3 +58,26 @@ def test_envelope_option_overrides_robot_xml(sim, tmp_path):
     p = run(sim, "run", scen, "--envelope", "maybe")
     assert p.returncode == 1
     assert "robutt-sim: error: --envelope: 'maybe' is neither on nor off" in p.stderr
+
+
+def test_workbench_page_rings_the_object_that_limited_each_step(sim, tmp_path):
+    """The page's per-step `limit` (docs/workbench.md) names, as an index of
+    scenario.objects, the same object as the step's <envelope> element."""
+    scen = scenario(tmp_path)
+    out, page = tmp_path / "out", tmp_path / "run.html"
+    p = run(sim, "run", scen, "--quiet", "--out", out, "--html", page)
+    assert p.returncode in (0, 4), p.stderr
+    html = page.read_text()
+    start = html.index('<script type="application/json" id="robutt-run">')
+    body = html[html.index(">", start) + 1:html.index("</script>", start)]
+    data = json.loads(body)
+    names = [o["name"] for o in data["scenario"]["objects"]]
+    from_xml = {}
+    for f in sorted(out.glob("step-*.xml")):
+        root = etree.parse(str(f)).getroot()
+        e = root.find("envelope")
+        if e is not None:
+            from_xml[int(root.get("step", f.stem.split("-")[1]))] = e.get("object")
+    from_page = {s["step"]: names[s["limit"]] for s in data["steps"] if "limit" in s}
+    assert from_xml, "the field must make the envelope limit"
+    assert from_page == from_xml
