@@ -15,7 +15,15 @@
  *   STOP    a fault is latched: period 1 velocity 0 (the drive ramps with
  *           its profile deceleration), period 2 and later quick stop
  *           (controlword 0x0002, velocity 0). Nothing re-enables by itself.
- * Heartbeat production (0x700 + master id) runs in every phase.
+ * Heartbeat production (0x700 + master id) runs in every phase and carries
+ * the master's own NMT state: pre-operational (7F) from its boot-up until
+ * every drive is started for the first time, operational (05) from then on
+ * (no NMT command reaches the master, so nothing takes it back). Only an
+ * operational master produces SYNC and RPDOs (CiA 301: no PDOs in
+ * pre-operational): a start-up that fails sends none (no drive was ever
+ * enabled), and a partial re-boot after a fault reset (BOOT while some
+ * drives are started) keeps the SYNC cycle, with RPDO1 quick stop and
+ * velocity 0 to each started drive, none to those still booting.
  *
  * Supervision, each a latched fault (first one wins, rb_co_fault_t): drive
  * heartbeat lost, drive NMT state not operational, EMCY with an error code,
@@ -165,7 +173,8 @@ typedef struct {
     uint32_t fault_detail;
     uint32_t fault_ms;      /* now_ms when the fault latched */
     uint8_t stop_step;      /* 0 fault just latched, 1 velocity 0 sent, 2 quick stop sent */
-    uint8_t reserved[3];
+    uint8_t nmt;            /* the master's own NMT state, as its heartbeat says */
+    uint8_t reserved[2];
     rb_co_counters_t cnt;
     rb_co_node_t node[RB_ROBOT_N_WHEELS];
 } rb_co_status_t;
@@ -192,7 +201,8 @@ typedef struct {
     rb_can_frame_t txq[RB_CO_TXQ_LEN];
     uint8_t txq_head;
     uint8_t txq_len;
-    uint8_t reserved2[2];
+    uint8_t nmt;             /* own NMT state: RB_NMT_PREOP, then RB_NMT_OPERATIONAL */
+    uint8_t reserved2;
     rb_co_counters_t cnt;
 } rb_co_master_t;
 

@@ -10,9 +10,12 @@
  * 0x1017, a consumer of the master's heartbeat per 0x1016 with the
  * reaction of 0x6007 (1 fault, 2 disable voltage, 3 quick stop) and
  * 0x1029 sub 1 (0 pre-operational, 1 no change, 2 stopped), and EMCY.
- * Velocity actual follows the target at the profile acceleration /
- * deceleration (0x6083 / 0x6084) or the quick-stop deceleration (0x6085),
- * all in drive units per second.
+ * Velocity actual follows the target at the profile acceleration
+ * (0x6083); a quick stop follows the quick stop option code (0x605A, 2
+ * until written): 0 power off at once, 1 / 5 the profile deceleration
+ * (0x6084), 2 / 6 the quick-stop deceleration (0x6085; 3, 4 / 7, 8 as
+ * 2 / 6), then 1-4 switch on disabled, 5-8 stay in quick stop active
+ * (enable operation resumes once stopped). Rates in drive units per second.
  *
  * Simplification: the PDO layout (COB-ID bases, byte offsets) is taken
  * from the rb_robot_t it is given, not from the mapping SDOs it receives

@@ -368,7 +368,15 @@ static void send_process_data(rb_co_master_t *m, uint32_t now_ms)
         rb_co_node_t *n = &m->node[i];
         uint16_t cw;
         int32_t vel = 0;
-        if (stop) {
+        if (m->phase == (uint8_t)RB_CO_PHASE_BOOT) {
+            /* partial re-boot after a fault reset: a drive still booting is
+             * pre-operational and takes no PDO; a started one is held
+             * stopped until all three can be enabled together */
+            if (n->state != (uint8_t)RB_CO_NODE_STARTED) {
+                continue;
+            }
+            cw = RB_CW_QUICK_STOP;
+        } else if (stop) {
             /* period 1: velocity 0 while still enabled, so the drive ramps on
              * its profile deceleration; then quick stop. Never 0x000F to a
              * drive that is not already enabled. */
@@ -396,30 +404,45 @@ static void send_process_data(rb_co_master_t *m, uint32_t now_ms)
     rb_co_send(m, &f, now_ms);
 }
 
+/* Every drive is started: walk them to operation enabled. The master is
+ * operational from the first time this happens (its NMT start-up done). */
+static void enter_enable(rb_co_master_t *m, uint32_t now_ms)
+{
+    unsigned i;
+    m->phase = (uint8_t)RB_CO_PHASE_ENABLE;
+    m->phase_ms = now_ms;
+    m->nmt = RB_NMT_OPERATIONAL;
+    for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
+        m->node[i].last_tpdo_ms = now_ms; /* first TPDO follows the next SYNC */
+    }
+}
+
+static unsigned started_count(const rb_co_master_t *m)
+{
+    unsigned i, started = 0u;
+    for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
+        if (m->node[i].state == (uint8_t)RB_CO_NODE_STARTED) {
+            started++;
+        }
+    }
+    return started;
+}
+
 static void period(rb_co_master_t *m, uint32_t now_ms)
 {
     m->cnt.periods++;
-    if (m->phase == (uint8_t)RB_CO_PHASE_BOOT && m->fault == (uint8_t)RB_CO_FAULT_NONE) {
-        unsigned i, started = 0u;
-        for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
-            if (m->node[i].state == (uint8_t)RB_CO_NODE_STARTED) {
-                started++;
-            }
-        }
-        if (started == RB_ROBOT_N_WHEELS) {
-            m->phase = (uint8_t)RB_CO_PHASE_ENABLE;
-            m->phase_ms = now_ms;
-            for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
-                m->node[i].last_tpdo_ms = now_ms; /* first TPDO follows the first SYNC */
-            }
-        }
+    if (m->phase == (uint8_t)RB_CO_PHASE_BOOT && m->fault == (uint8_t)RB_CO_FAULT_NONE &&
+        started_count(m) == RB_ROBOT_N_WHEELS) {
+        enter_enable(m, now_ms);
     }
     if (m->phase == (uint8_t)RB_CO_PHASE_ENABLE) {
         period_enable(m, now_ms);
     } else if (m->phase == (uint8_t)RB_CO_PHASE_RUN) {
         period_run(m, now_ms);
     }
-    if (m->phase != (uint8_t)RB_CO_PHASE_BOOT) {
+    /* SYNC and PDOs only from an operational master: not during the first
+     * start-up nor after it failed, but through a later partial re-boot */
+    if (m->nmt == RB_NMT_OPERATIONAL) {
         send_process_data(m, now_ms);
     }
 }
@@ -478,6 +501,7 @@ rb_status_t rb_co_master_init(rb_co_master_t *m, const rb_robot_t *robot, const 
     m->robot = robot;
     m->port = port;
     m->phase = (uint8_t)RB_CO_PHASE_BOOT;
+    m->nmt = RB_NMT_PREOP; /* after the boot-up message (CiA 301 initialisation -> pre-operational) */
     for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
         m->node[i].node_id = robot->wheel[i].node_id;
         m->node[i].nmt = 0xFFu;
@@ -527,7 +551,7 @@ rb_status_t rb_co_master_process(rb_co_master_t *m, uint32_t now_ms)
         f.id = RB_CO_COB_HB + m->robot->master_node_id;
         f.dlc = 1u;
         f.flags = 0u;
-        f.data[0] = m->phase == (uint8_t)RB_CO_PHASE_BOOT ? RB_NMT_PREOP : RB_NMT_OPERATIONAL;
+        f.data[0] = m->nmt;
         rb_co_send(m, &f, now_ms);
         m->next_hb_ms += m->robot->master_hb_ms;
         if (rb_co_elapsed(now_ms, m->next_hb_ms) >= 0) {
@@ -587,7 +611,7 @@ rb_status_t rb_co_master_stop(rb_co_master_t *m, uint32_t reason, uint32_t now_m
 
 rb_status_t rb_co_master_fault_reset(rb_co_master_t *m, uint32_t now_ms)
 {
-    unsigned i, started = 0u;
+    unsigned i;
     if (m == NULL || m->robot == NULL) {
         return RB_ERR_NULL;
     }
@@ -609,7 +633,6 @@ rb_status_t rb_co_master_fault_reset(rb_co_master_t *m, uint32_t now_ms)
             rb_co_nmt(m, RB_NMT_CMD_START, n->node_id, now_ms);
             n->t_state_ms = now_ms;
             n->last_hb_ms = now_ms;
-            started++;
         } else if (n->state == (uint8_t)RB_CO_NODE_FAILED) {
             rb_co_node_enter(n, RB_CO_NODE_RESET, now_ms);
         }
@@ -620,14 +643,11 @@ rb_status_t rb_co_master_fault_reset(rb_co_master_t *m, uint32_t now_ms)
         m->resetting = 0u;
         return RB_ERR_FAULT;
     }
-    m->phase_ms = now_ms;
-    if (started == RB_ROBOT_N_WHEELS) {
-        m->phase = (uint8_t)RB_CO_PHASE_ENABLE;
-        for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
-            m->node[i].last_tpdo_ms = now_ms;
-        }
+    if (started_count(m) == RB_ROBOT_N_WHEELS) {
+        enter_enable(m, now_ms);
     } else {
-        m->phase = (uint8_t)RB_CO_PHASE_BOOT;
+        m->phase = (uint8_t)RB_CO_PHASE_BOOT; /* the master's own NMT state is unchanged */
+        m->phase_ms = now_ms;
     }
     return RB_OK;
 }
@@ -645,9 +665,9 @@ rb_status_t rb_co_master_status(const rb_co_master_t *m, rb_co_status_t *out)
     out->fault_detail = m->fault_detail;
     out->fault_ms = m->fault_ms;
     out->stop_step = m->stop_step;
+    out->nmt = m->nmt;
     out->reserved[0] = 0u;
     out->reserved[1] = 0u;
-    out->reserved[2] = 0u;
     out->cnt = m->cnt;
     for (i = 0u; i < RB_ROBOT_N_WHEELS; i++) {
         out->node[i] = m->node[i];

@@ -202,6 +202,17 @@ static void master_lost(rb_drive_sim_t *d, uint32_t now_ms, rb_can_frame_t *out,
     }
 }
 
+/* Quick stop option code (0x605A, CiA 402), 2 until written (the
+ * profile's default): 0 power stage off at once; 1 / 5 ramp on the profile
+ * deceleration (0x6084), 2 / 6 on the quick stop deceleration (0x6085),
+ * 3, 4 / 7, 8 (current and voltage limit) modelled as 2 / 6; 1-4 then
+ * switch on disabled, 5-8 stay in quick stop active. */
+static uint32_t quick_stop_option(const rb_drive_sim_t *d)
+{
+    uint32_t o = od_value(d, 0x605Au, 0u, 2u);
+    return o <= 8u ? o : 2u; /* a manufacturer-specific code: the default */
+}
+
 static void on_controlword(rb_drive_sim_t *d, uint16_t cw)
 {
     uint16_t prev = d->controlword;
@@ -252,7 +263,8 @@ static void on_controlword(rb_drive_sim_t *d, uint16_t cw)
         break;
     case RB_DS402_OP_ENABLED:
         if (quick_stop) {
-            set_state(d, RB_DS402_QUICK_STOP);
+            /* transition 11; option 0 goes on to switch on disabled at once */
+            set_state(d, quick_stop_option(d) == 0u ? RB_DS402_SWITCH_ON_DISABLED : RB_DS402_QUICK_STOP);
         } else if (shutdown) {
             set_state(d, RB_DS402_READY);
         } else if (switch_on) {
@@ -260,8 +272,8 @@ static void on_controlword(rb_drive_sim_t *d, uint16_t cw)
         }
         break;
     case RB_DS402_QUICK_STOP:
-        if (enable && d->vel_actual == 0) {
-            set_state(d, RB_DS402_OP_ENABLED); /* transition 16, allowed once stopped */
+        if (enable && d->vel_actual == 0 && quick_stop_option(d) >= 5u) {
+            set_state(d, RB_DS402_OP_ENABLED); /* transition 16: options 5-8, once stopped */
         }
         break;
     default:
@@ -455,12 +467,19 @@ rb_status_t rb_drive_sim_tick(rb_drive_sim_t *d, uint32_t now_ms, rb_can_frame_t
     case RB_DS402_OP_ENABLED:
         ramp(d, d->target_vel, (int32_t)od_value(d, 0x6083u, 0u, DEFAULT_ACCEL), dt);
         break;
-    case RB_DS402_QUICK_STOP:
+    case RB_DS402_QUICK_STOP: {
+        uint32_t opt = quick_stop_option(d);
+        uint16_t decel = (opt == 1u || opt == 5u) ? 0x6084u : 0x6085u;
+        ramp(d, 0, (int32_t)od_value(d, decel, 0u, DEFAULT_ACCEL), dt);
+        if (d->vel_actual == 0 && opt <= 4u) {
+            set_state(d, RB_DS402_SWITCH_ON_DISABLED); /* transition 12 */
+        }
+        break;
+    }
     case RB_DS402_FAULT_REACTION:
         ramp(d, 0, (int32_t)od_value(d, 0x6085u, 0u, DEFAULT_ACCEL), dt);
         if (d->vel_actual == 0) {
-            set_state(d, d->ds402 == (uint8_t)RB_DS402_QUICK_STOP ? RB_DS402_SWITCH_ON_DISABLED
-                                                                 : RB_DS402_FAULT);
+            set_state(d, RB_DS402_FAULT);
         }
         break;
     default:

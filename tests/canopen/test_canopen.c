@@ -425,6 +425,152 @@ static void test_rebooted_drive_is_reconfigured_but_stays_disabled(void **state)
     assert_true(bench_never_moves_disabled(b));
 }
 
+/* Longest gap between two SYNCs and the master heartbeat states seen in the
+ * log from `from` on; also RPDOs to node `id` before its NMT start. */
+typedef struct {
+    uint32_t max_sync_gap;
+    unsigned syncs;
+    unsigned hb_not_op;     /* master heartbeats other than 05 */
+    unsigned hb;
+    unsigned rpdo_before_start; /* RPDOs to the rebooting node before its NMT start */
+} cycle_t;
+
+static cycle_t cycle_from(const bench_t *b, uint32_t from, uint32_t id)
+{
+    cycle_t c = {0u, 0u, 0u, 0u, 0u};
+    uint32_t i, last = 0u;
+    int started = 0, seen = 0;
+    for (i = from; i > 0u && !seen; i--) {
+        /* the gap runs from the last SYNC before `from` */
+        if (b->fp.log[i - 1u].dir == FP_TX && b->fp.log[i - 1u].f.id == 0x080u) {
+            last = b->fp.log[i - 1u].t_ms;
+            seen = 1;
+        }
+    }
+    for (i = from; i < b->fp.n_log; i++) {
+        const fp_log_t *e = &b->fp.log[i];
+        if (e->dir != FP_TX) {
+            continue;
+        }
+        if (e->f.id == 0x080u) {
+            if ((seen || c.syncs > 0u) && e->t_ms - last > c.max_sync_gap) {
+                c.max_sync_gap = e->t_ms - last;
+            }
+            last = e->t_ms;
+            c.syncs++;
+        }
+        if (e->f.id == 0x77Fu) {
+            c.hb++;
+            if (e->f.data[0] != RB_NMT_OPERATIONAL) {
+                c.hb_not_op++;
+            }
+        }
+        if (e->f.id == 0u && e->f.data[0] == RB_NMT_CMD_START && e->f.data[1] == id) {
+            started = 1;
+        }
+        if (e->f.id == 0x200u + id && !started) {
+            c.rpdo_before_start++;
+        }
+    }
+    return c;
+}
+
+/* Issue 22: a node that failed its re-configuration is booted again by the
+ * fault reset while the other two are started. The SYNC cycle (10 ms) and
+ * the other nodes' RPDOs go on through that partial re-boot, the rebooting
+ * node gets no RPDO until it is started again (it is pre-operational), and
+ * the master's own heartbeat says 05 throughout: no NMT command changed
+ * its state. */
+static void test_partial_reboot_after_fault_reset_keeps_sync_and_heartbeat(void **state)
+{
+    bench_t *b = fresh();
+    int32_t w[3];
+    rb_can_frame_t reset = {0u, 2u, 0u, {RB_NMT_CMD_RESET_NODE, 2u, 0, 0, 0, 0, 0, 0}};
+    rb_can_frame_t out[4];
+    uint8_t n = 0u;
+    uint32_t from, i;
+    unsigned rpdo1 = 0u, rpdo3 = 0u, node2_sdo = 0u;
+    cycle_t c;
+    (void)state;
+    moving(b, w);
+    /* drive 2 browns out and, configured again, aborts 0x6083: it fails */
+    b->d[1].abort_index = 0x6083u;
+    b->d[1].abort_code = 0x06090030u;
+    rb_drive_sim_rx(&b->d[1], &reset, b->now, out, 4u, &n);
+    bench_run(b, 200u);
+    assert_int_equal(b->m.fault, RB_CO_FAULT_REBOOT);
+    assert_int_equal(b->m.node[1].state, RB_CO_NODE_FAILED);
+    b->d[1].abort_index = 0u; /* repaired */
+    from = b->fp.n_log;
+    assert_int_equal(rb_co_master_fault_reset(&b->m, b->now), RB_OK);
+    assert_int_equal(b->m.phase, RB_CO_PHASE_BOOT);
+    assert_true(bench_run_until_phase(b, RB_CO_PHASE_RUN, 300u));
+    bench_run(b, 50u);
+    for (i = from; i < b->fp.n_log; i++) {
+        const fp_log_t *e = &b->fp.log[i];
+        rpdo1 += e->dir == FP_TX && e->f.id == 0x201u;
+        rpdo3 += e->dir == FP_TX && e->f.id == 0x203u;
+        node2_sdo += e->dir == FP_TX && e->f.id == 0x602u;
+    }
+    c = cycle_from(b, from, 2u);
+    assert_int_equal(node2_sdo, rb_robot.n_sdo); /* it was configured again, whole */
+    assert_true(c.syncs >= 8u);
+    assert_int_equal(c.max_sync_gap, 10u);      /* no pause in the SYNC cycle */
+    assert_int_equal(rpdo1, c.syncs);           /* one RPDO per SYNC to the started nodes */
+    assert_int_equal(rpdo3, c.syncs);
+    assert_int_equal(c.rpdo_before_start, 0u);
+    assert_true(c.hb >= 4u);
+    assert_int_equal(c.hb_not_op, 0u);          /* 05 throughout, no 7F */
+    assert_int_equal(b->m.fault, RB_CO_FAULT_NONE);
+    /* and the robot moves again */
+    assert_int_equal(rb_co_master_set_velocity(&b->m, w), RB_OK);
+    bench_run(b, 250u);
+    assert_int_equal(b->d[1].vel_actual, w[1]);
+    assert_true(bench_never_moves_disabled(b));
+}
+
+/* Issue 22: a start-up that failed leaves the master pre-operational. Its
+ * heartbeat says 7F, and, pre-operational, it sends no PDO and no SYNC
+ * (CiA 301 7.3.2.2: no PDO communication outside operational); no drive
+ * was ever enabled, so there is nothing to stop. */
+static void test_failed_start_up_master_heartbeat_stays_preoperational(void **state)
+{
+    bench_t *b = fresh();
+    uint32_t i;
+    unsigned hb = 0u, pdo = 0u, sync = 0u;
+    (void)state;
+    b->d[2].abort_index = 0x6083u;
+    b->d[2].abort_code = 0x06090030u;
+    bench_run(b, 300u);
+    assert_int_equal(b->m.fault, RB_CO_FAULT_SDO_ABORT);
+    for (i = 0u; i < b->fp.n_log; i++) {
+        const fp_log_t *e = &b->fp.log[i];
+        if (e->dir != FP_TX) {
+            continue;
+        }
+        if (e->f.id == 0x77Fu && e->t_ms > BENCH_T0) {
+            hb++;
+            assert_int_equal(e->f.data[0], RB_NMT_PREOP);
+        }
+        pdo += e->f.id >= 0x201u && e->f.id <= 0x203u;
+        sync += e->f.id == 0x080u;
+    }
+    assert_true(hb >= 10u);
+    assert_int_equal(pdo, 0u);
+    assert_int_equal(sync, 0u);
+    /* after the repair and a fault reset it boots, and becomes operational */
+    b->d[2].abort_index = 0u;
+    assert_int_equal(rb_co_master_fault_reset(&b->m, b->now), RB_OK);
+    assert_true(bench_run_until_phase(b, RB_CO_PHASE_RUN, 300u));
+    bench_run(b, 40u);
+    assert_true(b->fp.log[b->fp.n_log - 1u].t_ms > 0u);
+    {
+        cycle_t c = cycle_from(b, b->fp.n_log > 40u ? b->fp.n_log - 40u : 0u, 0u);
+        assert_true(c.hb >= 1u);
+        assert_int_equal(c.hb_not_op, 0u);
+    }
+}
+
 static void test_bus_off_stops_and_recovers_without_motion(void **state)
 {
     bench_t *b = fresh();
@@ -725,6 +871,127 @@ static void test_fault_reset_refused_when_policy_is_never(void **state)
     assert_int_equal(b->m.fault_detail, 1u);
 }
 
+/* ---- the built-in drive model's quick stop (0x605A) ---------------------------- */
+
+static void drive_frame(rb_drive_sim_t *d, uint32_t id, uint8_t dlc, const uint8_t *data, uint32_t now)
+{
+    rb_can_frame_t f, out[4];
+    uint8_t n = 0u;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.dlc = dlc;
+    memcpy(f.data, data, dlc);
+    assert_int_equal(rb_drive_sim_rx(d, &f, now, out, 4u, &n), RB_OK);
+}
+
+static void drive_sdo(rb_drive_sim_t *d, uint16_t index, uint32_t v, uint32_t now)
+{
+    uint8_t b[8] = {0x23u, (uint8_t)index, (uint8_t)(index >> 8), 0u,
+                    (uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16), (uint8_t)(v >> 24)};
+    drive_frame(d, 0x601u, 8u, b, now);
+}
+
+static void drive_cw(rb_drive_sim_t *d, uint16_t cw, int32_t vel, uint32_t now)
+{
+    uint32_t v = (uint32_t)vel;
+    uint8_t b[6] = {(uint8_t)cw, (uint8_t)(cw >> 8), (uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16),
+                    (uint8_t)(v >> 24)};
+    drive_frame(d, 0x201u, 6u, b, now);
+}
+
+static uint32_t drive_ms(rb_drive_sim_t *d, uint32_t now, uint32_t ms)
+{
+    rb_can_frame_t out[8];
+    uint32_t k;
+    for (k = 0u; k < ms; k++) {
+        uint8_t n = 0u;
+        now++;
+        assert_int_equal(rb_drive_sim_tick(d, now, out, 8u, &n), RB_OK);
+    }
+    return now;
+}
+
+/* Node 1 booted, 0x6084 = 2000 and 0x6085 = 10000 rpm/s, 0x605A = `option`
+ * (0xFFFF: not written), enabled and running at 1000 rpm, then quick stop.
+ * Returns the time of the quick stop command. */
+static uint32_t drive_quick_stop(rb_drive_sim_t *d, uint32_t option)
+{
+    static const uint8_t start[2] = {RB_NMT_CMD_START, 1u};
+    uint32_t now = 0u;
+    assert_int_equal(rb_drive_sim_init(d, &rb_robot, 1u, now), RB_OK);
+    now = drive_ms(d, now, 10u);
+    assert_int_equal(d->nmt, RB_NMT_PREOP);
+    drive_sdo(d, 0x6083u, 100000u, now); /* reach 1000 rpm in 10 ms */
+    drive_sdo(d, 0x6084u, 2000u, now);
+    drive_sdo(d, 0x6085u, 10000u, now);
+    if (option != 0xFFFFu) {
+        drive_sdo(d, 0x605Au, option, now);
+    }
+    drive_frame(d, 0x000u, 2u, start, now);
+    drive_cw(d, RB_CW_SHUTDOWN, 0, now);
+    drive_cw(d, RB_CW_ENABLE_OP, 1000, now);
+    assert_int_equal(d->ds402, RB_DS402_OP_ENABLED);
+    now = drive_ms(d, now, 20u);
+    assert_int_equal(d->vel_actual, 1000);
+    drive_cw(d, RB_CW_QUICK_STOP, 0, now);
+    return now;
+}
+
+/* Issue 22: CiA 402 6.3.2 (0x605A) in profile velocity mode. 1 and 5 ramp
+ * on the profile deceleration (0x6084), 2 and 6 on the quick stop
+ * deceleration (0x6085); 1-4 then go to switch on disabled by themselves,
+ * 5-8 stay in quick stop active (where enable operation, transition 16,
+ * takes them back); 0 switches the power stage off at once. */
+static void test_drive_model_quick_stop_option_code(void **state)
+{
+    rb_drive_sim_t d;
+    uint32_t t;
+    (void)state;
+    /* 2, what robot.xml writes: 1000 rpm at 10000 rpm/s = 100 ms, then switch on disabled */
+    t = drive_quick_stop(&d, 2u);
+    assert_int_equal(d.ds402, RB_DS402_QUICK_STOP);
+    t = drive_ms(&d, t, 50u);
+    assert_int_equal(d.vel_actual, 500);
+    assert_int_equal(d.statusword, 0x0217u);   /* quick stop active: bit 5 clear */
+    drive_cw(&d, RB_CW_ENABLE_OP, 0, t);      /* transition 16 is not allowed for 2 */
+    assert_int_equal(d.ds402, RB_DS402_QUICK_STOP);
+    t = drive_ms(&d, t, 50u);
+    assert_int_equal(d.vel_actual, 0);
+    assert_int_equal(d.ds402, RB_DS402_SWITCH_ON_DISABLED);
+    assert_int_equal(d.statusword, 0x0240u);
+    /* not written: 2, the CiA 402 default */
+    t = drive_quick_stop(&d, 0xFFFFu);
+    t = drive_ms(&d, t, 100u);
+    assert_int_equal(d.ds402, RB_DS402_SWITCH_ON_DISABLED);
+    /* 1: the slow-down ramp, 2000 rpm/s: 500 ms */
+    t = drive_quick_stop(&d, 1u);
+    t = drive_ms(&d, t, 100u);
+    assert_int_equal(d.vel_actual, 800);
+    assert_int_equal(d.ds402, RB_DS402_QUICK_STOP);
+    t = drive_ms(&d, t, 400u);
+    assert_int_equal(d.vel_actual, 0);
+    assert_int_equal(d.ds402, RB_DS402_SWITCH_ON_DISABLED);
+    /* 6: quick stop ramp, then stays in quick stop active; enable resumes */
+    t = drive_quick_stop(&d, 6u);
+    t = drive_ms(&d, t, 150u);
+    assert_int_equal(d.vel_actual, 0);
+    assert_int_equal(d.ds402, RB_DS402_QUICK_STOP);
+    assert_int_equal(d.statusword, 0x0217u);
+    drive_cw(&d, RB_CW_ENABLE_OP, 0, t);
+    assert_int_equal(d.ds402, RB_DS402_OP_ENABLED);
+    /* 5: slow-down ramp, stays */
+    t = drive_quick_stop(&d, 5u);
+    t = drive_ms(&d, t, 100u);
+    assert_int_equal(d.vel_actual, 800);
+    t = drive_ms(&d, t, 500u);
+    assert_int_equal(d.ds402, RB_DS402_QUICK_STOP);
+    /* 0: disable drive function, at once */
+    t = drive_quick_stop(&d, 0u);
+    assert_int_equal(d.ds402, RB_DS402_SWITCH_ON_DISABLED);
+    t = drive_ms(&d, t, 1u);
+    assert_int_equal(d.vel_actual, 0);
+}
+
 /* ---- junk on the bus -------------------------------------------------------------------- */
 
 static void test_unexpected_and_malformed_frames_are_counted_and_ignored(void **state)
@@ -796,6 +1063,8 @@ int main(void)
         cmocka_unit_test(test_emcy_stops_all_three_and_latches),
         cmocka_unit_test(test_drive_fault_without_emcy_seen_in_statusword),
         cmocka_unit_test(test_rebooted_drive_is_reconfigured_but_stays_disabled),
+        cmocka_unit_test(test_partial_reboot_after_fault_reset_keeps_sync_and_heartbeat),
+        cmocka_unit_test(test_failed_start_up_master_heartbeat_stays_preoperational),
         cmocka_unit_test(test_bus_off_stops_and_recovers_without_motion),
         cmocka_unit_test(test_stale_environment_stops),
         cmocka_unit_test(test_missing_tpdo_stops),
@@ -809,6 +1078,7 @@ int main(void)
         cmocka_unit_test(test_fault_reset_brings_motion_back),
         cmocka_unit_test(test_fault_reset_that_cannot_send_stays_stopped),
         cmocka_unit_test(test_fault_reset_refused_when_policy_is_never),
+        cmocka_unit_test(test_drive_model_quick_stop_option_code),
         cmocka_unit_test(test_unexpected_and_malformed_frames_are_counted_and_ignored),
         cmocka_unit_test(test_bus_load_figure),
     };

@@ -16,6 +16,8 @@ Each drive (one per node id):
   - SDO expedited download and upload (0x600+n -> 0x580+n) on a small
     object dictionary; configured objects answer with an abort instead;
   - CiA 402 state machine from the controlword (RPDO1 or SDO 0x6040);
+    a quick stop follows 0x605A (0: off at once; 1-4: ramp down, then
+    switch on disabled; 5-8: ramp down and stay in quick stop active);
   - RPDO1 0x200+n: controlword u16 + target velocity i32, little-endian,
     6 bytes, actuated on the next SYNC (synchronous, transmission type 1);
   - TPDO1 0x180+n on every SYNC while operational: statusword u16 +
@@ -289,7 +291,12 @@ class Drive:
         if cmd == "disable voltage":
             self.state = SO_DISABLED
         elif cmd == "quick stop":
-            self.state = QUICK_STOP if s == OP_ENABLED else (s if s in (SO_DISABLED, QUICK_STOP) else SO_DISABLED)
+            if s == OP_ENABLED:            # transition 11; option 0: the power stage off at once
+                self.state = QUICK_STOP if self.quick_stop_option() else SO_DISABLED
+                if self.state == SO_DISABLED:
+                    self.velocity = 0      # coasting, modelled as stopped (as host_sim's model)
+            elif s not in (SO_DISABLED, QUICK_STOP):
+                self.state = SO_DISABLED   # transitions 7, 10
         elif cmd == "shutdown":
             if s in (SO_DISABLED, SWITCHED_ON, OP_ENABLED):
                 self.state = READY
@@ -301,11 +308,18 @@ class Drive:
         elif cmd == "enable operation":
             if s == SWITCHED_ON:
                 self.state = OP_ENABLED
-            elif s == QUICK_STOP and self.cfg.quick_stop_reenable:
-                self.state = OP_ENABLED
+            elif s == QUICK_STOP and (self.quick_stop_option() >= 5 or self.cfg.quick_stop_reenable):
+                self.state = OP_ENABLED    # transition 16: options 5-8 only (CiA 402)
         if self.state == QUICK_STOP:
             self.target = 0
         return out
+
+    def quick_stop_option(self):
+        """0x605A. 0: disable the drive function at once; 1-4: slow down
+        (every ramp here is --max-step per SYNC), then switch on disabled;
+        5-8: slow down, then stay in quick stop active. Others: 2."""
+        opt = self.od[(0x605A, 0)][1]
+        return opt if opt <= 8 else 2
 
     def _move(self):
         running = self.state == OP_ENABLED and self.od[(0x6060, 0)][1] == 3
@@ -315,6 +329,8 @@ class Drive:
             self.velocity = goal
         else:
             self.velocity += max(-step, min(step, goal - self.velocity))
+        if self.state == QUICK_STOP and self.velocity == 0 and self.quick_stop_option() <= 4:
+            self.state = SO_DISABLED       # transition 12, at standstill
 
     # -- process data, as mapped in 0x1600 / 0x1A00 (CiA 301 PDO mapping)
     def _mapping(self, base):
@@ -786,7 +802,8 @@ def main(argv=None):
     p.add_argument("--latency-us", type=float, default=None,
                    help="answer delay (+20 us * node); default 300 in log mode, 0 (at once) on a bus")
     p.add_argument("--max-step", type=int, default=0, help="velocity change per SYNC, 0: immediate")
-    p.add_argument("--quick-stop-reenable", action="store_true")
+    p.add_argument("--quick-stop-reenable", action="store_true",
+                   help="allow enable operation out of quick stop active whatever 0x605A says")
     p.add_argument("--late", action="append", default=[], metavar="N@MS",
                    help="switch node N on MS after the start (deaf and silent until then)")
     p.add_argument("--powered", action="store_true",

@@ -137,3 +137,43 @@ def test_bad_log_line_is_a_file_line_error(tmp_path):
     assert r.returncode == 2
     assert f"{mlog}:2: error:" in r.stderr
     assert not (tmp_path / "d.log").exists()
+
+
+def quick_stop_run(tmp_path, option=None):
+    """Enabled at 100 (ramping 40 per SYNC), then quick stop (0x0002) after
+    the SYNC of 10.18; TPDO1s of the SYNCs from 10.19 on. `option` is
+    written to 0x605A by SDO first (None: the default, 2)."""
+    m = enable_sequence(10.1, 1, 100)
+    if option is not None:
+        m.insert(1, (10.095, "601#2B5A6000" + struct.pack("<H", option).hex().upper() + "0000"))
+    m += [(10.181, "201#020000000000")]
+    m += [(round(10.19 + 0.01 * k, 3), "080#") for k in range(4)]
+    m += [(10.231, "201#0F0000000000"), (10.24, "080#")]    # enable operation again
+    out = run(tmp_path, m, "--nodes", "1", "--heartbeat-ms", "0", "--max-step", "40")
+    return [f for t, f in frames_of(out, 0x181) if t > 10.185]
+
+
+def test_quick_stop_option_2_ramps_down_then_switch_on_disabled(tmp_path):
+    # CiA 402 0x605A = 2 (what robot.xml writes, and the default): slow
+    # down on the quick stop ramp, then transition 12 to switch on
+    # disabled; enable operation does not bring it back (no transition 16)
+    tp = quick_stop_run(tmp_path)
+    assert tp == ["181#17023C000000",   # 10.19: quick stop active (0x0217), 100 -> 60
+                  "181#170214000000",   # 10.20: 20
+                  "181#400200000000",   # 10.21: at 0: switch on disabled (0x0240)
+                  "181#400200000000",   # 10.22
+                  "181#400200000000"]   # 10.24: 0x000F from switch on disabled: nothing
+    assert tp == quick_stop_run(tmp_path, 2)
+
+
+def test_quick_stop_option_6_stays_in_quick_stop_active(tmp_path):
+    tp = quick_stop_run(tmp_path, 6)
+    assert tp == ["181#17023C000000", "181#170214000000",
+                  "181#170200000000",   # 10.21: stopped, still quick stop active
+                  "181#170200000000",
+                  "181#370600000000"]   # 10.24: transition 16, operation enabled (target 0 reached)
+
+
+def test_quick_stop_option_0_switches_the_power_stage_off(tmp_path):
+    tp = quick_stop_run(tmp_path, 0)
+    assert tp[0] == "181#400200000000"  # at once: switch on disabled, velocity 0
