@@ -45,7 +45,7 @@ def cmd_check(args) -> int:
     return 0
 
 
-def report(kb, tables, fp, elapsed) -> str:
+def report(kb, tables, fp, elapsed, robot=None) -> str:
     lines = [f"knowledge base '{kb.name}', fingerprint {fp}", f"table format {FORMAT_VERSION}",
              f"compile time: {elapsed * 1000:.1f} ms", "", "table bytes:"]
     tb = lower_mod.table_bytes(tables)
@@ -64,6 +64,10 @@ def report(kb, tables, fp, elapsed) -> str:
         b = bounds.output_bounds(kb, tables)[v.name]
         span = v.hi - v.lo
         lines.append(f"  {v.name:<10} {b:.4f} {v.unit}  ({100 * b / span:.3f} % of range)")
+    if robot is not None:
+        from . import busload
+        lines.append("")
+        lines.extend(busload.report_lines(robot))
     return "\n".join(lines)
 
 
@@ -77,7 +81,7 @@ def cmd_build(args) -> int:
     elapsed = time.perf_counter() - t0
     diags.print_warnings()
     if args.report:
-        print(report(kb, tables, fp, elapsed))
+        print(report(kb, tables, fp, elapsed, pipeline.load(Path(args.kb), Diagnostics())[1]))
     else:
         print(f"robutt-gen: wrote {', '.join(sorted(files))} to {args.output}")
     return 0

@@ -2,14 +2,17 @@
 
 So that users can decode `candump -L` logs of a Robutt robot in their own
 tools: NMT, SYNC, each drive's RPDO1 / TPDO1 (from the robot's PDO
-mapping), EMCY, heartbeat and expedited SDO frames, and the master's
-heartbeat. Built with cantools' database API, then dumped: pure, no I/O.
+mapping), EMCY, heartbeat and expedited SDO frames, the master's
+heartbeat, and the bus bit rate (robot.xml canopen/bitrate, as the DBC
+attribute "Baudrate"). Built with cantools' database API, then dumped:
+pure, no I/O.
 Frame reference: docs/can-protocol.md.
 """
 from __future__ import annotations
 
 from cantools.database import Message, Signal
-from cantools.database.can import Database, Node
+from cantools.database.can import Bus, Database, Node
+from cantools.database.can.formats.dbc.dbc_specifics import DbcSpecifics
 from cantools.database.conversion import BaseConversion
 
 NMT_STATES = {0: "boot_up", 4: "stopped", 5: "operational", 127: "pre_operational"}
@@ -100,5 +103,7 @@ def export_dbc(robot) -> str:
         ]
     nodes = [Node(master, comment="Robutt CANopen master")] + [
         Node(w.name, comment=f"CiA 402 drive, node {w.node_id}, wheel at {w.angle:g} deg") for w in robot.wheels]
-    db = Database(messages=msgs, nodes=nodes, version="")
+    # the bit rate of robot.xml, written as the DBC network attribute "Baudrate"
+    db = Database(messages=msgs, nodes=nodes, buses=[Bus("robutt", baudrate=robot.bitrate)], version="",
+                  dbc_specifics=DbcSpecifics())
     return db.as_dbc_string()

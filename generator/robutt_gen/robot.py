@@ -434,6 +434,29 @@ def _inverse(m):
     return [[c[j][i] / d for j in range(3)] for i in range(3)]  # adjugate / det
 
 
+N_WHEELS = 3  # RB_ROBOT_N_WHEELS: the kinematics and the CANopen master drive three
+
+
+def _validate(root, diags: Diagnostics, display: str) -> bool:
+    """XSD validation, with a plain word for a wheel count the schema
+    refuses: lxml's "Element 'wheel': This element is not expected" does not
+    tell a user that only three omniwheels are supported."""
+    wheels = root.find("wheels")
+    n = len(wheels.findall("wheel")) if wheels is not None else N_WHEELS
+    if n == N_WHEELS:
+        return xmlio.validate(root, "robot.xsd", diags, display)
+    diags.error(display, wheels.sourceline,
+                f"{n} <wheel> elements in <wheels>: Robutt drives three omniwheels (a three-wheel holonomic "
+                f"base, one CiA 402 drive each), so robot.xml lists exactly three")
+    schema = Diagnostics()
+    if not xmlio.validate(root, "robot.xsd", schema, display):
+        for e in schema.errors:  # the rest of what the schema says, but the count again
+            if not e.message.startswith(("schema: Element 'wheel': This element is not expected",
+                                         "schema: Element 'wheels': Missing child element")):
+                diags.error(e.file, e.line, e.message)
+    return False
+
+
 def load_robot(kb_dir: Path, diags: Diagnostics) -> "Robot | None":
     """Parse, validate, model and check kb_dir/robot.xml. None if any error."""
     path = Path(kb_dir) / "robot.xml"
@@ -442,7 +465,7 @@ def load_robot(kb_dir: Path, diags: Diagnostics) -> "Robot | None":
     root = xmlio.parse(path, diags, display)
     if root is None:
         return None
-    if not xmlio.validate(root, "robot.xsd", diags, display):
+    if not _validate(root, diags, display):
         return None
     try:
         rb = _build(root, display, diags)
@@ -499,7 +522,7 @@ def lower(rb: Robot) -> dict:
         tpdo_sw_off=rb.tpdo.offset(0x6041), tpdo_vel_off=0xFF if vel_off is None else vel_off,
         sdo=[dict(index=s.index, subindex=s.subindex, size=s.size, value=s.value,
                   add_node_id=int(s.add_node_id), name=s.name) for s in sdos],
-        units_per_mm_s=rb.units_per_mm_s, velocity_unit=rb.velocity_unit,
+        units_per_mm_s=rb.units_per_mm_s, velocity_unit=rb.velocity_unit, bitrate=rb.bitrate,
     )
 
 

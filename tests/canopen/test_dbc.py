@@ -58,3 +58,9 @@ def test_every_frame_is_described(db):
     assert ids == sorted(expect)
     assert db.get_message_by_frame_id(0x080).length == 0
     assert db.get_message_by_frame_id(0x080).cycle_time == 10
+
+
+def test_the_dbc_carries_the_bit_rate(db):
+    # robot.xml canopen/bitrate, as the DBC network attribute "Baudrate"
+    assert len(db.buses) == 1 and db.buses[0].baudrate == 1000000
+    assert db.dbc.attributes["Baudrate"].value == 1000000

@@ -18,7 +18,12 @@ from genlib import BROKEN, SMALL, WARNINGS, robutt_gen, variant
 SETS_IN = "E, N, NE, NW, S, W, close, far"
 LAUGHS = "DOCTYPE is not allowed: knowledge files never use DTDs or entities"
 
+WHEELS = ("4 <wheel> elements in <wheels>: Robutt drives three omniwheels (a three-wheel holonomic base, "
+          "one CiA 402 drive each), so robot.xml lists exactly three")
+
 CASES = {
+    # -- robot description ---------------------------------------------------
+    "unsupported_wheel_layout": [f"robot.xml:13: error: {WHEELS}"],
     # -- names ------------------------------------------------------------
     "undefined_set": [
         f"rules.xml:8: error: input set 'farr' is not defined (defined: {SETS_IN}; did you mean 'far'?)"],

@@ -166,3 +166,65 @@ def test_two_errors_are_both_reported(tmp_path):
     (tmp_path / "robot.xml").write_text(text)
     rb, d = load(tmp_path)
     assert rb is None and len(d.errors) == 2
+
+
+# ---- issue 22: the robot description is the single source of truth -------------
+
+WHEEL = """    <wheel>
+      <name>{name}</name>
+      <angle>{angle}</angle>
+      <node_id>{node}</node_id>
+      <positive>clockwise</positive>
+    </wheel>
+"""
+
+
+@pytest.mark.parametrize("n", [2, 4, 6])
+def test_unsupported_wheel_layout_is_a_plain_error(tmp_path, n):
+    text = (MARMOT / "robot.xml").read_text()
+    start, end = text.index("<wheels>\n") + len("<wheels>\n"), text.index("  </wheels>")
+    wheels = "".join(WHEEL.format(name=f"w{k}", angle=360 * k // n, node=k + 1) for k in range(n))
+    (tmp_path / "robot.xml").write_text(text[:start] + wheels + text[end:])
+    rb, d = load(tmp_path)
+    assert rb is None
+    msgs = [str(e) for e in d.errors]
+    line = text[:text.index("<wheels>")].count("\n") + 1
+    assert msgs == [f"{tmp_path}/robot.xml:{line}: error: {n} <wheel> elements in <wheels>: Robutt drives three "
+                    "omniwheels (a three-wheel holonomic base, one CiA 402 drive each), so robot.xml lists "
+                    "exactly three"], msgs
+
+
+def test_other_schema_errors_still_reported_beside_the_wheel_count(tmp_path):
+    text = (MARMOT / "robot.xml").read_text()
+    text = text.replace("  </wheels>", WHEEL.format(name="extra", angle=60, node=9) + "  </wheels>")
+    text = text.replace("<gear_ratio>16</gear_ratio>", "<gear_ratio>-16</gear_ratio>")
+    (tmp_path / "robot.xml").write_text(text)
+    rb, d = load(tmp_path)
+    msgs = [str(e) for e in d.errors]
+    assert rb is None and len(msgs) == 2, msgs
+    msgs.sort(key=lambda m: int(m.split(":")[1]))  # by line
+    assert "schema: Element 'gear_ratio'" in msgs[0] and "4 <wheel> elements" in msgs[1]
+
+
+@pytest.mark.parametrize("bitrate", [1000000, 250000])
+def test_bitrate_goes_into_the_generated_header(tmp_path, bitrate):
+    rb, d = edited(tmp_path, "<bitrate>1000000</bitrate>", f"<bitrate>{bitrate}</bitrate>")
+    assert rb is not None, d.items
+    files = robot.render_robot(rb, render_fn())
+    assert f"#define RB_ROBOT_CAN_BITRATE {bitrate}u" in files["robutt_robot.h"].splitlines()
+
+
+def test_bus_load_at_the_description_bit_rate(tmp_path):
+    # per second: 100 SYNC (47 bits, 55 worst-case stuffed), 600 PDOs of 6
+    # bytes (95, 115), 50 master + 60 drive heartbeats of 1 byte (55, 65):
+    # 67750 and 81650 bit/s (tests/canopen's test_bus_load_figure: 678 and
+    # 816 bits per 10 ms period)
+    from robutt_gen import busload
+    rb, _ = load(MARMOT)
+    assert busload.bits_per_second(rb) == (67750, 81650)
+    assert busload.report_lines(rb) == [
+        "CAN bus load at 1000 kbit/s (robot.xml canopen/bitrate): SYNC, 3 RPDO1 and 3 TPDO1 every 10 ms, "
+        "heartbeats every 20 ms (master) and 50 ms (drives)",
+        "  6.8 % nominal (67750 bit/s), 8.2 % with worst-case bit stuffing (81650 bit/s)"]
+    rb, _ = edited(tmp_path, "<bitrate>1000000</bitrate>", "<bitrate>125000</bitrate>")
+    assert busload.report_lines(rb)[1] == "  54.2 % nominal (67750 bit/s), 65.3 % with worst-case bit stuffing (81650 bit/s)"
