@@ -50,7 +50,7 @@ FW_ELF := $(FW_DIR)/robutt.elf
 FW_LD := firmware/port/stm32f4/stm32f4.ld
 
 .PHONY: firmware firmware-image flash size-firmware test-target bench-target \
-  target-unit target-qemu-smoke target-bitexact target-m0plus target-noheap
+  target-unit target-bitrate target-qemu-smoke target-bitexact target-m0plus target-noheap
 
 # The tables first (KB=dir picks the knowledge base), then the image itself.
 firmware: $(FW_GEN_DEP) ## build the Cortex-M image build/firmware/robutt.elf/.bin/.hex/.map (KB=dir)
@@ -102,7 +102,7 @@ size-firmware: firmware venv ## flash/RAM of build/firmware/robutt.elf by compon
 	  --sizes-obj $(FW_DIR)/ram_sizes.o --nm $(ARM_NM) --flash-budget 32768 --ram-budget 8192
 
 # ---- Tests ----------------------------------------------------------------------
-test-target: target-unit target-qemu-smoke target-bitexact target-noheap target-m0plus ## firmware: unit tests, M0+ helper check, no heap, bit-exact host vs Cortex-M4 (QEMU)
+test-target: target-unit target-bitrate target-qemu-smoke target-bitexact target-noheap target-m0plus ## firmware: unit tests, CAN bit rate from robot.xml, M0+ helper check, no heap, bit-exact host vs Cortex-M4 (QEMU)
 	@echo "test-target: all passed"
 
 TG_HOST_CFLAGS := $(FW_WARN) -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all
@@ -129,6 +129,12 @@ $(TG_DIR)/test_app: tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(FW_GE
 
 target-unit: deps $(TG_UNIT)
 	@for t in $(TG_UNIT); do $$t || exit 1; done
+
+# The board's CAN1 bit rate is robot.xml's; a differing override warns.
+target-bitrate: deps venv $(FW_GEN_DEP)
+	@ARM_CC=$(ARM_CC) FW_GEN=$(FW_GEN) \
+	  FW_CFLAGS_NOBOARD="$(filter-out -MMD -MP -fstack-usage -fcallgraph-info=su -DRB_BOARD_CAN_BITRATE=%,$(FW_CFLAGS))" \
+	  $(PY) -m pytest -q -p no:cacheprovider tests/target/test_board_bitrate.py
 
 # QEMU + semihosting harness sanity: a known output and a known exit status.
 TG_MPS2 := firmware/port/mps2/startup.c

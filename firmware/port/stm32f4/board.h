@@ -6,7 +6,8 @@
  *   RB_BOARD_HSE_HZ      crystal on OSC_IN, whole MHz, 4..26 MHz (default 8 MHz,
  *                        STM32F4DISCOVERY / Olimex E407 use 8 / 12 MHz)
  *   RB_BOARD_CAN_PINS    1: PB8 RX / PB9 TX (default), 2: PA11 / PA12, 3: PD0 / PD1
- *   RB_BOARD_CAN_BITRATE bit/s, default 500000 (CiA 301 table)
+ *   RB_BOARD_CAN_BITRATE bit/s, default robot.xml's canopen/bitrate; an
+ *                        override that differs is a build-time warning (board_can.h)
  *   RB_BOARD_WDG_MS      watchdog timeout, ms at the nominal 32 kHz LSI
  */
 #ifndef RB_BOARD_H
@@ -20,9 +21,6 @@
 #endif
 #ifndef RB_BOARD_CAN_PINS
 #define RB_BOARD_CAN_PINS 1
-#endif
-#ifndef RB_BOARD_CAN_BITRATE
-#define RB_BOARD_CAN_BITRATE 500000u
 #endif
 #ifndef RB_BOARD_WDG_MS
 #define RB_BOARD_WDG_MS 100u

@@ -7,6 +7,7 @@
 
 #include "bxcan.h"
 #include "board.h"
+#include "board_can.h"
 #include "rb_app.h"
 #include "robutt_kb.h"
 #include "robutt_robot.h"
@@ -51,7 +52,7 @@ int main(void)
     (void)rb_board_clock_init(&clk);
     (void)rb_board_systick_start(clk.sysclk_hz);
     (void)rb_board_can_pins();
-    rb_status_t st = rb_bxcan_init(&can1, CAN1, clk.apb1_hz, RB_BOARD_CAN_BITRATE,
+    rb_status_t st = rb_bxcan_init(&can1, CAN1, clk.apb1_hz, rb_board_can_bitrate(),
                                    RB_ENVLINK_FILTER_ID, RB_ENVLINK_FILTER_MASK);
     if (st == RB_OK) {
         st = rb_bxcan_port(&can1, &can1_port);
