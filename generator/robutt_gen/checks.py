@@ -128,7 +128,10 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
     # failed or whose sets were rejected has gaps because of that error, and
     # usage is unknown when rules were left out.
     usage_known = not kb.rules_failed and not any(b.dropped for b in kb.behaviours)
-    for v in kb.inputs + kb.outputs:
+    # The height method reads only each output set's peak (and needs
+    # singletons, which cover no interval): parts of such an output's domain
+    # under no set are its design, not a defect, so they are not warned of.
+    for v in kb.inputs + [o for o in kb.outputs if o.defuzz != "height"]:
         if v.sets_failed or v.rejected:
             continue
         for lo, hi in _gaps(v):

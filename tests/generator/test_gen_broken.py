@@ -238,3 +238,23 @@ def test_small_base_is_clean():
     res = robutt_gen("check", SMALL)
     assert res.returncode == 0
     assert res.stderr == ""
+
+
+def test_singleton_outputs_of_the_height_method_give_no_gap_warning(tmp_path):
+    """Issue 22: the height method reads only each output set's peak, so
+    singletons (which it requires) leave "gaps" a user cannot avoid; no
+    warning for them. An input's gap still warns (domain_gap above)."""
+    jog = ("<jog>\n    <left><type>singleton</type><a>-15</a></left>\n"
+           "    <zero><type>singleton</type><a>0</a></zero>\n"
+           "    <right><type>singleton</type><a>15</a></right>\n  </jog>")
+    text = (SMALL / "robot_output.xml").read_text()
+    start, end = text.index("<jog>"), text.index("</jog>") + len("</jog>")
+    kb = variant(tmp_path, "singletons", files={"robot_output.xml": text[:start] + jog + text[end:]})
+    res = robutt_gen("check", kb)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr == ""
+    # a centroid output keeps the warning for the same gap
+    kb = variant(tmp_path, "centroid_gap", subs=[
+        ("robot_output.xml", "<c>400</c></fast>", "<c>300</c></fast>")])
+    res = robutt_gen("check", kb)
+    assert res.stderr.splitlines() == [f"{kb}/kb.xml:19: warning: variable 'speed': no set is above 0 in [300, 400]"]
