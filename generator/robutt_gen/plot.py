@@ -45,6 +45,18 @@ def _polyline(fs, lo: float, hi: float):
     return xs, ys
 
 
+EDGE_MARGIN = 0.03  # of the domain's span, beside a singleton at an end
+
+
+def _x_range(var) -> tuple[float, float]:
+    """The domain, widened on a side where a singleton stands at the end:
+    on the border its stem and dot would be cut in half."""
+    lo, hi = var.lo, var.hi
+    pad = EDGE_MARGIN * (hi - lo)
+    peaks = {fs.pts[0] for fs in var.sets if fs.kind == "singleton"}
+    return (lo - pad if lo in peaks else lo, hi + pad if hi in peaks else hi)
+
+
 def _figure(var, role: str) -> Figure:
     fig = Figure(figsize=(WIDTH_IN, HEIGHT_IN), dpi=DPI)
     ax = fig.add_subplot(1, 1, 1)
@@ -61,7 +73,7 @@ def _figure(var, role: str) -> Figure:
     ax.set_title(f"{role} '{var.name}' ({what}{circ})")
     ax.set_xlabel(f"{var.name} [{var.unit}]" if var.unit else var.name)
     ax.set_ylabel("degree")
-    ax.set_xlim(var.lo, var.hi)
+    ax.set_xlim(*_x_range(var))
     ax.set_ylim(-0.02, 1.08)
     ax.grid(True, linewidth=0.4, alpha=0.5)
     ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small", frameon=False)

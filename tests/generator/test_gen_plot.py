@@ -114,3 +114,30 @@ def test_polylines_are_exact_at_corners():
     assert plot._polyline(shoulder, 0, 1000) == ([0, 100, 300, 1000], [1, 1, 0, 0])
     north = FuzzySet("N", "untrapeze", (0, 45, 315, 360), loc)
     assert plot._polyline(north, 0, 360) == ([0, 45, 315, 360], [1, 0, 0, 1])
+
+
+def test_edge_singletons_are_drawn_whole(tmp_path):
+    """Issue 22: a singleton at the domain's end was drawn on the axis
+    border, half of its stem and marker cut off. The x range then gets a
+    margin on that side (the dot's radius and half the stem clear the
+    border); a variable without edge singletons keeps exactly its domain."""
+    kb_dir = variant(tmp_path, "kb", subs=[
+        ("robot_output.xml", "<left><type>triangle</type><a>-30</a><b>-15</b><c>0</c></left>",
+         "<left><type>singleton</type><a>-30</a></left>"),
+        ("robot_output.xml", "<right><type>triangle</type><a>0</a><b>15</b><c>30</c></right>",
+         "<right><type>singleton</type><a>30</a></right>")])
+    kb = pipeline.load(kb_dir, Diagnostics())[0]
+    jog = next(v for v in kb.outputs if v.name == "jog")
+    fig = plot._figure(jog, "output")
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    lo, hi = ax.get_xlim()
+    assert lo < -30 and hi > 30
+    # in pixels: each end singleton's dot (markersize 6 pt = 3 pt radius) is inside the axes
+    box = ax.get_window_extent()
+    r_px = 3 * fig.dpi / 72
+    for x, inside in ((-30, lambda px: px - r_px >= box.x0), (30, lambda px: px + r_px <= box.x1)):
+        px = ax.transData.transform((x, 1.0))[0]
+        assert inside(px), (x, px, box)
+    speed = next(v for v in kb.outputs if v.name == "speed")
+    assert plot._figure(speed, "output").axes[0].get_xlim() == (speed.lo, speed.hi)
