@@ -43,6 +43,8 @@ static int is_rpdo(const rb_robot_t *r, const rb_can_frame_t *f)
     return 0;
 }
 
+static int g_was_operational; /* the master's heartbeat said 05 in this run */
+
 /* One bench millisecond with the invariants on what the master sent. */
 static void step(bench_t *b)
 {
@@ -58,6 +60,14 @@ static void step(bench_t *b)
         FZ_CHECK(b->m.fault != RB_CO_FAULT_NONE); /* latched: nothing clears it by itself */
     for (uint32_t i = from; i < b->fp.n_log; i++) {
         const fp_log_t *e = &b->fp.log[i];
+        if (e->dir == FP_TX && e->f.id == RB_CO_COB_HB + r->master_node_id && e->f.data[0] != RB_NMT_BOOTUP) {
+            /* its own NMT state: pre-operational, then operational for good */
+            FZ_CHECK(e->f.data[0] == b->m.nmt);
+            FZ_CHECK(e->f.data[0] == RB_NMT_OPERATIONAL || !g_was_operational);
+            g_was_operational |= e->f.data[0] == RB_NMT_OPERATIONAL;
+        }
+        if (e->dir == FP_TX && (e->f.id == RB_CO_COB_SYNC || is_rpdo(r, &e->f)))
+            FZ_CHECK(b->m.nmt == RB_NMT_OPERATIONAL); /* no SYNC, no PDO while pre-operational */
         if (e->dir != FP_TX || !is_rpdo(r, &e->f))
             continue;
         FZ_CHECK(e->f.dlc == r->rpdo.dlc);
@@ -75,6 +85,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fz_in_t in = { data, size, 0 };
     const rb_robot_t *r = &rb_robot;
     bench_init(b, r);
+    g_was_operational = 0;
     /* honest warm-up: 0 .. 1020 ms reaches BOOT, ENABLE or RUN */
     uint32_t warm = (uint32_t)fz_u8(&in) * 4u;
     for (uint32_t i = 0; i < warm; i++)
