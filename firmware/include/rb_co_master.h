@@ -241,6 +241,8 @@ rb_status_t rb_co_master_stop(rb_co_master_t *m, uint32_t reason, uint32_t now_m
  * Clears the latched fault; drives that failed to boot are reset again,
  * every configured drive gets NMT start and a CiA 402 fault reset
  * (controlword 0x0080) if it is in fault, then the normal ENABLE phase.
+ * While a failed drive boots again (phase BOOT), an operational master
+ * keeps its SYNC cycle and holds the started drives in quick stop.
  * RB_ERR_FAULT if sending those commands latched a new fault: the master
  * then stays stopped, with that fault.
  */
