@@ -258,7 +258,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (rel64 > limit_ms && st == RB_OK) {
         /* every simulated ms costs a period of work and of CAN log: a replay
          * spans at most limit_ms, so its run time stays bounded */
-        hs_diag_error(r->input, env->line, "step %u at %.3f s is past the replay limit of %u s of simulated time",
+        hs_diag_error(env->file != NULL ? env->file : r->input, env->line, "step %u at %.3f s is past the replay limit of %u s of simulated time",
                       (unsigned)r->step, (double)rel64 / 1000.0, (unsigned)(limit_ms / 1000u));
         st = RB_ERR_RANGE;
     }

@@ -84,6 +84,7 @@ static void fail(reader_t *r, uint32_t line, const char *fmt, const char *a, con
 static void begin_snapshot(reader_t *r, uint32_t line)
 {
     memset(&r->env, 0, sizeof r->env);
+    r->env.file = r->file;
     r->env.line = line;
     r->env.index = r->n_snapshots;
     r->in_snapshot = 1;
@@ -98,6 +99,7 @@ static void deliver(reader_t *r)
         int has_t = r->env.has_t;
         double t = r->env.t;
         memset(&r->env, 0, sizeof r->env);
+        r->env.file = r->file;
         r->env.line = line;
         r->env.index = index;
         r->env.has_t = (uint8_t)has_t;

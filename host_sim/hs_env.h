@@ -38,6 +38,7 @@ typedef struct {
 typedef struct {
     uint16_t count;
     uint8_t has_t;          /* 1: t came from the `t` attribute */
+    const char *file;       /* the file it came from (for messages) */
     uint32_t line;          /* line of the <object> element (0: none) */
     uint32_t index;         /* 0-based position in its file */
     double t;               /* [s] */
