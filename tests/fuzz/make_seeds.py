@@ -67,13 +67,13 @@ def closedloop_seeds():
     drives = (ROOT / "tests/replay/cases/clean-run/drives.log").read_text().splitlines()
     log = ("\n".join(drives[:200]) + "\n").encode()
     rec = (ROOT / "tests/replay/envs/target-near.xml").read_text().splitlines()
-    near = ("\n".join(rec[:30]) + "\n</recording>\n").encode()
+    near = ("\n".join(rec[:18]) + "\n</recording>\n").encode()  # every seed within run.sh's -max_len 8192
     jump = (b'<recording>\n<object t="0.1"><target><distance>999</distance><heading>10</heading></target>'
             b'</object>\n<object t="3599"><target><distance>999</distance><heading>10</heading></target>'
             b"</object>\n</recording>\n")
     write("closedloop", "run_can_in", bytes([0, 40]) + sc + b"\n@@\n" + log)
     write("closedloop", "run_drive_models", bytes([1, 60]) + t5)
-    write("closedloop", "replay_can_in", bytes([2, 0]) + near + b"\n@@\n" + log)
+    write("closedloop", "replay_can_in", bytes([2, 0]) + near + b"\n@@\n" + log[:4000])
     write("closedloop", "replay_time_jump", bytes([2, 0]) + jump + b"\n@@\n" + log)
     write("closedloop", "can_in_dev_zero", bytes([3, 0]) + sc)
     write("closedloop", "scenario_dev_urandom", bytes([3, 3]) + sc)
