@@ -303,7 +303,7 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
      * again (two obstacles on opposite sides): scaling (fwd, right) down
      * towards zero keeps every cap that holds (they are >= 0). Those after
      * the last cut saw the final twist already. */
-    for (uint16_t j = 0u; j < cuts; j++) {
+    for (uint32_t j = 0u; j < cuts; j++) {
         rb_envelope_near_t *n = &e->near[j];
         int32_t w = approach(f, r, n);
         if (w > 0 && exceeds(robot, n, w)) {

@@ -2,8 +2,8 @@
  * test_app.c - the portable main loop (firmware/app/rb_app.c) on the host,
  * with the generated default tables and a fake CAN port: perception frames
  * reach the decoder through the tap, the loop steps once per period, a
- * missing snapshot gives zero velocity, the watchdog rule, and the stop
- * latched after a watchdog reset.
+ * missing snapshot gives zero velocity, the safety envelope cuts and counts
+ * a step, the watchdog rule, and the stop latched after a watchdog reset.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -52,18 +52,24 @@ static void push(const rb_can_frame_t *f, uint16_t n)
     }
 }
 
-static void send_snapshot(uint32_t seq)
+static void send_snapshot_with(uint32_t seq, int32_t target_mm, int32_t obstacle_mm, int32_t obstacle_deg)
 {
     rb_snapshot_t s;
     memset(&s, 0, sizeof s);
     s.seq = seq;
     s.count = 2;
-    s.obj[0] = (rb_object_t){.cls = RB_KB_CLASS_TARGET, .distance = RB_FX(999), .heading = 0, .radius = RB_FX(5)};
-    s.obj[1] = (rb_object_t){.cls = RB_KB_CLASS_OBSTACLE, .distance = RB_FX(300), .heading = RB_FX(40), .radius = RB_FX(5)};
+    s.obj[0] = (rb_object_t){.cls = RB_KB_CLASS_TARGET, .distance = RB_FX(target_mm), .heading = 0, .radius = RB_FX(5)};
+    s.obj[1] = (rb_object_t){.cls = RB_KB_CLASS_OBSTACLE, .distance = RB_FX(obstacle_mm),
+                             .heading = RB_FX(obstacle_deg), .radius = RB_FX(5)};
     rb_can_frame_t fr[RB_ENVLINK_MAX_FRAMES];
     uint16_t n = 0;
     assert_int_equal(rb_envlink_encode(&s, NULL, fr, RB_ENVLINK_MAX_FRAMES, &n), RB_OK);
     push(fr, n);
+}
+
+static void send_snapshot(uint32_t seq)
+{
+    send_snapshot_with(seq, 999, 300, 40);
 }
 
 static int setup(void **state)
@@ -123,6 +129,39 @@ static void stale_world_means_zero_and_watchdog_needs_steps(void **state)
     assert_int_equal(rb_app_healthy(&app, t + 2u * p + 1u), 0); /* loop stalled */
 }
 
+/* The safety envelope in the loop. The knowledge steers clear of obstacles
+ * by itself, so this robot's envelope also guards the target (a robot
+ * that must not bump into its dock): the target 330 mm ahead, its edge
+ * 325 mm from the centre, 19.6 mm beyond the reserve (4886 Q4: robot
+ * radius 250 + margin 50 + drift). The knowledge asks 250 mm/s ahead
+ * (4000 Q4); the drives are not running, so the ramp is at rest: no
+ * latency way. Cap: isqrt(160^2 + 32000 * 314) - 160 = 3013; approach
+ * 4000 + 1 (trig error) = 4001; cut 988. With the envelope off: none. */
+static void envelope_caps_the_step_and_counts_it(void **state)
+{
+    (void)state;
+    const uint32_t p = rb_robot.control_period_ms;
+    static rb_robot_t docking;
+    docking = rb_robot;
+    docking.envelope.classes |= 1u << RB_KB_CLASS_TARGET;
+    for (uint8_t on = 1u; on <= 1u; on--) {
+        assert_int_equal(rb_app_init(&app, &rb_kb, &docking, &bus, 0, 1000), RB_OK);
+        assert_int_equal(rb_envelope_enable(&app.env, on), RB_OK);
+        send_snapshot_with(1, 330, 5000, 180);
+        (void)rb_app_run(&app, 1000);
+        (void)rb_app_run(&app, 1000 + p);
+        assert_int_equal(app.cnt.fresh, 1);
+        assert_int_equal(app.out.value[RB_KB_ROLE_SPEED], 4000);
+        assert_int_equal(app.out.value[RB_KB_ROLE_DIRECTION], 0);
+        assert_int_equal(app.cnt.limited, on ? 1u : 0u);
+        assert_int_equal(app.env.worst_cut, on ? 988 : 0);
+        assert_int_equal(app.env.worst_obj, 0);
+        if (on) {
+            assert_int_equal(app.env.near[0].cap, 3013);
+        }
+    }
+}
+
 static void watchdog_reset_latches_a_stop(void **state)
 {
     (void)state;
@@ -142,6 +181,7 @@ int main(void)
         cmocka_unit_test_setup(snapshots_arrive_through_the_tap, setup),
         cmocka_unit_test_setup(one_step_per_period, setup),
         cmocka_unit_test_setup(stale_world_means_zero_and_watchdog_needs_steps, setup),
+        cmocka_unit_test_setup(envelope_caps_the_step_and_counts_it, setup),
         cmocka_unit_test_setup(watchdog_reset_latches_a_stop, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
