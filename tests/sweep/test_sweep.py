@@ -168,3 +168,25 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, msg):
 def test_not_a_kb_folder(tmp_path, capsys):
     rc = main(["run", str(tmp_path), "--family", "clutter", "--seed", "1", "--out", str(tmp_path / "o")])
     assert (rc, capsys.readouterr().err) == (2, f"{tmp_path}: error: not a knowledge base folder (no kb.xml)\n")
+
+
+def test_compare_is_paired(reference, tmp_path):
+    """The KB against the VFH baseline of the same sweep: counts by hand from
+    the two CSVs, and the exact McNemar p of the discordant pairs."""
+    from robutt_sweep.stats import mcnemar_exact
+    kb = {(r["family"], r["index"]): r["outcome"] == "reached" for r in rows(reference)}
+    vfh = {(r["family"], r["index"]): r["outcome"] == "reached" for r in rows(reference / "baseline")}
+    a_only = sum(kb[k] and not vfh[k] for k in kb)
+    b_only = sum(vfh[k] and not kb[k] for k in kb)
+    both = sum(kb[k] and vfh[k] for k in kb)
+    r = sweep("compare", reference, reference / "baseline", "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    line = next(l for l in r.stdout.splitlines() if l.startswith("| all |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[1] == str(N_FIELDS)
+    assert cells[2] == f"{100 * sum(kb.values()) / N_FIELDS:.1f} %"
+    assert cells[3] == f"{100 * sum(vfh.values()) / N_FIELDS:.1f} %"
+    assert cells[4:7] == [str(both), str(a_only), str(b_only)]
+    assert cells[7] == f"{mcnemar_exact(a_only, b_only):.3g}"
+    assert (tmp_path / "compare.png").stat().st_size > 1000
+    assert (tmp_path / "compare.md").read_text() == r.stdout

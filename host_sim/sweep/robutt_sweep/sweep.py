@@ -98,7 +98,7 @@ def _dask_client(workers: int | None, scheduler: str | None):
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR, host="127.0.0.1")
+                               dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1")
     finally:
         signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
