@@ -52,7 +52,17 @@ def test_reference_is_complete_and_ordered(reference):
     assert all(r["limited_steps"] == "0" for r in got)
     for name in ("report.md", "report.html", "clearance.png", "sweep.json"):
         assert (reference / name).is_file()
-    assert "VFH baseline" in (reference / "report.md").read_text()
+    report = (reference / "report.md").read_text()
+    assert "VFH baseline" in report
+    # the "static" column: collisions whose obstacle has no velocity in the saved field
+    static = 0
+    for r in got:
+        if r["outcome"] == "collision":
+            text = (reference / "fields" / f"{r['family']}-5-{r['index']}.xml").read_text()
+            line = next(l for l in text.splitlines() if f'name="{r["hit"]}"' in l)
+            static += "vx=" not in line
+    row = next(l for l in report.splitlines() if l.startswith("| all: knowledge base |"))
+    assert row.split("|")[5].strip() == str(static)
 
 
 def test_reproduced_field(reference, sim, tmp_path):

@@ -42,27 +42,44 @@ def rate(k: int, n: int) -> str:
     return f"{100.0 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]" if n else "-"
 
 
-def summary(rows: list[dict]) -> dict:
+def hit_moves(folder: Path, r: dict) -> bool | None:
+    """Did the obstacle of a collision move? From the saved field (None if
+    it is not there)."""
+    from lxml import etree
+    f = folder / "fields" / f"{r['family']}-{r['seed']}-{r['index']}.xml"
+    if not f.exists():
+        return None
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
+    for el in etree.parse(str(f), parser).getroot():
+        if el.get("name") == r["hit"]:
+            return el.get("vx") is not None or el.find("waypoint") is not None
+    return None
+
+
+def summary(rows: list[dict], folder: Path | None = None) -> dict:
     n = len(rows)
     c = {o: sum(r["outcome"] == o for r in rows) for o in ("reached", "collision", "timeout", "error")}
     eff = [float(r["path_length_mm"]) / float(r["straight_mm"]) for r in rows
            if r["outcome"] == "reached" and r["straight_mm"] and float(r["straight_mm"]) > 0]
     clr = [float(r["min_clearance_mm"]) for r in rows if r["min_clearance_mm"] not in ("", None)]
-    return {"n": n, **c, "eff": statistics.median(eff) if eff else None,
+    static = None
+    if folder is not None:
+        static = sum(hit_moves(folder, r) is False for r in rows if r["outcome"] == "collision")
+    return {"n": n, **c, "static": static, "eff": statistics.median(eff) if eff else None,
             "clear": statistics.median(clr) if clr else None,
             "limited": sum(int(r["limited_steps"] or 0) for r in rows)}
 
 
-def table_rows(by_planner: dict[str, list[dict]], families: list[str]) -> list[list[str]]:
+def table_rows(by_planner: dict[str, list[dict]], families: list[str], folders: dict[str, Path]) -> list[list[str]]:
     out = []
     for fam in families + ["all"]:
         for p, rows in by_planner.items():
             mine = rows if fam == "all" else [r for r in rows if r["family"] == fam]
             if not mine:
                 continue
-            s = summary(mine)
+            s = summary(mine, folders[p])
             out.append([f"{fam}: {NAMES[p]}", str(s["n"]), rate(s["reached"], s["n"]), rate(s["collision"], s["n"]),
-                        rate(s["timeout"], s["n"]), str(s["error"]),
+                        str(s["static"]), rate(s["timeout"], s["n"]), str(s["error"]),
                         "-" if s["eff"] is None else f"{s['eff']:.3f}",
                         "-" if s["clear"] is None else f"{s['clear']:.0f}"])
     return out
@@ -117,6 +134,7 @@ def write_report(out_dir: Path, sim: Path | None = None) -> Path:
     out_dir = Path(out_dir)
     meta = json.loads((out_dir / "sweep.json").read_text())
     by_planner = {"kb": read_csv(out_dir / "results.csv")}
+    folders = {"kb": out_dir, "vfh": out_dir / "baseline"}
     if (out_dir / "baseline" / "results.csv").exists():
         by_planner["vfh"] = read_csv(out_dir / "baseline" / "results.csv")
     families = meta["family_order"]
@@ -128,11 +146,12 @@ def write_report(out_dir: Path, sim: Path | None = None) -> Path:
         b.append(("p", f"INTERRUPTED (Ctrl-C): {meta['rows_done']} of {meta['rows_planned']} fields done; "
                        "the rates below are over the fields done only."))
     b += [("h", 2, "Outcomes"),
-          ("p", "Rates with 95 % Wilson intervals. Efficiency: median path length over the straight line "
-                "(start to the target's reach circle), reached fields. Clearance: median of each field's minimum "
-                "robot-rim to obstacle-edge gap [mm]. The VFH baseline (docs/sweep.md) is the row to beat."),
-          ("table", ["family: planner", "fields", "reached", "collided", "timed out", "errors", "efficiency",
-                     "clearance"], table_rows(by_planner, families))]
+          ("p", "Rates with 95 % Wilson intervals. Static: collisions with an obstacle that does not move. "
+                "Efficiency: median path length over the straight line (start to the target's reach circle), "
+                "reached fields. Clearance: median of each field's minimum robot-rim to obstacle-edge gap [mm]. "
+                "The VFH baseline (docs/sweep.md) is the row to beat."),
+          ("table", ["family: planner", "fields", "reached", "collided", "static", "timed out", "errors",
+                     "efficiency", "clearance"], table_rows(by_planner, families, folders))]
     clearance_histogram(by_planner, out_dir / "clearance.png")
     b += [("h", 2, "Minimum clearance"), ("img", "clearance.png", "minimum clearance per field, both planners")]
     worst = worst_fields(by_planner["kb"])
