@@ -83,6 +83,8 @@ def cmd_run(args) -> int:
     except KeyboardInterrupt:
         print("robutt-sweep: interrupted before any field finished", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SweepError as e:
+        raise FamilyError(str(e)) from None
     if not out.interrupted:
         try:
             check_complete(plan, out)

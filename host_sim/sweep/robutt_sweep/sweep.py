@@ -22,6 +22,7 @@ from .progress import Progress
 from .sim import COLUMNS, run_batch
 
 PLANNERS = ("kb", "vfh")
+CONNECT_S = 10   # seconds to reach a --scheduler
 
 
 @dataclass
@@ -91,7 +92,10 @@ def check_complete(plan: Plan, out: Outcome) -> None:
 def _dask_client(workers: int | None, scheduler: str | None):
     from dask.distributed import Client, LocalCluster
     if scheduler:
-        return Client(scheduler, timeout="20s"), None
+        try:
+            return Client(scheduler, timeout=f"{CONNECT_S}s"), None
+        except (OSError, ValueError, TypeError) as e:   # unreachable, or not an address
+            raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {str(e).splitlines()[0]}") from None
     # Ctrl-C on a terminal reaches the whole process group: the worker
     # processes inherit SIGINT ignored (Python keeps an inherited SIG_IGN),
     # so only this process reacts, cancels the tasks and closes the cluster.
