@@ -117,3 +117,12 @@ def test_every_family_and_parameter_is_documented():
         section = doc.split(f"### `{name}`")[1].split("### `")[0]
         for k, p in fam.params.items():
             assert f"| `{k}` | {p.default:g} |" in section, (name, k)
+
+
+def test_golden_field():
+    """clutter seed 1 index 3, checked by hand once (every centre within the
+    band: along 26..3511 of 3560 mm, |off| <= 868; radii 41..132; 4 of 9
+    moving at 58..172 mm/s; the nearest rim-to-edge gap at the start 309 mm):
+    the families must not drift, other engineers' figures depend on them."""
+    golden = Path(__file__).resolve().parent / "golden" / "clutter-1-3.xml"
+    assert FAMILIES["clutter"].generate(1, 3) == golden.read_text()

@@ -5,8 +5,8 @@
     robutt-sweep run KB_DIR --family NAME --count N --seed S [--workers W | --scheduler ADDR] --out DIR
     robutt-sweep compare DIR_A DIR_B [--out DIR]
 
-Exit status: 0 done, 1 a sweep interrupted or a comparison that failed to read,
-2 bad input (one line `robutt-sweep: error: ...`).
+Exit status: 0 done, 1 a sweep whose rows do not match its fields, 2 bad input
+(one line `robutt-sweep: error: ...`), 130 interrupted (the rows done are kept).
 """
 from __future__ import annotations
 

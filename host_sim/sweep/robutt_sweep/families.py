@@ -52,7 +52,7 @@ class Family:
         for _ in range(REDRAWS):
             f = self.draw(rng, p, index)
             if not self.free_path or has_free_path((0.0, 0.0), (f.target.x, f.target.y),
-                                                   [o for o in f.obstacles], f.robot_radius):
+                                                   f.obstacles, f.robot_radius):
                 f.name = f"{self.name}-{seed}-{index}"
                 f.description = f"robutt-sweep family {self.name}, seed {seed}, index {index}: {f.description}"
                 return render(f)
@@ -153,18 +153,16 @@ _PAPER_CASES = (("T", "0.01"), ("T50", "0.01"), ("T", "0.10"), ("T50", "0.10"))
 
 def _draw_paper(rng: random.Random, p: dict, index: int) -> Field:
     case, ts = _PAPER_CASES[index % len(_PAPER_CASES)]
-    way = Way(0.0, 999.0)
     obs: list[Disc] = []
     if case == "T50":
         # the box and clearances of host_sim/tools/make_scenarios.py's T50
-        # (start 600 mm, target 450 mm, plus the radius), a fresh layout per field
-        way_box = Way(0.0, 1.0)
-        cand = place(rng, int(p["obstacles"]), way_box, (-2500.0, 3500.0), (-3000.0, 3000.0),
-                     (5.0, p["radius_max"]), p["spacing"], [(0.0, 0.0, 600.0), (0.0, 999.0, 450.0)])
-        obs = cand
-    f = Field(name="", description=f"paper Table V case {case}, time slice {ts} s", target=Disc(0.0, 999.0, 5.0),
-              obstacles=obs, robot_radius=250.0, time_slice=ts, timeout_loops=p["timeout_loops"])
-    return f
+        # (start 600 mm, target 450 mm, plus the radius), a fresh layout per
+        # field; heading 0, so "along" is y and "off" is x
+        obs = place(rng, p["obstacles"], Way(0.0, 999.0), (-2500.0, 3500.0), (-3000.0, 3000.0),
+                    (5.0, p["radius_max"]), p["spacing"], [(0.0, 0.0, 600.0), (0.0, 999.0, 450.0)])
+    return Field(name="", description=f"paper Table V case {case}, time slice {ts} s",
+                 target=Disc(0.0, 999.0, 5.0), obstacles=obs, robot_radius=250.0, time_slice=ts,
+                 timeout_loops=p["timeout_loops"])
 
 
 # ---- corridor ------------------------------------------------------------------------
@@ -235,7 +233,7 @@ FAMILIES: dict[str, Family] = {
          "spacing": Param(600, "T50 centre-to-centre spacing [mm]", 0, 5000),
          "radius_max": Param(30, "largest T50 obstacle radius [mm] (smallest 5)", 5, 1000),
          "timeout_loops": Param(600, "loops before a time-out", 10, 1000000, whole=True)},
-        (), _draw_paper, free_path=True),
+        (), _draw_paper),
     "sparse": Family(
         "sparse", "Today's random fields (the shipped clutter-NN scenarios' rules): 12-25 small obstacles "
                   "(radius 5-40 mm) 900 mm apart in a 3 m band along the way to a target 2-3.5 m away, "
