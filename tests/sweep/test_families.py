@@ -126,3 +126,4 @@ def test_golden_field():
     the families must not drift, other engineers' figures depend on them."""
     golden = Path(__file__).resolve().parent / "golden" / "clutter-1-3.xml"
     assert FAMILIES["clutter"].generate(1, 3) == golden.read_text()
+

@@ -34,16 +34,21 @@ def sim_blob(path: Path) -> tuple[bytes, str]:
 
 
 def build_sim(kb_dir: Path) -> Path:
-    """`make host KB=kb_dir` in the repository; the path of the binary
-    (mk/50-host.mk: build/host for the default KB, build/host-<name> else)."""
+    """`make host KB=...` in the repository; the path of the binary. The KB
+    is passed relative to the repository when it lies inside it, because
+    mk/50-host.mk builds `knowledge/marmot` (that exact spelling) into
+    build/host and any other KB into build/host-<name>."""
     kb = Path(kb_dir).resolve()
-    r = subprocess.run(["make", "-s", "--no-print-directory", "-C", str(REPO), "host", f"KB={kb}"],
+    try:
+        arg = kb.relative_to(REPO).as_posix()
+    except ValueError:
+        arg = str(kb)
+    r = subprocess.run(["make", "-s", "--no-print-directory", "-C", str(REPO), "host", f"KB={arg}"],
                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
         last = (r.stderr.strip().splitlines() or ["make host failed"])[-1]
         raise RuntimeError(f"{kb_dir}: error: cannot build robutt-sim: {last}")
-    default = (REPO / "knowledge" / "marmot").resolve()
-    sub = "host" if kb == default else f"host-{kb.name}"
+    sub = "host" if arg == "knowledge/marmot" else f"host-{kb.name}"
     return REPO / "build" / sub / "robutt-sim"   # make succeeded: it is there
 
 
