@@ -167,9 +167,7 @@ CASES = {
         "names must differ in more than case"],
     "case_collision_output": [
         "kb.xml:22: error: output 'JOG' and 'jog' are one name in C (RB_KB_OUT_JOG): "
-        "names must differ in more than case",
-        "kb.xml:22: warning: variable 'JOG': no set is above 0 in [-30, 0]",
-        "kb.xml:22: warning: variable 'JOG': no set is above 0 in [0, 30]"],
+        "names must differ in more than case"],  # a singleton output warns of no gap (issue 22)
     "case_collision_behaviour": [
         "rules.xml:29: error: behaviour 'Seek' and 'seek' are one name in C (RB_KB_BEH_SEEK): "
         "names must differ in more than case"],
