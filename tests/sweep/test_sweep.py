@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import os
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -46,10 +48,12 @@ def test_reference_is_complete_and_ordered(reference):
     failed = [r for r in got if r["outcome"] != "reached"]
     assert sorted(p.name for p in (reference / "fields").iterdir()) == \
         sorted(f"{r['family']}-5-{r['index']}.xml" for r in failed)
-    # header exactly as issue 16 gives it; limited_steps 0 until the envelope writes it
+    # header exactly as issue 16 gives it; limited_steps from the result JSON
+    # (MARMOT's robot.xml has the safety envelope on, and these fields make it cap)
     assert (reference / "results.csv").read_text().splitlines()[0] == \
         "family,seed,index,outcome,loops,sim_time_s,path_length_mm,straight_mm,min_clearance_mm,hit,limited_steps"
-    assert all(r["limited_steps"] == "0" for r in got)
+    assert all(int(r["limited_steps"]) >= 0 for r in got)
+    assert any(int(r["limited_steps"]) > 0 for r in got)
     for name in ("report.md", "report.html", "clearance.png", "sweep.json"):
         assert (reference / name).is_file()
     report = (reference / "report.md").read_text()
@@ -65,6 +69,21 @@ def test_reference_is_complete_and_ordered(reference):
     assert row.split("|")[5].strip() == str(static)
 
 
+def test_report_links_a_workbench_page_per_worst_field(reference):
+    """Issue 17: the sweep report links the page of each worst field, and
+    the page is that field's run (its scenario name in the embedded JSON)."""
+    html = (reference / "report.html").read_text()
+    links = re.findall(r'<a href="(worst/[^"]+\.html)">', html)
+    pngs = re.findall(r'<img src="(worst/[^"]+\.png)"', html)
+    assert links and len(links) == len(pngs)
+    for link in links:
+        page = (reference / link).read_text()
+        data = page[page.index('id="robutt-run">') + len('id="robutt-run">'):]
+        data = json.loads(data[:data.index("</script>")])
+        assert data["scenario"]["name"] == Path(link).stem
+        assert f"]({link})" in (reference / "report.md").read_text()
+
+
 def test_reproduced_field(reference, sim, tmp_path):
     r = next(r for r in rows(reference) if r["outcome"] == "collision")
     res = tmp_path / "r.json"
@@ -72,6 +91,7 @@ def test_reproduced_field(reference, sim, tmp_path):
                         "--result", res])
     assert p.returncode == 3
     assert f'"loops": {r["loops"]},' in res.read_text()
+    assert json.loads(res.read_text())["limited_steps"] == int(r["limited_steps"])
 
 
 @pytest.mark.parametrize("how", [["--workers", 2], ["--pool", "--workers", 2]])

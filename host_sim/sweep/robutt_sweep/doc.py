@@ -1,7 +1,8 @@
 """doc.py - one document, two renderings: report.md and report.html.
 
 A document is a list of blocks: ("h", level, text), ("p", text),
-("table", header, rows), ("img", relative path, caption).
+("table", header, rows), ("img", relative path, caption), ("link", relative
+path, text).
 """
 from __future__ import annotations
 
@@ -22,6 +23,8 @@ def markdown(blocks: list[tuple]) -> str:
             out += ["| " + " | ".join(str(c).replace("|", "/") for c in r) + " |" for r in rows]
         elif b[0] == "img":
             out.append(f"![{b[2]}]({b[1]})")
+        elif b[0] == "link":
+            out.append(f"[{b[2]}]({b[1]})")
         out.append("")
     return "\n".join(out)
 
@@ -44,5 +47,7 @@ def to_html(title: str, blocks: list[tuple]) -> str:
             out.append("</table>")
         elif b[0] == "img":
             out.append(f'<figure><img src="{e(b[1])}" alt="{e(b[2])}"><figcaption>{e(b[2])}</figcaption></figure>')
+        elif b[0] == "link":
+            out.append(f'<p><a href="{e(b[1])}">{e(b[2])}</a></p>')
     out.append("</body></html>\n")
     return "\n".join(out)

@@ -107,7 +107,9 @@ def worst_fields(rows: list[dict]) -> list[dict]:
                                       r["family"], int(r["index"])))[:WORST]
 
 
-def draw_worst(out_dir: Path, sim: Path | None, rows: list[dict]) -> list[tuple[dict, str]]:
+def draw_worst(out_dir: Path, sim: Path | None, rows: list[dict]) -> list[tuple[dict, str, str | None]]:
+    """Each worst field run again: its trajectory plot, and its workbench page
+    (docs/workbench.md) to step through why the robot did what it did."""
     if sim is None or not Path(sim).exists():
         return []
     for old in sorted((out_dir / "worst").glob("*.*")):   # a previous report's
@@ -120,13 +122,16 @@ def draw_worst(out_dir: Path, sim: Path | None, rows: list[dict]) -> list[tuple[
             continue
         with tempfile.TemporaryDirectory() as tmp:
             trace, res = Path(tmp) / "trace.csv", Path(tmp) / "result.json"
-            subprocess.run([str(sim), "run", str(scen), "--trace", str(trace), "--result", str(res), "--quiet"],
+            page = out_dir / "worst" / f"{name}.html"
+            page.parent.mkdir(parents=True, exist_ok=True)
+            subprocess.run([str(sim), "run", str(scen), "--trace", str(trace), "--result", str(res), "--quiet",
+                            "--html", str(page)],
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
             if not trace.exists():
                 continue
             result = json.loads(res.read_text()) if res.exists() else None
             tool.plot(tool.load_scenario(scen), tool.load_trace(trace), result, out_dir / "worst" / name)
-        drawn.append((r, f"worst/{name}.png"))
+        drawn.append((r, f"worst/{name}.png", f"worst/{name}.html" if page.exists() else None))
     return drawn
 
 
@@ -161,8 +166,10 @@ def write_report(out_dir: Path, sim: Path | None = None) -> Path:
           ("table", ["field", "outcome", "hit", "min clearance", "loops"],
            [[f"{r['family']}-{r['seed']}-{r['index']}", r["outcome"], r["hit"], r["min_clearance_mm"], r["loops"]]
             for r in worst])]
-    for r, img in draw_worst(out_dir, sim, worst):
+    for r, img, page in draw_worst(out_dir, sim, worst):
         b.append(("img", img, f"{r['family']} {r['index']}: {r['outcome']}"))
+        if page is not None:
+            b.append(("link", page, f"step through {r['family']} {r['index']} in the workbench"))
     errors = [r for rows in by_planner.values() for r in rows if r["outcome"] == "error"]
     if errors:
         b += [("h", 2, "Errors"), ("table", ["field", "message"],
