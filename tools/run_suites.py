@@ -134,8 +134,10 @@ def run_suite(make: str, suite: str, log_dir: Path, fds: tuple[int, ...]) -> Res
         r.failed = 1
     # Warnings are shown for every suite, errors for the failing ones, whole.
     r.shown = [l for l in lines if (": warning: " in l) or (not r.ok and SHOWN.search(l))]
-    if not r.ok:
-        r.shown += ["...", *lines[-15:]]
+    if not r.ok:  # and how the log ends, where it does not repeat the lines above
+        tail = [l for l in lines[-15:] if l not in r.shown]
+        if tail:
+            r.shown += ["...", *tail]
     return r
 
 
