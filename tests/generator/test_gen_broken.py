@@ -47,7 +47,7 @@ CASES = {
     "shared_set_name": [
         "robot_input.xml:10: error: set name 'close' is used by input variables 'distance' and 'heading'; "
         "predicates name sets only, so input set names must be unique (first at line 4)"],
-    # -- the robot's safety envelope (copies of knowledge/marmot) ------------
+    # -- the robot's safety envelope (bases/small with MARMOT's robot.xml) ---
     "envelope_unknown_class": [
         "robot.xml:100: error: envelope: obstacle class 'wall' is not a class of the knowledge base "
         "(its classes: target, obstacle)",

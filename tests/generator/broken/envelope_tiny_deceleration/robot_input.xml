@@ -1,102 +1,15 @@
 <?xml version="1.0"?>
 <robot_input>
-  <!-- distance is clearance: centre distance minus the object's radius.
-       touch, t_close, t_near, t_far grade the target; close and near grade
-       obstacles, whose surface is within 150 mm of MARMOT's 250 mm disc
-       when fully close. -->
   <distance>
-    <touch>
-      <type>trapeze</type>
-      <a>0</a>
-      <b>0</b>
-      <c>20</c>
-      <d>60</d>
-    </touch>
-    <t_close>
-      <type>trapeze</type>
-      <a>0</a>
-      <b>0</b>
-      <c>100</c>
-      <d>300</d>
-    </t_close>
-    <t_near>
-      <type>trapeze</type>
-      <a>100</a>
-      <b>300</b>
-      <c>500</c>
-      <d>800</d>
-    </t_near>
-    <t_far>
-      <type>trapeze</type>
-      <a>500</a>
-      <b>800</b>
-      <c>4000</c>
-      <d>4000</d>
-    </t_far>
-    <close>
-      <type>trapeze</type>
-      <a>0</a>
-      <b>0</b>
-      <c>350</c>
-      <d>600</d>
-    </close>
-    <near>
-      <type>trapeze</type>
-      <a>350</a>
-      <b>600</b>
-      <c>800</c>
-      <d>1000</d>
-    </near>
+    <close><type>trapeze</type><a>0</a><b>0</b><c>100</c><d>300</d></close>
+    <far><type>trapeze</type><a>100</a><b>300</b><c>1000</c><d>1000</d></far>
   </distance>
   <heading>
-    <N>
-      <type>untrapeze</type>
-      <a>0</a>
-      <b>45</b>
-      <c>315</c>
-      <d>360</d>
-    </N>
-    <NE>
-      <type>triangle</type>
-      <a>0</a>
-      <b>45</b>
-      <c>90</c>
-    </NE>
-    <E>
-      <type>triangle</type>
-      <a>45</a>
-      <b>90</b>
-      <c>135</c>
-    </E>
-    <SE>
-      <type>triangle</type>
-      <a>90</a>
-      <b>135</b>
-      <c>180</c>
-    </SE>
-    <S>
-      <type>triangle</type>
-      <a>135</a>
-      <b>180</b>
-      <c>225</c>
-    </S>
-    <SW>
-      <type>triangle</type>
-      <a>180</a>
-      <b>225</b>
-      <c>270</c>
-    </SW>
-    <W>
-      <type>triangle</type>
-      <a>225</a>
-      <b>270</b>
-      <c>315</c>
-    </W>
-    <NW>
-      <type>triangle</type>
-      <a>270</a>
-      <b>315</b>
-      <c>360</c>
-    </NW>
+    <N><type>untrapeze</type><a>0</a><b>45</b><c>315</c><d>360</d></N>
+    <NE><type>triangle</type><a>0</a><b>45</b><c>90</c></NE>
+    <E><type>triangle</type><a>45</a><b>90</b><c>135</c></E>
+    <S><type>trapeze</type><a>90</a><b>135</b><c>225</c><d>270</d></S>
+    <W><type>triangle</type><a>225</a><b>270</b><c>315</c></W>
+    <NW><type>triangle</type><a>270</a><b>315</b><c>360</c></NW>
   </heading>
 </robot_input>
