@@ -92,10 +92,20 @@ static int32_t way_in_period(const rb_robot_t *robot, int32_t speed)
  * product rounded up, + the trig error rounded up (2 LSB per component of
  * u: 2 (|f| + |r|) / 32768). 0 for (0, 0), so a robot at rest is never
  * "limited". */
-static int32_t approach(int32_t f, int32_t r, const rb_envelope_near_t *n)
+static int32_t trig_error(int32_t f, int32_t r)
+{
+    return (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
+}
+
+static int32_t approach_e(int32_t f, int32_t r, int32_t err, const rb_envelope_near_t *n)
 {
     int64_t p = (int64_t)f * n->ux + (int64_t)r * n->uy;
-    return (int32_t)((p + 32767) >> 15) + (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
+    return (int32_t)((p + 32767) >> 15) + err;
+}
+
+static int32_t approach(int32_t f, int32_t r, const rb_envelope_near_t *n)
+{
+    return approach_e(f, r, trig_error(f, r), n);
 }
 
 /* cut * u / 32768, rounded away from zero. */
@@ -215,15 +225,19 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint32_t k = (uint32_t)c->brake;
     uint32_t a = (uint32_t)c->brake2;
     int32_t reach = way_in_period(robot, (int32_t)vr) + (int32_t)((vr * vr + 2u * k * vr + a - 1u) / a);
-    uint32_t classes = c->classes;
-    /* x = distance - radius - reserve < reach, one compare */
-    int32_t reach_c = reach + c->reserve;
+    /* x = distance - radius - reserve < reach: one compare against the
+     * class's bound (INT32_MIN for a class that is no obstacle, which no
+     * distance - radius >= -100 m reaches) */
+    int32_t bound[RB_KB_N_CLASSES];
+    for (uint32_t cl = 0u; cl < RB_KB_N_CLASSES; cl++) {
+        bound[cl] = ((c->classes >> cl) & 1u) != 0u ? reach + c->reserve : INT32_MIN;
+    }
     /* 1. which objects are near: a loop without calls, in registers */
     uint32_t count = snap->count;
     uint32_t n = 0u;
     const rb_object_t *o = snap->obj;
     for (uint32_t i = 0u; i < count; i++, o++) {
-        if (((classes >> (o->cls & 31u)) & 1u) != 0u && o->distance - o->radius < reach_c) {
+        if (o->cls < RB_KB_N_CLASSES && o->distance - o->radius < bound[o->cls]) {
             e->near[n].obj = (uint16_t)i;
             n++;
         }
@@ -288,13 +302,15 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
     uint32_t cuts = 0u; /* 1 + the index of the last cut */
     /* 1. remove each excess along its line of sight: the tangential part
      * stays, and the speed never grows (the cut is at most the approach) */
+    int32_t err = trig_error(f, r); /* of the twist as it is now */
     for (uint16_t j = 0u; j < e->n_near; j++) {
         rb_envelope_near_t *n = &e->near[j];
-        int32_t w = approach(f, r, n);
+        int32_t w = approach_e(f, r, err, n);
         if (w > 0 && exceeds(robot, n, w)) {
             int32_t cut = w - n->cap;
             f -= away(cut, n->ux);
             r -= away(cut, n->uy);
+            err = trig_error(f, r);
             note(e, n, cut);
             cuts = (uint32_t)j + 1u;
         }
@@ -305,12 +321,13 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
      * the last cut saw the final twist already. */
     for (uint32_t j = 0u; j < cuts; j++) {
         rb_envelope_near_t *n = &e->near[j];
-        int32_t w = approach(f, r, n);
+        int32_t w = approach_e(f, r, err, n);
         if (w > 0 && exceeds(robot, n, w)) {
             /* cap < w < 2^16 + 2^16: cap << 15 fits 32 bits */
             uint32_t q = ((uint32_t)n->cap << 15) / (uint32_t)w;
             f = shrink(f, q);
             r = shrink(r, q);
+            err = trig_error(f, r);
             note(e, n, w - n->cap);
         }
     }

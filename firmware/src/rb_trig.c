@@ -26,6 +26,9 @@ static const int32_t k_sin_deg[91] = {
 
 int32_t rb_trig_wrap(int32_t deg_q4)
 {
+    if ((uint32_t)deg_q4 < (uint32_t)RB_TRIG_TURN) {
+        return deg_q4; /* already in [0, 360): the usual case, no division */
+    }
     int32_t a = deg_q4 % RB_TRIG_TURN; /* C11: sign of the dividend */
     if (a < 0) {
         a += RB_TRIG_TURN;
