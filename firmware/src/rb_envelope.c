@@ -97,10 +97,17 @@ static int32_t trig_error(int32_t f, int32_t r)
     return (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
 }
 
+/* ceil(p / 32768) for |p| < 2^33 (|f|, |r| < 2^17 times a Q15 unit
+ * vector), shifting only a non-negative value (portable C, no branch):
+ * the bias 2^33 is a multiple of 32768, taken off again after the shift */
+static int32_t ceil_q15(int64_t p)
+{
+    return (int32_t)(((p + 32767 + ((int64_t)1 << 33)) >> 15) - ((int64_t)1 << 18));
+}
+
 static int32_t approach_e(int32_t f, int32_t r, int32_t err, const rb_envelope_near_t *n)
 {
-    int64_t p = (int64_t)f * n->ux + (int64_t)r * n->uy;
-    return (int32_t)((p + 32767) >> 15) + err;
+    return ceil_q15((int64_t)f * n->ux + (int64_t)r * n->uy) + err;
 }
 
 static int32_t approach(int32_t f, int32_t r, const rb_envelope_near_t *n)
@@ -153,6 +160,7 @@ rb_status_t rb_envelope_init(rb_envelope_t *e, const rb_robot_t *robot)
     e->n_near = 0u;
     e->vlim = 0;
     e->worst_obj = 0u;
+    e->moving_over = 0u;
     e->reserved = 0u;
     e->worst_cut = 0;
     e->limited_steps = 0u;
@@ -169,11 +177,11 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
     return RB_OK;
 }
 
-/* An obstacle that may bind: its line of sight and its usable gap, less
- * the way the robot goes towards it in the period before the command acts. */
 static int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
 
-/* ... and 1 if the motion of now exceeds its cap. */
+/* An obstacle that may bind: its line of sight and its usable gap, less
+ * the way the robot goes towards it in the period before the command acts;
+ * 1 if the motion of now exceeds its cap. */
 static int add_near(const rb_envelope_t *e, rb_envelope_near_t *nr, const rb_object_t *o,
                     const rb_twist_t *moving)
 {
