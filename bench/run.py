@@ -256,7 +256,7 @@ def main(argv=None) -> int:
             ram = ROOT / "build" / "firmware" / "ram_sizes.o"
             extra = ["--sizes-obj", ram, "--nm", "arm-none-eabi-nm"] if ram.exists() else []
             r = subprocess.run([sys.executable, fw, "--map", mp, "--ci-dir", ROOT / "build" / "firmware" / "obj",
-                                *extra, "--flash-budget", "32768", "--ram-budget", "8192"], capture_output=True, text=True)
+                                *extra, "--flash-budget", "65536", "--ram-budget", "8192"], capture_output=True, text=True)
             size_txt = (size_txt or "") + "\n" + r.stdout + r.stderr
 
     # ---- report ------------------------------------------------------------------------

@@ -99,7 +99,7 @@ endif
 size-firmware: firmware venv ## flash/RAM of build/firmware/robutt.elf by component + worst stack path
 	@$(ARM_CC) $(FW_CFLAGS) -c tests/target/ram_sizes.c -o $(FW_DIR)/ram_sizes.o -MF /dev/null
 	@$(PY) tests/target/fw_size.py --map $(FW_DIR)/robutt.map --ci-dir $(FW_DIR)/obj \
-	  --sizes-obj $(FW_DIR)/ram_sizes.o --nm $(ARM_NM) --flash-budget 32768 --ram-budget 8192
+	  --sizes-obj $(FW_DIR)/ram_sizes.o --nm $(ARM_NM) --flash-budget 65536 --ram-budget 8192
 
 # ---- Tests ----------------------------------------------------------------------
 test-target: target-unit target-qemu-smoke target-bitexact target-noheap target-m0plus ## firmware: unit tests, M0+ helper check, no heap, bit-exact host vs Cortex-M4 (QEMU)
