@@ -43,9 +43,11 @@ test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asa
 test-agreement: venv
 	$(PY) -m pytest -q -s -p no:cacheprovider tests/engine
 
-# make check's sample: the same agreement test on CHECK_AGREE_ENVS random
-# environments per base instead of 100,000 (the guard and copy tests whole).
+# make check's sample: the agreement test on CHECK_AGREE_ENVS random
+# environments per base instead of 100,000, and the guard tests; the speed
+# copies' exhaustive tests stay in make test.
 CHECK_AGREE_ENVS ?= 5000
 .PHONY: check-agreement
 check-agreement: venv ## engine vs the float reference on a smaller sample (make check)
-	RB_AGREE_ENVS=$(CHECK_AGREE_ENVS) $(PY) -m pytest -q -s -p no:cacheprovider tests/engine
+	RB_AGREE_ENVS=$(CHECK_AGREE_ENVS) $(PY) -m pytest -q -s -p no:cacheprovider \
+	  tests/engine/test_agreement.py tests/engine/test_guards.py
