@@ -30,13 +30,13 @@ $(EV_GEN)/.stamp: $(wildcard knowledge/marmot/*.xml) $(GEN_INPUTS) $(VENV)/.inst
 $(EV_GEN)/robutt_robot.c $(EV_GEN)/robutt_kb.h: $(EV_GEN)/.stamp ;
 
 $(EV_BUILD)/test_envelope: $(EV_SRC) $(EV_HDRS) $(EV_GEN)/robutt_kb.h
-	$(CC) $(EV_CFLAGS) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(CC) $(EV_CFLAGS) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
 $(EV_BUILD)/test_envelope_san: $(EV_SRC) $(EV_HDRS) $(EV_GEN)/robutt_kb.h
-	$(CC) $(EV_CFLAGS) $(EV_SAN) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
+	$(call quiet,CCLD,$@)$(CC) $(EV_CFLAGS) $(EV_SAN) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
 
 test-envelope-unit: $(EV_BUILD)/test_envelope $(EV_BUILD)/test_envelope_san
 	$(EV_BUILD)/test_envelope
 	$(EV_BUILD)/test_envelope_san
 
-test-envelope: test-envelope-unit $(HOST_SIM) ## safety envelope: hand-computed caps (CMocka, + ASan/UBSan), no contact in EV_FIELDS random dense fields
+test-envelope: test-envelope-unit host ## safety envelope: hand-computed caps (CMocka, + ASan/UBSan), no contact in EV_FIELDS random dense fields
 	ROBUTT_SIM=$(HOST_SIM) EV_FIELDS=$(EV_FIELDS) $(PY) -m pytest -q -s -p no:cacheprovider tests/envelope

@@ -21,7 +21,7 @@ SW_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Wconversion -Wshadow -Wer
 
 $(SW_DIR)/test_vfh: tests/sweep/test_vfh.c host_sim/hs_vfh.c host_sim/hs_vfh.h $(BUILD)/gen/robutt_kb.h
 	@mkdir -p $(@D)
-	$(CC) $(SW_CFLAGS) -o $@ tests/sweep/test_vfh.c host_sim/hs_vfh.c -lcmocka -lm
+	$(call quiet,CCLD,$@)$(CC) $(SW_CFLAGS) -o $@ tests/sweep/test_vfh.c host_sim/hs_vfh.c -lcmocka -lm
 
 .PHONY: test-sweep sweep
 test-sweep: venv ## robutt-sweep: VFH unit, families, determinism over 1/2 workers and a real Dask cluster, faults
