@@ -34,7 +34,8 @@ int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, con
     int valid = est == RB_OK || est == RB_DEFAULTED;
     if (!valid)
         hs_kb_safe_output(&out);
-    /* the wheels as replay writes them (no ramp, no bus) */
+    /* the wheel setpoints of this answer (no ramp, no bus): what replay's
+     * bus reaches once the snapshot is held (docs/workbench.md) */
     int32_t wheel[RB_ROBOT_N_WHEELS];
     int32_t speed = out.value[RB_KB_ROLE_SPEED];
     if (rb_kin_inverse(&rb_robot, speed < 0 ? 0 : speed, out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION],

@@ -113,7 +113,17 @@ def test_drag_obstacle_matches_replay(browser, server, sim, tmp_path, shots):
     for name, v in xml["outputs"].items():
         lab = browser.find_element(By.CSS_SELECTOR, f'[data-output="{name}"] .olabel')
         assert float(lab.get_attribute("data-value")) == v, name
-    assert live["wheels"] == xml["wheels"]
+    # live mode shows the wheel targets of that answer; replay shows what the
+    # bus carried, which starts at rest and climbs the ramp: the same snapshot
+    # held for 1.6 s (20 steps of 80 ms, under the 100 ms environment
+    # timeout) brings the bus to those targets
+    held = tmp_path / "held"
+    held.mkdir()
+    for i in range(20):
+        (held / f"env-{i:02d}.xml").write_text(env_xml(page["kb"]["classes"], live["objects"]))
+    r = run([sim, "replay", held, "--period-ms", "80", "--out", tmp_path / "held-out", "--quiet"])
+    assert r.returncode == 0, r.stderr
+    assert live["wheels"] == read_output_xml(tmp_path / "held-out" / "step-000019.xml")["wheels"]
     assert console_errors(browser) == []
     browser.save_screenshot(str(shots / "live-dragged.png"))
 

@@ -215,7 +215,9 @@ def test_safe_stop_step_is_shown(browser, sim, tmp_path, shots):
     sets; the page says so and draws the rest without a script error."""
     good = ROOT / "tests" / "host_sim" / "replay" / "table1.xml"
     bad = sorted((ROOT / "tests" / "host_sim" / "corpus" / "env").glob("*.xml"))[0]
-    r = run([sim, "replay", good, bad, good, "--html", tmp_path / "stop.html", "--quiet"])
+    # 40 ms apart: the good snapshots stay within the 100 ms environment
+    # timeout across the bad one, so the bus does not latch ENV_STALE
+    r = run([sim, "replay", good, bad, good, "--period-ms", "40", "--html", tmp_path / "stop.html", "--quiet"])
     assert r.returncode == 2, r.stderr
     data = page_json(tmp_path / "stop.html")
     assert [s["status"] for s in data["steps"]] == ["ok", "stop", "ok"]
