@@ -27,11 +27,13 @@ import variants  # noqa: E402
 PY = sys.executable
 DIAG = re.compile(r"^(?P<file>[^\s:][^:]*?)(?::(?P<line>\d+))?: error: (?P<msg>.*)$")
 TABLE1 = ROOT / "tests" / "host_sim" / "replay" / "table1.xml"
+RUN = "run"
+RUN_REPORTERS = {"canopen"}  # a "file" that is a run's reporter, not an input
 
 
 @dataclass(frozen=True)
 class Produced:
-    area: str       # knowledge, environment, scenario, canlog, cli
+    area: str       # knowledge, environment, scenario, canlog, cli, workbench, run
     source: str     # the case that produced it
     file: str
     line: int
@@ -60,7 +62,11 @@ def parse(area, source, r) -> list[Produced]:
     for line in r.stderr.splitlines():
         m = DIAG.match(line)
         if m:
-            out.append(Produced(area, source, m["file"], int(m["line"] or 0), m["msg"], r.returncode))
+            # the CANopen master's report (`canopen: error: the master stopped
+            # the robot ...`) is about the run, not the input file: a bad
+            # recording also ends in a stale stop, which the master reports
+            where = RUN if m["file"] in RUN_REPORTERS else area
+            out.append(Produced(where, source, m["file"], int(m["line"] or 0), m["msg"], r.returncode))
     return out
 
 

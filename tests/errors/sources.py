@@ -24,6 +24,12 @@ What counts as a message, by tool:
   `c ? "a" : "b"`) assigned to a variable or `*pointer` named why, msg or
   detail, and the format of `snprintf(NAME, ...)` into such a
   variable (hs_canlog.c's reasons, hs_env.c's number reasons).
+- robutt-sweep and the page's build tool (host_sim/sweep/robutt_sweep/*.py,
+  host_sim/tools/embed_workbench.py, read with `ast`): the text of every
+  `raise SomeError(TEXT)`, the text after `: error: ` when it has one
+  (`f"{path}: error: ..."`), else the whole text (the CLI prints it after
+  `robutt-sweep: error: `). argparse prints an `ArgumentTypeError`'s text
+  as `argument OPTION: TEXT`, so that is its message.
 - build stops: the text of every `#error "..."` in host_sim/, firmware/
   and the generator's templates (a message the C compiler prints).
 
@@ -97,6 +103,27 @@ def python_messages(paths) -> list[Found]:
             else:
                 continue
             out += [Found("generator", kind, rel, node.lineno, t) for t in texts]
+    return out
+
+
+def raised_messages(paths) -> list[Found]:
+    """robutt-sweep's and embed_workbench.py's messages: what they raise is what they print."""
+    out = []
+    for path in paths:
+        rel = str(path.relative_to(ROOT))
+        for node in ast.walk(ast.parse(path.read_text(), rel)):
+            if not (isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call) and node.exc.args):
+                continue
+            f = node.exc.func
+            name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+            if not name.endswith("Error"):
+                continue
+            for t in _py_texts(node.exc.args[0]):
+                if name == "ArgumentTypeError":
+                    t = f"argument {HOLE}: {t}"
+                elif ": error: " in t:
+                    t = t.split(": error: ", 1)[1]
+                out.append(Found("host_sim", "message", rel, node.lineno, t))
     return out
 
 
@@ -315,7 +342,9 @@ def collect() -> list[Found]:
     py = sorted((ROOT / "generator" / "robutt_gen").glob("*.py"))
     templates = sorted((ROOT / "generator" / "robutt_gen" / "templates").glob("*.j2"))
     headers = sorted((ROOT / "host_sim").glob("*.h"))
-    return (python_messages(py) + c_messages(c_files(), _tool)
+    raising = sorted((ROOT / "host_sim" / "sweep" / "robutt_sweep").glob("*.py")) + \
+        [ROOT / "host_sim" / "tools" / "embed_workbench.py"]
+    return (python_messages(py) + raised_messages(raising) + c_messages(c_files(), _tool)
             + build_stops(c_files() + headers + templates, _tool))
 
 

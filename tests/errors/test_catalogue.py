@@ -68,13 +68,10 @@ def test_every_produced_message_is_catalogued(produced):
 # Rows no bad input can reach: test_sources.py still checks that the code
 # prints each of them. Every entry says why there is no case.
 NO_CASE = {
-    "read error": "an I/O error in the middle of a read",
     "file is too large": "an environment file past 2 GiB (INT32_MAX)",
     "the knowledge base has no object class 'target' for the goal":
         "robutt-sim's tables are MARMOT's, which has the class",
     "cannot read the robot description: {detail}": "robot.xsd lets no such file through (a generator bug)",
-    "the geometry does not fit the fixed-point tables: {detail}":
-        "robot.xsd's bounds keep every coefficient inside Q16 / Q24",
     "no such CAN interface: {reason}": "needs a kernel with AF_CAN (this machine has none)",
     "cannot bind: {reason}": "needs a kernel with AF_CAN",
     "start-up did not complete within {t} ms": "the simulated drives always boot or fault first",
@@ -82,6 +79,8 @@ NO_CASE = {
     "step {n}: snapshot cannot be encoded (status {s})": "emit-env on a bus (AF_CAN)",
     "step {n}: send failed (status {s})": "emit-env on a bus (AF_CAN)",
     "loop {n}: snapshot does not fit the text buffer": "the scenario bounds keep a snapshot inside it",
+    "field {key} came back twice": "a sweep's cluster that returns a field twice (a scheduler bug)",
+    "rows do not match the fields: {n} missing, {m} unexpected": "a sweep's cluster that loses or adds rows (a scheduler bug)",
 }
 
 

@@ -27,6 +27,7 @@ from sources import HOLE, Found, catalogue_text, meets, trivial, within  # noqa:
 EXTERNAL = {
     "argument cmd: invalid choice: '{cmd}' (choose from {list})",
     "the following arguments are required: {args}",
+    "argument {option}: {reason}",  # argparse's other option errors (two options that exclude each other)
 }
 
 
@@ -94,6 +95,10 @@ def test_the_scanner_sees_every_kind_of_source(found):
         ("host_sim", "message", "replay needs an input"),                                # cond ? "a" : "b"
         ("host_sim", "fragment", "29-bit identifier out of range"),                      # *why = "..."
         ("host_sim", "fragment", "{} is out of range [{}, {}] {}"),                      # snprintf(msg, ...)
+        ("host_sim", "message", "--pool and --scheduler exclude each other"),         # raise FamilyError, robutt-sweep
+        ("host_sim", "message", "no such simulator"),                                    # raise ...(f"{p}: error: ...")
+        ("host_sim", "message", "argument {}: {} must be > 0"),                          # argparse.ArgumentTypeError
+        ("host_sim", "message", "needs exactly one @@RUN@@"),                            # embed_workbench.py
         ("firmware", "build-stop", "RB_KB_MAX_OBJECTS exceeds what one envlink snapshot can carry (254)"),
         ("generator", "build-stop",
          "robutt_robot.h was generated for another rb_robot_t layout: rebuild it with this robutt-gen"),

@@ -121,9 +121,11 @@ ROBOT = [(name, "marmot", [("robot.xml", old, new)]) for name, old, new in [
     ("sdo_no_mode", MODE, ""),
     ("sdo_mode_1", MODE, MODE.replace("<value>3</value>", "<value>1</value>")),
     ("sdo_too_many", STARTUP_END, "".join(SDO.format(0x2000 + i) for i in range(19)) + STARTUP_END),
-]] + [("limits_past_2_31", "marmot", [("robot.xml", "<gear_ratio>16</gear_ratio>", "<gear_ratio>100000</gear_ratio>"),
-                                      ("robot.xml", "<speed>2000</speed>", "<speed>60000</speed>"),
-                                      ("robot.xml", "<jog>360</jog>", "<jog>60000</jog>")])]
+    # a gear ratio whose inverse coefficient (drive units per mm/s) passes Q16
+    ("geometry_past_q16", "<gear_ratio>16</gear_ratio>", "<gear_ratio>1000000</gear_ratio>"),
+]] + [  # the jog alone takes the wheels past 2^31: the speed stays inside the envelope's 32-bit bound
+    ("limits_past_2_31", "marmot", [("robot.xml", "<gear_ratio>16</gear_ratio>", "<gear_ratio>100000</gear_ratio>"),
+                                    ("robot.xml", "<jog>360</jog>", "<jog>60000</jog>")])]
 
 CASES = KNOWLEDGE + ROBOT
 
