@@ -77,7 +77,7 @@ static int numbers(cur_t *c, double *v, int n)
     return lit(c, ']');
 }
 
-int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req, const char **why)
+int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req, const char **answer)
 {
     memset(req, 0, sizeof *req);
     req->pose.x = sc->robot_x;
@@ -86,7 +86,7 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
     cur_t c = { body };
     uint8_t seen[HS_MAX_OBJECTS];
     memset(seen, 0, sizeof seen);
-    *why = "the body is not the JSON object live mode takes";
+    *answer = "the body is not the JSON object live mode takes";
     if (lit(&c, '{') != 0)
         return -1;
     ws(&c);
@@ -102,7 +102,7 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
                 if (numbers(&c, v, 3) != 0)
                     return -1;
                 if (fabs(v[0]) > LIVE_COORD_MAX || fabs(v[1]) > LIVE_COORD_MAX) {
-                    *why = "pose: x and y must be within 1000000 mm";
+                    *answer = "pose: x and y must be within 1000000 mm";
                     return -1;
                 }
                 req->pose.x = v[0];
@@ -112,7 +112,7 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
                 if (number(&c, &req->t) != 0)
                     return -1;
                 if (req->t < 0.0 || req->t > LIVE_T_MAX) {
-                    *why = "t must be in [0, 100000] s";
+                    *answer = "t must be in [0, 100000] s";
                     return -1;
                 }
             } else if (strcmp(k, "objects") == 0) {
@@ -127,16 +127,16 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
                         if (numbers(&c, v, 3) != 0)
                             return -1;
                         if (v[0] < 0.0 || v[0] >= (double)sc->n_obj || v[0] != floor(v[0])) {
-                            *why = "objects: an index is not one of the scenario's objects";
+                            *answer = "objects: an index is not one of the scenario's objects";
                             return -1;
                         }
                         uint16_t i = (uint16_t)v[0];
                         if (seen[i]) {
-                            *why = "objects: an object is given twice";
+                            *answer = "objects: an object is given twice";
                             return -1;
                         }
                         if (fabs(v[1]) > LIVE_COORD_MAX || fabs(v[2]) > LIVE_COORD_MAX) {
-                            *why = "objects: x and y must be within 1000000 mm";
+                            *answer = "objects: x and y must be within 1000000 mm";
                             return -1;
                         }
                         seen[i] = 1;
@@ -151,7 +151,7 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
                         return -1;
                 }
             } else {
-                *why = "unknown key (pose, t and objects are taken)";
+                *answer = "unknown key (pose, t and objects are taken)";
                 return -1;
             }
             if (lit(&c, ',') != 0)
@@ -163,7 +163,7 @@ int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req,
     ws(&c);
     if (*c.p != '\0')
         return -1;
-    *why = NULL;
+    *answer = NULL;
     return 0;
 }
 

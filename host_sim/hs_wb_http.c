@@ -184,12 +184,12 @@ void hs_http_answer(int fd, int status, const char *type, const void *body, size
     close(fd);
 }
 
-void hs_http_error(int fd, int status, const char *msg)
+void hs_http_error(int fd, int status, const char *answer)
 {
     char buf[1024];
     size_t k = 0;
     k += (size_t)snprintf(buf, sizeof buf, "{\"error\":\"");
-    for (const char *s = msg; *s && k + 8 < sizeof buf; s++) {
+    for (const char *s = answer; *s && k + 8 < sizeof buf; s++) {
         unsigned char c = (unsigned char)*s;
         if (c == '"' || c == '\\')
             k += (size_t)snprintf(buf + k, sizeof buf - k, "\\%c", c);

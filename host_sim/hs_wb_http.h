@@ -37,7 +37,7 @@ int hs_http_header(const hs_http_req_t *req, const char *name, char *out, size_t
 /* Answer and close fd. */
 void hs_http_answer(int fd, int status, const char *type, const void *body, size_t len);
 
-/* {"error": msg} with the status. */
-void hs_http_error(int fd, int status, const char *msg);
+/* {"error": answer} with the status. */
+void hs_http_error(int fd, int status, const char *answer);
 
 #endif /* HS_WB_HTTP_H */

@@ -15,18 +15,18 @@ static hs_env_t g_live_env;
 static rb_snapshot_t g_live_snap;
 static rb_engine_t g_live_eng;
 
-int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, const char **why)
+int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, const char **answer)
 {
     hs_live_scenario(sc, req, &g_live_sc);
     hs_world_t w;
     hs_world_init(&w, &g_live_sc); /* t = 0: the objects are where the request has them */
     hs_world_snapshot(&w, &g_live_env);
     if (hs_kb_snapshot(&g_live_env, 0, &g_live_snap) != RB_OK) {
-        *why = "the snapshot does not fit the knowledge base (too many objects or an unknown class)";
+        *answer = "the snapshot does not fit the knowledge base (too many objects or an unknown class)";
         return -1;
     }
     if (rb_engine_init(&g_live_eng, &rb_kb) != RB_OK) {
-        *why = "the knowledge tables fail their self-check";
+        *answer = "the knowledge tables fail their self-check";
         return -1;
     }
     rb_output_t out;

@@ -24,8 +24,8 @@ typedef struct {
     double x[HS_MAX_OBJECTS], y[HS_MAX_OBJECTS];
 } hs_live_req_t;
 
-/* Parse and check a body against the scenario. 0, or -1 with why set. */
-int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req, const char **why);
+/* Parse and check a body against the scenario. 0, or -1 with answer set. */
+int hs_live_parse(const char *body, const hs_scenario_t *sc, hs_live_req_t *req, const char **answer);
 
 /* The scenario as the request has it at its t: every object where it is
  * (moved ones where the request puts them), moving ones going on from
@@ -34,8 +34,8 @@ void hs_live_scenario(const hs_scenario_t *sc, const hs_live_req_t *req, hs_scen
 
 /* One engine step (fresh engine, as `robutt-sim replay` of that one
  * snapshot) as a step object of the run JSON. 0, or -1 if the snapshot
- * does not fit the engine (why set). */
-int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, const char **why);
+ * does not fit the engine (answer set). */
+int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, const char **answer);
 
 /* Write a scenario file that hs_scenario_load reads back as sc. 0 or -1. */
 int hs_live_write_scenario(FILE *f, const hs_scenario_t *sc);

@@ -101,8 +101,8 @@ static char *slurp(const char *path, size_t *len)
 }
 
 /* `robutt-sim run SCENARIO --html` in a child; the run JSON (mode "live")
- * in *json (malloc'd), or NULL with the child's messages in msg. */
-static char *run_json(const char *scenario, size_t *len, char *msg, size_t msg_size)
+ * in *json (malloc'd), or NULL with the child's messages in answer. */
+static char *run_json(const char *scenario, size_t *len, char *answer, size_t answer_size)
 {
     char page[PATH_MAX + 16], log[PATH_MAX + 16];
     (void)snprintf(page, sizeof page, "%s/run.html", g_sv.tmp);
@@ -117,7 +117,7 @@ static char *run_json(const char *scenario, size_t *len, char *msg, size_t msg_s
     if (text == NULL) {
         size_t ln = 0;
         char *l = slurp(log, &ln);
-        (void)snprintf(msg, msg_size, "%s", l != NULL && ln > 0 ? l : "the run failed");
+        (void)snprintf(answer, answer_size, "%s", l != NULL && ln > 0 ? l : "the run failed");
         free(l);
         return NULL;
     }
@@ -128,7 +128,7 @@ static char *run_json(const char *scenario, size_t *len, char *msg, size_t msg_s
     char *b = a != NULL ? strstr(a, "</script>") : NULL;
     if (b == NULL || strncmp(a + sizeof open_tag - 1, mode_run, sizeof mode_run - 1) != 0) {
         free(text);
-        (void)snprintf(msg, msg_size, "the run wrote no page");
+        (void)snprintf(answer, answer_size, "the run wrote no page");
         return NULL;
     }
     a += sizeof open_tag - 1;
@@ -137,7 +137,7 @@ static char *run_json(const char *scenario, size_t *len, char *msg, size_t msg_s
     char *json = malloc(body + 2u);
     if (json == NULL) {
         free(text);
-        (void)snprintf(msg, msg_size, "out of memory");
+        (void)snprintf(answer, answer_size, "out of memory");
         return NULL;
     }
     static const char mode_live[] = "{\"format\":1,\"mode\":\"live\"";
@@ -246,9 +246,9 @@ static void api_kb(int fd)
 
 static void api_eval(int fd)
 {
-    const char *why = NULL;
-    if (hs_live_parse(g_req.body, &g_sv.sc, &g_live, &why) != 0) {
-        hs_http_error(fd, 400, why);
+    const char *answer = NULL;
+    if (hs_live_parse(g_req.body, &g_sv.sc, &g_live, &answer) != 0) {
+        hs_http_error(fd, 400, answer);
         return;
     }
     char *buf = NULL;
@@ -258,11 +258,11 @@ static void api_eval(int fd)
         hs_http_error(fd, 500, "out of memory");
         return;
     }
-    int rc = hs_live_eval(f, &g_sv.sc, &g_live, &why);
+    int rc = hs_live_eval(f, &g_sv.sc, &g_live, &answer);
     fclose(f);
     if (rc != 0) {
         free(buf);
-        hs_http_error(fd, 400, why);
+        hs_http_error(fd, 400, answer);
         return;
     }
     answer_memstream(fd, buf, len, "application/json");
@@ -271,9 +271,9 @@ static void api_eval(int fd)
 /* The scenario from the request's pose and positions, run in a child. */
 static void api_run(int fd)
 {
-    const char *why = NULL;
-    if (hs_live_parse(g_req.body, &g_sv.sc, &g_live, &why) != 0) {
-        hs_http_error(fd, 400, why);
+    const char *answer = NULL;
+    if (hs_live_parse(g_req.body, &g_sv.sc, &g_live, &answer) != 0) {
+        hs_http_error(fd, 400, answer);
         return;
     }
     hs_live_scenario(&g_sv.sc, &g_live, &g_run_sc);
@@ -284,11 +284,11 @@ static void api_run(int fd)
         hs_http_error(fd, 500, "cannot write the scenario to run");
         return;
     }
-    char msg[1024];
+    char run_answer[1024];
     size_t len = 0;
-    char *json = run_json(path, &len, msg, sizeof msg);
+    char *json = run_json(path, &len, run_answer, sizeof run_answer);
     if (json == NULL) {
-        hs_http_error(fd, 400, msg);
+        hs_http_error(fd, 400, run_answer);
         return;
     }
     hs_http_answer(fd, 200, "application/json", json, len);
@@ -297,11 +297,11 @@ static void api_run(int fd)
 
 static void get_page(int fd, int page)
 {
-    char msg[1024];
+    char answer[1024];
     size_t len = 0;
-    char *json = run_json(g_sv.scenario_path, &len, msg, sizeof msg);
+    char *json = run_json(g_sv.scenario_path, &len, answer, sizeof answer);
     if (json == NULL) {
-        hs_http_error(fd, 500, msg);
+        hs_http_error(fd, 500, answer);
         return;
     }
     if (!page) {
@@ -343,10 +343,10 @@ static int api_rebuild(int fd)
         size_t n = 0;
         char *text = slurp(log, &n);
         const char *tail = text != NULL && n > 900 ? text + n - 900 : text;
-        char msg[1024];
-        (void)snprintf(msg, sizeof msg, "make host failed: %s", tail != NULL ? tail : "");
+        char answer[1024];
+        (void)snprintf(answer, sizeof answer, "make host failed: %s", tail != NULL ? tail : "");
         free(text);
-        hs_http_error(fd, 500, msg);
+        hs_http_error(fd, 500, answer);
         return 0;
     }
     static const char ok[] = "{\"ok\":true,\"message\":\"rebuilt; the server restarts with the new knowledge base\"}";
