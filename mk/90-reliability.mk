@@ -40,7 +40,7 @@ FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co
 # but main.c, the firmware core and the generated tables
 FZ_SRC_closedloop := $(filter-out host_sim/main.c,$(sort $(wildcard host_sim/*.c))) \
   $(sort $(wildcard firmware/src/*.c)) $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
-FZ_INC_closedloop := -Ihost_sim -I$(GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
+FZ_INC_closedloop := -Ihost_sim -I$(GEN) -I$(WB_GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
 FZ_LIBS_closedloop := -lexpat -lm
 FZ_SRC_livebody := host_sim/hs_wb_body.c host_sim/hs_world.c host_sim/hs_scenario.c host_sim/hs_env.c \
   host_sim/hs_diag.c
@@ -68,6 +68,9 @@ endef
 $(foreach h,$(FZ_HARNESSES),$(eval $(call FZ_RULE,$(h))))
 
 $(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master $(FZ_DIR)/fuzz_closedloop: $(GEN_FILES)
+# closedloop links all of host_sim, the workbench's recorder too: its two
+# generated headers (mk/55-workbench.mk)
+$(FZ_DIR)/fuzz_closedloop: $(WB_GEN)/hs_wb_assets.h $(GEN)/robutt_kb_desc.h
 
 .PHONY: fuzz fuzz-build test-fuzz
 fuzz-build: $(addprefix $(FZ_DIR)/fuzz_,$(FZ_HARNESSES))
