@@ -1,0 +1,28 @@
+"""The candidate navigation knowledge (knowledge/candidates/marmot-nav, issue
+15; not the default yet: docs/navigation.md) is tools/make_marmot_kb.py's output:
+the script is where they are edited, so the committed files must be exactly
+what it writes (a hand edit of the XML would be lost on the next run)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from genlib import ROOT
+
+NAV = ROOT / "knowledge" / "candidates" / "marmot-nav"
+
+
+@pytest.mark.parametrize("name", ["robot_input.xml", "robot_output.xml", "rules.xml"])
+def test_committed_files_are_the_scripts_output(tmp_path, name):
+    res = subprocess.run([sys.executable, str(ROOT / "tools" / "make_marmot_kb.py"), str(tmp_path)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / name).read_text() == (NAV / name).read_text(), \
+        f"{NAV}/{name} differs from tools/make_marmot_kb.py's output: run the script"
+
+
+def test_the_candidate_compiles():
+    res = subprocess.run([sys.executable, "-m", "robutt_gen", "check", str(NAV)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
