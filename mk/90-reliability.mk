@@ -43,7 +43,7 @@ FZ_SRC_closedloop := $(filter-out host_sim/main.c,$(sort $(wildcard host_sim/*.c
 FZ_INC_closedloop := -Ihost_sim -I$(GEN) -I$(WB_GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
 FZ_LIBS_closedloop := -lexpat -lm
 FZ_SRC_livebody := host_sim/hs_wb_body.c host_sim/hs_world.c host_sim/hs_scenario.c host_sim/hs_env.c \
-  host_sim/hs_diag.c
+  host_sim/hs_diag.c host_sim/hs_files.c host_sim/hs_xmlraw.c
 FZ_INC_livebody := $(FZ_HOST_INC)
 FZ_LIBS_livebody := -lexpat -lm
 FZ_INC_env := $(FZ_HOST_INC)
