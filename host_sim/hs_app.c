@@ -20,6 +20,7 @@
 #include "hs_diag.h"
 #include "hs_env.h"
 #include "hs_env_write.h"
+#include "hs_explain.h"
 #include "hs_files.h"
 #include "hs_kb.h"
 #include "hs_motion.h"
@@ -27,6 +28,7 @@
 #include "hs_paths.h"
 #include "hs_scenario.h"
 #include "hs_sent.h"
+#include "hs_stepout.h"
 #include "hs_vfh.h"
 #include "hs_wb_rec.h"
 #include "hs_world.h"
@@ -110,21 +112,13 @@ static int ensure_dir(const char *path)
 
 static uint8_t g_node_ids[RB_ROBOT_N_WHEELS];
 
+static hs_stepout_t g_steps; /* --out, --format (hs_stepout.h) */
+static hs_explain_t g_explain; /* --explain */
+
 static rb_status_t write_step(const hs_opts_t *o, const hs_step_out_t *s)
 {
-    if (o->out == NULL)
-        return RB_OK;
-    if (strcmp(o->out, "-") == 0) {
-        (void)hs_output_write(stdout, s);
-        return ferror(stdout) ? hs_flush_stream(stdout, "stdout") : RB_OK;
-    }
-    char path[4096];
-    (void)snprintf(path, sizeof path, "%s/step-%06u.xml", o->out, (unsigned)s->step);
-    hs_out_t f;
-    if (hs_out_open(&f, path) != RB_OK)
-        return RB_ERR_IO;
-    (void)hs_output_write(f.f, s); /* a failed write sets the stream's error: the commit reports it */
-    return hs_out_commit(&f);
+    (void)o;
+    return hs_stepout_write(&g_steps, s);
 }
 
 static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
@@ -200,6 +194,7 @@ typedef struct {
     rb_output_t pending_out;
     char pending_limit_name[HS_NAME_MAX]; /* the envelope's object: env is gone when the step is written */
     uint8_t pending_valid;                /* g_snap holds the pending step's snapshot */
+    hs_explain_t pending_explain;         /* --explain: the pending step's cells, with the objects' names */
 } replay_t;
 
 static rb_snapshot_t g_snap;
@@ -312,7 +307,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (r->emit && valid)
         emit_env(r, &g_snap, rel_ms);
     hs_step_out_t so = { r->step, (double)rel_ms / 1000.0, valid ? est : RB_ERR_ARG, reason, NULL, NULL, g_node_ids,
-                         NULL, hs_output_limit(&m->env, env) };
+                         NULL, hs_output_limit(&m->env, env), NULL };
     r->pending = so;
     r->pending_out = out;
     r->pending.out = &r->pending_out;
@@ -321,6 +316,12 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
         r->pending.limit.object = r->pending_limit_name;
     }
     r->pending_valid = (uint8_t)valid;
+    if (r->o->explain) {
+        r->pending_explain.n = 0u;
+        if (valid)
+            (void)hs_explain_cells(&r->eng, &g_snap, env, &r->pending_explain);
+        r->pending.explain = &r->pending_explain;
+    }
     r->have_pending = 1;
     r->step++;
     r->parse_start = now_ns();
@@ -358,6 +359,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
+    hs_stepout_init(&g_steps, o->out, o->format);
     if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
         return HS_EXIT_USAGE;
@@ -396,7 +398,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     }
     /* let the last command reach the bus */
     motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
-    if (flush_step(r) != RB_OK)
+    if (flush_step(r) != RB_OK || hs_stepout_close(&g_steps) != RB_OK)
         rc = HS_EXIT_USAGE;
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
         rc = HS_EXIT_INPUT;
@@ -506,6 +508,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
+    hs_stepout_init(&g_steps, o->out, o->format);
     hs_out_t trace_out, can_log;
     memset(&trace_out, 0, sizeof trace_out);
     FILE *trace = NULL;
@@ -619,11 +622,17 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         hs_sent_t sent;
         hs_sent_read(&m, &sent);
         hs_step_out_t so = { loop, w->t, valid ? est : RB_ERR_ARG, reason, &out, sent.wheel, g_node_ids, sent.master,
-                             hs_output_limit(&m.env, &env) };
+                             hs_output_limit(&m.env, &env), NULL };
         if (sent.stopped) {
             so.engine = RB_ERR_FAULT;
             if (so.reason == NULL)
                 so.reason = sent.reason;
+        }
+        if (o->explain) {
+            g_explain.n = 0u;
+            if (valid && !o->planner_vfh)
+                (void)hs_explain_cells(&eng, &g_snap, &env, &g_explain);
+            so.explain = &g_explain;
         }
         if (write_step(o, &so) != RB_OK) {
             rc = HS_EXIT_USAGE;
@@ -643,6 +652,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(trace, ",%s\n", sent.stopped ? "STOP" : "RUN");
         }
     }
+    if (hs_stepout_close(&g_steps) != RB_OK)
+        rc = HS_EXIT_USAGE;
     if (outcome == HS_RUNNING)
         outcome = HS_TIMEOUT;
     hs_sent_t end;

@@ -2,7 +2,7 @@
  * hs_app.h - the two jobs of robutt-sim (main.c parses the command line):
  *
  *   replay: recorded snapshots (Table I files, folders, <recording>s) in,
- *           one output XML per step out, CAN frames to a log or a bus;
+ *           one output per step out (XML or JSON Lines), CAN frames to a log or a bus;
  *   run:    the closed loop of the paper's section VI on a scenario.
  */
 #ifndef HS_APP_H
@@ -12,7 +12,9 @@
 
 typedef struct {
     /* common */
-    const char *out;          /* folder for step-NNNNNN.xml, "-" = stdout, NULL = none */
+    const char *out;          /* folder for step-NNNNNN.xml|json, "-" = stdout, NULL = none */
+    uint8_t format;           /* --format: HS_FORMAT_XML or _JSONL (hs_stepout.h) */
+    uint8_t explain;          /* --explain: map cells and rule alphas in every step */
     const char *can_log;      /* candump -L file */
     const char *can_iface;    /* SocketCAN interface */
     const char *can_in;       /* recorded drive frames */

@@ -6,6 +6,7 @@
 const char *const hs_kb_class_names[RB_KB_N_CLASSES] = RB_KB_CLASS_NAMES;
 const char *const hs_kb_out_names[RB_KB_N_OUTPUTS] = RB_KB_OUT_NAMES;
 const char *const hs_kb_behaviour_names[RB_KB_N_BEHAVIOURS] = RB_KB_BEHAVIOUR_NAMES;
+const char *const hs_kb_set_names[RB_KB_N_MFS] = RB_KB_SET_NAMES;
 const hs_classes_t hs_kb_classes = { hs_kb_class_names, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
 
 #if RB_KB_MAX_OBJECTS > HS_MAX_OBJECTS

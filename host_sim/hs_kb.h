@@ -1,6 +1,6 @@
 /*
  * hs_kb.h - the generated knowledge base as the host sees it: names of the
- * classes, outputs and behaviours (from robutt_kb.h), the conversion of a
+ * classes, outputs, behaviours and input sets (from robutt_kb.h), the conversion of a
  * host snapshot into the engine's rb_snapshot_t, and the safe-stop output.
  */
 #ifndef HS_KB_H
@@ -12,6 +12,7 @@
 extern const char *const hs_kb_class_names[RB_KB_N_CLASSES];
 extern const char *const hs_kb_out_names[RB_KB_N_OUTPUTS];
 extern const char *const hs_kb_behaviour_names[RB_KB_N_BEHAVIOURS];
+extern const char *const hs_kb_set_names[RB_KB_N_MFS]; /* input sets, by rb_kb_t.mfs index */
 extern const hs_classes_t hs_kb_classes;
 
 /* Copy a host snapshot into the engine's (the paper's "memory lists").

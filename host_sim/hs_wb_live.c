@@ -45,7 +45,7 @@ int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, con
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
         nodes[i] = rb_robot.wheel[i].node_id;
     hs_step_out_t so = { 0, req->t, valid ? est : RB_ERR_ARG, valid ? NULL : "snapshot rejected by the engine", &out,
-                         wheel, nodes, NULL, { NULL, 0.0 } };
+                         wheel, nodes, NULL, { NULL, 0.0 }, NULL };
     hs_wb_step_t s = { &so, &g_live_eng, valid ? &g_live_snap : NULL, NULL, &req->pose, NULL, req->t };
     hs_wb_json_step(f, &s);
     return 0;

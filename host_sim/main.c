@@ -2,10 +2,11 @@
  * main.c - robutt-sim, the software-in-the-loop host of the Robutt firmware.
  *
  *   robutt-sim --version
- *   robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE]
+ *   robutt-sim replay INPUT... [--out DIR|-] [--format xml|jsonl] [--explain] [--can-log FILE] [--can IFACE]
  *                    [--can-in FILE] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log]
  *   robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]
- *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
+ *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--format xml|jsonl]
+ *                    [--explain] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet] [--planner kb|vfh]
  *   both: [--envelope on|off] (the safety envelope, overriding robot.xml)
  *   robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]      (hs_wb_serve.h)
@@ -20,6 +21,7 @@
 #include "hs_diag.h"
 #include "hs_env.h"
 #include "hs_files.h"
+#include "hs_stepout.h"
 #include "hs_wb_serve.h"
 #include "robutt_kb.h"
 
@@ -30,11 +32,12 @@ static void usage(FILE *f)
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
             "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE]\n"
+            "                  [--format xml|jsonl] [--explain]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
             "                  [--fault-reset-at MS] [--envelope on|off] [--planner kb|vfh]\n"
-            "                  [--html FILE]\n"
+            "                  [--html FILE] [--format xml|jsonl] [--explain]\n"
             "       robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]\n");
 }
 
@@ -74,6 +77,7 @@ int main(int argc, char **argv)
     o.period_ms = 100u;
     static const char *inputs[4096];
     int n_inputs = 0;
+    int has_format = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -102,6 +106,16 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--html") == 0) {
             NEED_VALUE();
             o.html = v;
+        } else if (strcmp(a, "--format") == 0) {
+            NEED_VALUE();
+            if (strcmp(v, "xml") != 0 && strcmp(v, "jsonl") != 0) {
+                hs_diag_error("robutt-sim", 0, "--format: '%s' is neither xml nor jsonl", v);
+                return HS_EXIT_USAGE;
+            }
+            o.format = strcmp(v, "jsonl") == 0 ? HS_FORMAT_JSONL : HS_FORMAT_XML;
+            has_format = 1;
+        } else if (strcmp(a, "--explain") == 0) {
+            o.explain = 1;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {
@@ -170,6 +184,11 @@ int main(int argc, char **argv)
     }
     if (o.can_iface != NULL && o.can_in != NULL) {
         hs_diag_error("robutt-sim", 0, "--can and --can-in exclude each other");
+        return HS_EXIT_USAGE;
+    }
+    if ((has_format || o.explain) && o.out == NULL) {
+        hs_diag_error("robutt-sim", 0, "%s shapes the step outputs: it needs --out DIR or --out -",
+                      has_format ? "--format" : "--explain");
         return HS_EXIT_USAGE;
     }
     if (n_inputs == 0 || (is_run && n_inputs != 1)) {

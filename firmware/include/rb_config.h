@@ -10,8 +10,9 @@
 
 /*
  * RB_CFG_TRACE - 1: rb_output_t carries the firing strength of every rule
- * (the explanation trace: why was the output what it was). Costs
- * 2 bytes per rule of RAM per output struct and a store per rule.
+ * and its strength after the behaviour's desirability (the explanation
+ * trace: why was the output what it was). Costs 4 bytes per rule of RAM
+ * per output struct and two stores per rule.
  * 0: compiled out (the default on the target).
  */
 #ifndef RB_CFG_TRACE

@@ -51,6 +51,9 @@ typedef struct {
     uint16_t rules_evaluated;
 #if RB_CFG_TRACE
     rb_q15_t rule_strength[RB_KB_N_RULES];   /* 0 for rules not evaluated */
+    rb_q15_t rule_alpha[RB_KB_N_RULES];      /* the strength after the behaviour's
+                                                desirability (paper V.B): what the
+                                                rule put into its output sets */
 #endif
 } rb_output_t;
 

@@ -306,6 +306,7 @@ static void output_defaults(const rb_kb_t *kb, rb_output_t *out)
 #if RB_CFG_TRACE
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
         out->rule_strength[r] = 0u;
+        out->rule_alpha[r] = 0u;
     }
 #endif
 }
@@ -340,6 +341,9 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
      * T-conorm. (run_direct_with tests the two-cell rules before folding
      * them: there the test measured cheaper than the fold.) */
     w = des_form == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
+#if RB_CFG_TRACE
+    out->rule_alpha[ri] = w;
+#endif
     const uint16_t *cons = &kb->cons[first_cons];
     for (uint16_t c = 0; c < n_cons; c++) {
         agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
