@@ -47,11 +47,13 @@ static void cell_sets(FILE *f, const rb_cell_t *c, int json)
 
 static int write_cells_xml(FILE *f, const hs_explain_t *x)
 {
-    int bad = 0;
+    if (x->n == 0u)
+        return fputs("  <cells/>\n", f) < 0;
+    int bad = fputs("  <cells>\n", f) < 0;
     for (uint16_t i = 0; i < x->n; i++) {
         const hs_explain_cell_t *e = &x->cell[i];
         const rb_cell_t *c = &rb_kb.cells[e->cell];
-        bad |= fprintf(f, "  <cell class=\"%s\" sets=\"", hs_kb_class_names[c->cls]) < 0;
+        bad |= fprintf(f, "    <cell class=\"%s\" sets=\"", hs_kb_class_names[c->cls]) < 0;
         cell_sets(f, c, 0);
         bad |= fprintf(f, "\" degree=\"%.6f\" object=\"%u\"", (double)e->degree / 32768.0, (unsigned)e->object + 1u) < 0;
         if (e->name[0] != '\0') {
@@ -61,7 +63,7 @@ static int write_cells_xml(FILE *f, const hs_explain_t *x)
         }
         bad |= fputs("/>\n", f) < 0;
     }
-    return bad;
+    return bad | (fputs("  </cells>\n", f) < 0);
 }
 
 rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)

@@ -23,7 +23,7 @@
  *                        <rule> of the rules file, counting from 1)
  *     --explain adds alpha="..." to <fired> (the strength after the behaviour's
  *     desirability) and, before the rules, every map cell above 0:
- *     <cell class="obstacle" sets="close N" degree="0.750000" object="2" name="O1"/>
+ *     <cells><cell class="obstacle" sets="close N" degree="0.750000" object="2" name="O1"/>...</cells>
  *                       (object: the 1-based position in the snapshot of the
  *                        object that gave the degree; name only when it has one)
  *   </output>

@@ -99,8 +99,10 @@ def cmd_eval(args) -> int:
         for d in sorted(ediags.items):
             print(d, file=sys.stderr)
         return 2
-    res = reference.Evaluator(kb).evaluate(objs)
-    sys.stdout.write(outxml.to_xml(kb, res))
+    ev = reference.Evaluator(kb)
+    res = ev.evaluate(objs)
+    explain = ev.explain_cells(objs) if args.explain else None
+    sys.stdout.write(outxml.to_xml(kb, res, explain, objs))
     return 0
 
 
@@ -168,6 +170,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("eval", help="float reference evaluation of one environment file")
     p.add_argument("kb")
     p.add_argument("env")
+    p.add_argument("--explain", action="store_true",
+                   help="add the map cells above 0 (with the object that gave each degree) and each rule's alpha")
     p.set_defaults(fn=cmd_eval)
     p = sub.add_parser("export-dbc", help="write the robot's CANopen frames as a DBC file")
     p.add_argument("kb")

@@ -31,8 +31,10 @@ def read_env(path: Path, classes, diags: Diagnostics, max_objects: int):
             diags.error(disp, line, f"unknown object class <{el.tag}>" + suggest(el.tag, classes))
             continue
         vals = {}
+        name = ""
         for f in el:
             if f.tag == "name":
+                name = (f.text or "").strip()
                 continue
             if f.tag not in FIELDS:
                 diags.error(disp, f.sourceline, f"unknown element <{f.tag}> in <{el.tag}> (it takes name, distance, heading, radius)")
@@ -44,7 +46,7 @@ def read_env(path: Path, classes, diags: Diagnostics, max_objects: int):
         if missing:
             diags.error(disp, line, f"<{el.tag}> lacks <{missing[0]}>")
             continue
-        objs.append(Obj(el.tag, vals["distance"], vals["heading"], vals.get("radius", 0.0)))
+        objs.append(Obj(el.tag, vals["distance"], vals["heading"], vals.get("radius", 0.0), name))
     if len(objs) > max_objects:
         diags.error(disp, root.sourceline, f"{len(objs)} objects; the knowledge base allows {max_objects}")
     return objs

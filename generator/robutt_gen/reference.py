@@ -44,6 +44,7 @@ class Obj:
     distance: float
     heading: float
     radius: float
+    name: str = ""
 
 
 @dataclass
@@ -56,6 +57,7 @@ class Result:
     rules_evaluated: int
     near_decision: bool = False   # a threshold/ref choice within NEAR: fixed point may differ
     rule_strength: list = field(default_factory=list)
+    rule_alpha: list = field(default_factory=list)  # strength after the behaviour's desirability
 
 
 def quantise(o: Obj):
@@ -144,17 +146,19 @@ class Evaluator:
         # per output set: aggregated activation
         alpha = {}
         evaluated = 0
-        strengths = []
+        strengths, alphas = [], []
         for b in kb.behaviours:
             per = {}
             for r in b.rules:
                 if b not in runs:
                     strengths.append(0.0)
+                    alphas.append(0.0)
                     continue
                 w = self.ante(r.ante, degs, b.tnorm, b.tconorm)
                 evaluated += 1 if active[b.name] else 0
                 strengths.append(w)
                 w = w * des[b.name] if kb.desirability == "scale" else min(w, des[b.name])
+                alphas.append(w)
                 for (o, s, _l) in r.cons:
                     per.setdefault((o, s), []).append(w)
             for key, ws in per.items():
@@ -184,7 +188,58 @@ class Evaluator:
             values[speed.name], fired[speed.name] = speed.default, False
         ran = {b.name: b in runs for b in kb.behaviours}
         return Result(values=values, fired=fired, activation=act, active=ran, above=active,
-                      rules_evaluated=evaluated, near_decision=near, rule_strength=strengths)
+                      rules_evaluated=evaluated, near_decision=near, rule_strength=strengths,
+                      rule_alpha=alphas)
+
+    def cell_keys(self):
+        """Every map cell the base reads (triggers and rules), as (class,
+        ((var, set), ...)) with the terms in variable order, in the order of
+        the compiled tables' cells (class, then the sets' table indices)."""
+        kb = self.kb
+        order = {}  # set name -> (variable index, set index): the tables' set order
+        for vi, v in enumerate(kb.inputs):
+            for si, s in enumerate(v.sets):
+                order[s.name] = (vi, si)
+        keys = set()
+
+        def collect(node):
+            if node is None:
+                return
+            if isinstance(node, Pred):
+                keys.add((node.cls, ((node.var, node.set),)))
+                return
+            if node.kind == "not":
+                collect(node.children[0])
+                return
+            for op in operands(node):
+                if op[0] == "cell":
+                    keys.add((op[1], tuple(sorted(((p.var, p.set) for p in op[2]), key=lambda t: order[t[1]]))))
+                else:
+                    collect(op[1])
+
+        for b in kb.behaviours:
+            collect(b.trigger)
+            for r in b.rules:
+                collect(r.ante)
+        cls_index = {c: i for i, c in enumerate(kb.classes)}
+        return sorted(keys, key=lambda k: (cls_index[k[0]], tuple(order[s] for _, s in k[1])))
+
+    def explain_cells(self, objs):
+        """The map cells above 0 for these objects, each with the object that
+        gave its degree (the largest of the objects' own degrees, the first
+        on a tie): [(class, [set, ...], degree, object index from 0)]."""
+        degs = self.degrees(objs)
+        out = []
+        for cls, terms in self.cell_keys():
+            own = [(k, tnorm(self.kb.tnorm, [dg[t] for t in terms])) for k, (c, dg) in enumerate(degs) if c == cls]
+            if not own:
+                continue
+            value = tconorm(self.kb.tconorm, [v for _, v in own])
+            if value <= 0.0:
+                continue
+            best = max(own, key=lambda kv: kv[1])  # max keeps the first of equal ones
+            out.append((cls, [s for _, s in terms], value, best[0]))
+        return out
 
 
 def set_points(v, s):

@@ -334,7 +334,8 @@
     s.fired.forEach(function (f) { if (f[1] > top) { top = f[1]; strongest = f[0]; } });
     s.fired.forEach(function (f) {
       var r = KB.rules[f[0]];
-      var li = el("li", { "data-rule": f[0], "data-strength": f[1], "data-at": KB.rules_file + ":" + r.line, value: f[0] });
+      // shown 1-based, as <fired rule="N">: the N-th <rule> of the rules file
+      var li = el("li", { "data-rule": f[0] + 1, "data-strength": f[1], "data-at": KB.rules_file + ":" + r.line, value: f[0] + 1 });
       var det = el("details");
       if (f[0] === strongest) det.open = true;
       var sum = el("summary");

@@ -18,8 +18,10 @@ REPLAY = sorted((HERE / "replay").glob("*.xml"))
 
 
 def parse_outputs(text: str) -> list:
-    docs = [d for d in re.split(r"(?=<\?xml)", text) if d.strip()]
-    return [etree.fromstring(d.encode()) for d in docs]
+    """The steps of `--out -`: one document, an <outputs> root holding them."""
+    root = etree.fromstring(text.encode())
+    assert root.tag == "outputs", root.tag
+    return list(root)
 
 
 @pytest.fixture(scope="module")

@@ -126,7 +126,7 @@ def test_fired_rules_and_outputs_match_xml(browser, demo, shots, i):
     first = items[0]
     assert xml["fired"][0][1] in first.text
     kb = page_json(demo["html"])["kb"]
-    assert first.find_element(By.TAG_NAME, "pre").get_attribute("textContent") == kb["rules"][xml["fired"][0][0]]["xml"]
+    assert first.find_element(By.TAG_NAME, "pre").get_attribute("textContent") == kb["rules"][xml["fired"][0][0] - 1]["xml"]
     for name, v in xml["outputs"].items():
         lab = browser.find_element(By.CSS_SELECTOR, f'[data-output="{name}"] .olabel')
         assert float(lab.get_attribute("data-value")) == v
