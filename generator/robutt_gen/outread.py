@@ -39,9 +39,17 @@ class OutputReadError(ValueError):
     """A file that is not robutt-sim's or robutt-gen's output: `file:line: error: ...`."""
 
 
-def _fail(name: str, line, text: str):
-    where = f"{name}:{line}" if line else name
-    raise OutputReadError(f"{where}: error: {text}")
+class _Report:
+    """Reports as the generator's Diagnostics do (file, line, message),
+    by raising: a reader has nothing to go on with."""
+
+    @staticmethod
+    def error(name: str, line, text: str):
+        where = f"{name}:{line}" if line else name
+        raise OutputReadError(f"{where}: error: {text}")
+
+
+_R = _Report()
 
 
 def _num(el, attr, conv, name):
@@ -49,13 +57,13 @@ def _num(el, attr, conv, name):
     try:
         return conv(v) if v is not None else None
     except ValueError:
-        _fail(name, el.sourceline, f"<{el.tag} {attr}=\"{v}\">: not a number")
+        _R.error(name, el.sourceline, f"<{el.tag} {attr}=\"{v}\">: not a number")
 
 
 def step_from_xml(el, name: str = "<output>") -> dict:
     """One <output> element as the JSON Lines object of its step."""
     if el.tag != "output":
-        _fail(name, el.sourceline, f"<{el.tag}> is not a step's <output>")
+        _R.error(name, el.sourceline, f"<{el.tag}> is not a step's <output>")
     d = {"step": _num(el, "step", int, name), "t": _num(el, "t", float, name), "outputs": {}, "status": None,
          "defaults": [], "reason": None, "master": None, "wheels": [], "behaviours": [], "rules_evaluated": None,
          "envelope": None, "fired": []}
@@ -66,14 +74,14 @@ def step_from_xml(el, name: str = "<output>") -> dict:
             try:
                 d["outputs"][c.tag] = float(c.text)
             except (TypeError, ValueError):
-                _fail(name, c.sourceline, f"<{c.tag}>: '{c.text}' is not a number")
+                _R.error(name, c.sourceline, f"<{c.tag}>: '{c.text}' is not a number")
         elif c.tag in ("status", "reason", "master"):
             d[c.tag] = c.text or ""
         elif c.tag == "rules_evaluated":
             try:
                 d["rules_evaluated"] = int(c.text)
             except (TypeError, ValueError):
-                _fail(name, c.sourceline, f"<rules_evaluated>: '{c.text}' is not a whole number")
+                _R.error(name, c.sourceline, f"<{c.tag}>: '{c.text}' is not a whole number")
         elif c.tag == "default":
             d["defaults"].append(c.get("output"))
         elif c.tag == "wheels":
@@ -81,7 +89,7 @@ def step_from_xml(el, name: str = "<output>") -> dict:
                 try:
                     value = int(w.text)
                 except (TypeError, ValueError):
-                    _fail(name, w.sourceline, f"<wheel>: '{w.text}' is not a whole number")
+                    _R.error(name, w.sourceline, f"<{w.tag}>: '{w.text}' is not a whole number")
                 d["wheels"].append({"index": _num(w, "index", int, name), "node": _num(w, "node", int, name),
                                     "value": value})
         elif c.tag == "behaviour":
@@ -108,21 +116,24 @@ def _parser_args() -> dict:
 def _iter_xml(data: bytes, name: str) -> Iterator[dict]:
     line = _doctype_line(data)
     if line:
-        _fail(name, line, "DOCTYPE is not allowed")
+        _R.error(name, line, "DOCTYPE is not allowed: step outputs never use DTDs or entities")
     try:
-        root_seen = None
+        depth, root = 0, None
         for event, el in etree.iterparse(io.BytesIO(data), events=("start", "end"), **_parser_args()):
             if event == "start":
-                if root_seen is None:
-                    root_seen = el.tag
-                    if el.tag not in ("outputs", "output"):
-                        _fail(name, el.sourceline, f"root element is <{el.tag}>; an output has <outputs> or <output>")
+                depth += 1
+                if depth == 1:
+                    root = el.tag
+                    if root not in ("outputs", "output"):
+                        _R.error(name, el.sourceline, f"root element is <{el.tag}>; an output has <outputs> or <output>")
                 continue
-            if el.tag == "output":
+            depth -= 1
+            # a step: the root <output> of one file, or a child of <outputs>
+            if (depth == 0 and root == "output") or (depth == 1 and root == "outputs"):
                 yield step_from_xml(el, name)
                 el.clear()
     except etree.XMLSyntaxError as exc:
-        _fail(name, exc.lineno, f"not well-formed XML: {exc.msg}")
+        _R.error(name, exc.lineno, f"not well-formed XML: {exc.msg}")
 
 
 def _iter_jsonl(text: str, name: str) -> Iterator[dict]:
@@ -132,9 +143,9 @@ def _iter_jsonl(text: str, name: str) -> Iterator[dict]:
         try:
             d = json.loads(line)
         except json.JSONDecodeError as exc:
-            _fail(name, i, f"not a JSON object: {exc.msg}")
+            _R.error(name, i, f"not a JSON object: {exc.msg}")
         if not isinstance(d, dict) or "outputs" not in d:
-            _fail(name, i, "not a step: a JSON Lines step is an object with \"outputs\"")
+            _R.error(name, i, "not a step: a JSON Lines step is an object with \"outputs\"")
         yield d
 
 
@@ -148,7 +159,7 @@ def iter_text(data, name: str = "<text>") -> Iterator[dict]:
     elif head == b"<" or head == b"\xef":
         yield from _iter_xml(data, name)
     elif head:
-        _fail(name, 1, "neither XML nor JSON Lines")
+        _R.error(name, 1, "neither XML nor JSON Lines")
 
 
 def parse_text(data, name: str = "<text>") -> list[dict]:
@@ -167,7 +178,7 @@ def iter_steps(source) -> Iterator[dict]:
     try:
         data = p.read_bytes()
     except OSError as exc:
-        _fail(str(p), 0, f"cannot read file: {exc.strerror}")
+        _R.error(str(p), 0, f"cannot read file: {exc.strerror}")
     yield from iter_text(data, str(p))
 
 
