@@ -63,7 +63,7 @@ class Out:
         self.rules_evaluated = int(root.findtext("rules_evaluated"))
         self.activation = {e.get("name"): float(e.get("activation")) for e in root.findall("behaviour")}
         self.active = {e.get("name"): e.get("active") == "true" for e in root.findall("behaviour")}
-        skip = {"status", "default", "behaviour", "rules_evaluated"}
+        skip = {"status", "default", "behaviour", "rules_evaluated", "cells", "fired"}
         self.value = {e.tag: float(e.text) for e in root if e.tag not in skip}
 
 

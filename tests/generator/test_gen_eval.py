@@ -312,11 +312,18 @@ def test_no_objects_is_a_safe_stop(tmp_path):
 
 
 def test_eval_output_text(tmp_path):
-    """The whole output file for ENV1, checked by hand once."""
+    """The whole output file for ENV1, checked by hand once (again for the
+    fired rules, issue 22)."""
     out = evaluate(SMALL, ENV1, tmp_path)
     assert out.text == (
         '<?xml version="1.0"?>\n<output>\n  <speed>160.8696</speed>\n  <phy>106.5000</phy>\n'
         "  <jog>3.0000</jog>\n  <status>ok</status>\n"
         '  <behaviour name="seek" activation="1.000000" active="true"/>\n'
         '  <behaviour name="avoid" activation="1.000000" active="true"/>\n'
-        "  <rules_evaluated>9</rules_evaluated>\n</output>\n")
+        "  <rules_evaluated>9</rules_evaluated>\n"
+        # the fired rules as robutt-sim prints them (issue 22): seek's 1 and
+        # 2 (far 1 AND N / NE 0.5 at 22.5 deg), avoid's first, the 8th
+        # <rule> of the file (close 1 AND N 1 dead ahead)
+        '  <fired rule="1" at="rules.xml:7" strength="0.500000"/>\n'
+        '  <fired rule="2" at="rules.xml:9" strength="0.500000"/>\n'
+        '  <fired rule="8" at="rules.xml:24" strength="1.000000"/>\n</output>\n')
