@@ -6,7 +6,8 @@ Corpora: tests/generator/broken/* (robutt-gen build), the bases that
 variants.py makes from good ones (robutt-gen check), tests/host_sim/corpus/env/*
 and tests/errors/cases/env/* (robutt-sim replay), tests/host_sim/corpus/scenario/*
 and tests/errors/cases/scenario/* (robutt-sim run), tests/errors/cases/canlog/*
-(robutt-sim replay --can-in) and the command lines of tests/errors/cases/cli.txt.
+(robutt-sim replay --can-in), the command lines of tests/errors/cases/cli.txt
+and robutt_gen.outread on tests/errors/cases/outputs/*.
 
 A message is the text after `file:line: error: ` (or `file: error: `).
 """
@@ -206,9 +207,28 @@ def workbench(tmp: Path) -> list[Produced]:
     return out
 
 
+def outputs() -> list[Produced]:
+    """robutt_gen.outread on files that are not step outputs
+    (tests/errors/cases/outputs/): a library, so in this process; the
+    message is the OutputReadError's text."""
+    sys.path.insert(0, str(ROOT / "generator"))
+    from robutt_gen import outread
+    out = []
+    for f in sorted((HERE / "cases" / "outputs").iterdir()):
+        rel = str(f.relative_to(ROOT))
+        try:
+            outread.read(rel)
+        except outread.OutputReadError as exc:
+            err = str(exc)
+        else:
+            err = ""
+        out += parse("outputs", rel, subprocess.CompletedProcess([], 2 if err else 0, "", err))
+    return out
+
+
 def collect(tmp: Path) -> list[Produced]:
     env, sc = generated(tmp)
-    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli() + workbench(tmp)
+    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli() + workbench(tmp) + outputs()
 
 
 if __name__ == "__main__":

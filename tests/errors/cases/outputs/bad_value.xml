@@ -1,0 +1,4 @@
+<?xml version="1.0"?>
+<output step="0" t="0.000000">
+  <speed>fast</speed>
+</output>

@@ -1,0 +1,3 @@
+<?xml version="1.0"?>
+<!DOCTYPE outputs [<!ENTITY x "1">]>
+<outputs/>
