@@ -127,6 +127,13 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
     return bad || ferror(f) ? RB_ERR_IO : RB_OK;
 }
 
+/* A number with the XML's decimals: JSON readers then see floats where the
+ * XML has them (0.000000, not 0), and both forms carry the same digits. */
+static void json_num(FILE *f, double v, int decimals)
+{
+    fprintf(f, "%.*f", decimals, v);
+}
+
 static void json_key(FILE *f, const char *key)
 {
     fprintf(f, ",\"%s\":", key);
@@ -138,11 +145,11 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         return RB_ERR_NULL;
     const rb_output_t *out = s->out;
     fprintf(f, "{\"step\":%u,\"t\":", (unsigned)s->step);
-    hs_wb_json_num(f, s->t, 6);
+    json_num(f, s->t, 6);
     fputs(",\"outputs\":{", f);
     for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
         fprintf(f, "%s\"%s\":", i ? "," : "", hs_kb_out_names[i]);
-        hs_wb_json_num(f, (double)out->value[i] / 16.0, 4);
+        json_num(f, (double)out->value[i] / 16.0, 4);
     }
     fprintf(f, "},\"status\":\"%s\",\"defaults\":[", hs_output_status(s->engine));
     int first = 1;
@@ -168,7 +175,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
     fputs("],\"behaviours\":[", f);
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         fprintf(f, "%s{\"name\":\"%s\",\"activation\":", b ? "," : "", hs_kb_behaviour_names[b]);
-        hs_wb_json_num(f, (double)out->activation[b] / 32768.0, 6);
+        json_num(f, (double)out->activation[b] / 32768.0, 6);
         fprintf(f, ",\"active\":%s}", out->active[b] ? "true" : "false");
     }
     fprintf(f, "],\"rules_evaluated\":%u,\"envelope\":", (unsigned)out->rules_evaluated);
@@ -176,7 +183,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         fputs("{\"object\":", f);
         hs_wb_json_str(f, s->limit.object);
         fputs(",\"cut\":", f);
-        hs_wb_json_num(f, s->limit.cut, 4);
+        json_num(f, s->limit.cut, 4);
         fputc('}', f);
     } else {
         fputs("null", f);
@@ -189,7 +196,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
             fprintf(f, "%s{\"class\":\"%s\",\"sets\":[", i ? "," : "", hs_kb_class_names[c->cls]);
             cell_sets(f, c, 1);
             fputs("],\"degree\":", f);
-            hs_wb_json_num(f, (double)e->degree / 32768.0, 6);
+            json_num(f, (double)e->degree / 32768.0, 6);
             fprintf(f, ",\"object\":%u,\"name\":", (unsigned)e->object + 1u);
             hs_wb_json_str(f, e->name[0] != '\0' ? e->name : NULL);
             fputc('}', f);
@@ -203,10 +210,10 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
             continue;
         fprintf(f, "%s{\"rule\":%u,\"at\":\"%s:%u\",\"strength\":", first ? "" : ",", (unsigned)r + 1u,
                 RB_KB_RULES_FILE, k_rule_lines[r]);
-        hs_wb_json_num(f, (double)out->rule_strength[r] / 32768.0, 6);
+        json_num(f, (double)out->rule_strength[r] / 32768.0, 6);
         if (s->explain != NULL) {
             fputs(",\"alpha\":", f);
-            hs_wb_json_num(f, (double)out->rule_alpha[r] / 32768.0, 6);
+            json_num(f, (double)out->rule_alpha[r] / 32768.0, 6);
         }
         fputc('}', f);
         first = 0;

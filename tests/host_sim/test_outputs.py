@@ -85,6 +85,11 @@ def test_the_reader_gives_the_same_steps_from_every_form(four_forms):
     assert len(first) == 60
     for name, steps in four_forms.items():
         assert steps == first, f"{name} differs from the XML on stdout"
+        # and the same types: JSON numbers carry the XML's decimals
+        for s in steps:
+            assert isinstance(s["t"], float) and isinstance(s["step"], int), name
+            assert all(isinstance(v, float) for v in s["outputs"].values()), name
+            assert all(isinstance(c["degree"], float) and isinstance(c["object"], int) for c in s["cells"]), name
 
 
 def test_every_key_of_a_step_is_documented(four_forms):
