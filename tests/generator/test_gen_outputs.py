@@ -13,7 +13,7 @@ import io
 
 import pytest
 
-from genlib import SMALL
+from genlib import SMALL, variant
 from robutt_gen import cli, outread
 
 
@@ -27,12 +27,12 @@ def env_xml(objs) -> str:
     return "\n".join(lines + ["</object>"]) + "\n"
 
 
-def eval_steps(tmp_path, objs, *extra):
+def eval_steps(tmp_path, objs, *extra, kb=SMALL):
     env = tmp_path / "env.xml"
     env.write_text(env_xml(objs))
     buf, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
-        rc = cli.main(["eval", str(SMALL), str(env), *extra])
+        rc = cli.main(["eval", str(kb), str(env), *extra])
     assert rc == 0, err.getvalue()
     (step,) = outread.parse_text(buf.getvalue())
     return step, buf.getvalue()
@@ -68,6 +68,19 @@ def test_eval_explain_gives_cells_with_their_objects_and_alphas(tmp_path):
         ("obstacle", ["close", "NW"], 0.5, 3, "O2"),
     ]
     assert '<cell class="obstacle" sets="close NW" degree="0.500000" object="3" name="O2"/>' in text
+
+
+@pytest.mark.parametrize("form,alphas", [
+    # target 500 mm dead ahead: rule 1 far&N = 1, seek D = 0.5; obstacle
+    # 150 mm dead ahead: avoid's trigger close = 0.75 = D, rule 8 close&N =
+    # min(0.75, 1) = 0.75. scale: 1 x 0.5, 0.75 x 0.75; clip: the smaller
+    ("scale", [(1, 1.0, 0.5), (8, 0.75, 0.5625)]),
+    ("clip", [(1, 1.0, 0.5), (8, 0.75, 0.75)]),
+])
+def test_eval_explain_alpha_follows_the_desirability_form(tmp_path, form, alphas):
+    kb = variant(tmp_path, form, subs=[("rules.xml", 'desirability="scale"', f'desirability="{form}"')])
+    s, _ = eval_steps(tmp_path, [("target", 500, 0, 0), ("obstacle", 150, 0, 0)], "--explain", kb=kb)
+    assert [(f["rule"], f["strength"], f["alpha"]) for f in s["fired"]] == alphas
 
 
 def test_eval_explain_without_names_leaves_name_out(tmp_path):
