@@ -27,6 +27,7 @@
 #include "hs_paths.h"
 #include "hs_scenario.h"
 #include "hs_sent.h"
+#include "hs_task.h"
 #include "hs_vfh.h"
 #include "hs_wb_rec.h"
 #include "hs_world.h"
@@ -431,8 +432,6 @@ done:
 
 /* ---- closed loop ------------------------------------------------------ */
 
-static const char *const k_outcome[] = { "running", "reached", "collision", "timeout" };
-
 typedef struct {
     hs_env_t env;
     int ok;
@@ -461,6 +460,7 @@ static void json_string(FILE *f, const char *s)
 
 static hs_scenario_t g_sc;
 static hs_world_t g_world;
+static hs_judge_t g_judge;
 static capture_t g_cap;
 static char g_xml[1u << 16];
 
@@ -475,7 +475,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     const char *const inputs[1] = { scenario };
     if (hs_paths_check(o, inputs, 1) != 0)
         return HS_EXIT_USAGE;
-    if (hs_scenario_load(scenario, &hs_kb_classes, sc) != RB_OK)
+    /* obstacles are the classes the robot description lists (robot.xml <envelope>) */
+    if (hs_scenario_load(scenario, &hs_kb_classes, rb_robot.envelope.classes, sc) != RB_OK)
         return HS_EXIT_INPUT;
     if (o->time_slice > 0.0) {
         if (!(o->time_slice >= 0.001 && o->time_slice <= 1.0) ||
@@ -523,6 +524,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         trace = trace_out.f;
     }
     hs_world_init(w, sc);
+    hs_judge_init(&g_judge, sc);
     if (hs_wb_rec_open(&g_wb, o->html, "run", sc, scenario, w) != RB_OK) {
         rc = HS_EXIT_USAGE;
         goto done;
@@ -603,6 +605,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                                 out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
         tm.cur[TM_KINCAN] += now_ns() - t3;
         int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
+        double loop_t0 = w->t;
         for (uint32_t left = slice_ms; left > 0u && outcome == HS_RUNNING;) {
             uint32_t chunk = hs_motion_chunk_ms(&m, left);
             hs_body_t body;
@@ -614,6 +617,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             left -= chunk;
         }
         tm_close_step(&tm);
+        hs_judge_loop(&g_judge, w, w->t - loop_t0);
         loops = loop + 1u;
         /* every report shows what the bus carried at the end of the loop */
         hs_sent_t sent;
@@ -643,24 +647,31 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(trace, ",%s\n", sent.stopped ? "STOP" : "RUN");
         }
     }
-    if (outcome == HS_RUNNING)
-        outcome = HS_TIMEOUT;
+    outcome = hs_judge_end(&g_judge, outcome);
     hs_sent_t end;
     hs_sent_read(&m, &end);
     if (rc == HS_EXIT_OK)
-        rc = outcome == HS_REACHED ? HS_EXIT_OK : outcome == HS_COLLISION ? HS_EXIT_COLLISION : HS_EXIT_TIMEOUT;
-    if (hs_sent_report_stop(&end) && rc == HS_EXIT_TIMEOUT)
-        rc = HS_EXIT_STOPPED; /* it did not run out of time: the master stopped it */
+        rc = hs_outcome_success(outcome) ? HS_EXIT_OK
+             : outcome == HS_COLLISION   ? HS_EXIT_COLLISION
+             : outcome == HS_OUT_OF_BAND ? HS_EXIT_OUT_OF_BAND
+                                         : HS_EXIT_TIMEOUT;
+    /* it did not run out of time or out of its band: the master stopped it.
+     * follow and survive are judged at the timeout, so a robot the master
+     * stopped has done neither, whatever the verdict says */
+    if (hs_sent_report_stop(&end) &&
+        (rc == HS_EXIT_TIMEOUT || rc == HS_EXIT_OUT_OF_BAND || outcome == HS_IN_BAND || outcome == HS_SURVIVED))
+        rc = HS_EXIT_STOPPED;
     char master[96];
     hs_motion_describe(&m, master, sizeof master);
     const char *hit = w->hit >= 0 ? sc->obj[w->hit].name : NULL;
-    if (hs_wb_rec_close(&g_wb, k_outcome[outcome], hit) != RB_OK)
+    if (hs_wb_rec_close(&g_wb, hs_outcome_name(outcome), hit) != RB_OK)
         rc = HS_EXIT_USAGE;
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,
                 RB_KB_NAME, RB_KB_FINGERPRINT, sc->time_slice);
-        fprintf(f, "  outcome            %s%s%s\n", k_outcome[outcome], hit ? " with " : "", hit ? hit : "");
+        fprintf(f, "  outcome            %s%s%s\n", hs_outcome_name(outcome), hit ? " with " : "", hit ? hit : "");
+        hs_judge_print(f, &g_judge);
         fprintf(f, "  loops              %u\n", (unsigned)loops);
         fprintf(f, "  simulated time     %.3f s\n", w->t);
         fprintf(f, "  path length        %.1f mm\n", w->path_length);
@@ -687,7 +698,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, ",\n  \"kb\": ");
             json_string(f, RB_KB_NAME);
             fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", RB_KB_FINGERPRINT);
-            fprintf(f, "  \"outcome\": \"%s\",\n", k_outcome[outcome]);
+            fprintf(f, "  \"outcome\": \"%s\",\n", hs_outcome_name(outcome));
             fprintf(f, "  \"hit\": ");
             if (hit)
                 json_string(f, hit);
@@ -700,7 +711,11 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                 fprintf(f, "  \"min_clearance_mm\": %.3f,\n", w->min_clearance);
             else
                 fprintf(f, "  \"min_clearance_mm\": null,\n"); /* no obstacles */
-            fprintf(f, "  \"target_gap_mm\": %.3f,\n", w->target_gap);
+            if (isfinite(w->target_gap))
+                fprintf(f, "  \"target_gap_mm\": %.3f,\n", w->target_gap);
+            else
+                fprintf(f, "  \"target_gap_mm\": null,\n"); /* no goal object (survive) */
+            hs_judge_json(f, &g_judge);
             fprintf(f, "  \"final_pose\": {\"x\": %.3f, \"y\": %.3f, \"heading\": %.3f},\n", w->pose.x, w->pose.y,
                     w->pose.heading);
             fprintf(f, "  \"safe_stops\": %u,\n  \"startup_ms\": %u,\n  \"master\": ", (unsigned)n_bad,

@@ -44,6 +44,7 @@ typedef struct {
 #define HS_EXIT_COLLISION 3
 #define HS_EXIT_TIMEOUT 4
 #define HS_EXIT_STOPPED 5     /* the CANopen master ended in a latched stop (ENV_STALE, PDO timeout, ...) */
+#define HS_EXIT_OUT_OF_BAND 6 /* follow: the goal gap left its band (docs/host-sim.md, exit codes) */
 
 int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs);
 int hs_run(const hs_opts_t *o, const char *scenario);

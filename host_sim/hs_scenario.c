@@ -21,6 +21,10 @@
 #define SC_SPEED_MAX 1.0e4     /* |v| of a moving object [mm/s] */
 #define SC_T_MAX 1.0e5         /* waypoint time [s] */
 #define SC_FILE_MAX (16u * 1024u * 1024u)
+#define SC_SETTLE_MAX 3600.0   /* follow: time to get into the band [s] (a run's longest) */
+/* without a <goal>, the goal is the one object of this class (the format
+ * before issue 22; docs/scenario-format.md, "Compatibility") */
+#define HS_LEGACY_GOAL_CLASS "target"
 
 /* S_LEAF: inside <robot> or <waypoint>, which hold nothing */
 typedef enum { S_TOP = 0, S_SCENARIO, S_OBJECT, S_TEXT, S_LEAF, S_DONE } slevel_t;
@@ -37,7 +41,15 @@ typedef struct {
     uint32_t skip;
     uint32_t errors;
     uint8_t have_robot, have_text[T_COUNT], have_name;
-    uint32_t n_targets;
+    uint32_t obstacles;       /* class mask of obstacle classes (robot.xml) */
+    uint32_t n_targets;       /* objects of class "target": the goal when there is no <goal> */
+    uint32_t second_target_line;
+    uint8_t have_goal;
+    uint32_t goal_line;
+    uint8_t goal_bad;         /* the <goal> had an error: no follow-up errors from it */
+    char goal_object[HS_NAME_MAX];
+    uint8_t goal_has_object;
+    uint32_t reach_line;      /* line of <reach_distance>, 0: none */
     int text_el;
     uint32_t text_line;
     char text[SC_TEXT_MAX + 1];
@@ -101,6 +113,7 @@ typedef struct {
     uint8_t required;
     uint8_t seen;
     double value;
+    const char *text;  /* a text attribute's value (unit NULL) */
 } attr_spec_t;
 
 /* Check attributes against a spec list; unknown ones are errors. Text
@@ -126,6 +139,7 @@ static void check_attrs(sreader_t *r, const char *el, const char **attr, attr_sp
         }
         spec[k].seen = 1;
         if (spec[k].unit == NULL) {
+            spec[k].text = attr[i + 1];
             if (name_out != NULL)
                 *name_out = attr[i + 1];
             continue;
@@ -155,10 +169,10 @@ static int valid_name(const char *s, size_t max)
 static void start_robot(sreader_t *r, const char **attr)
 {
     attr_spec_t spec[] = {
-        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
-        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
-        { "heading", -720.0, 720.0, "deg", 0, 0, 0.0 },
-        { "radius", 1.0, 10000.0, "mm", 1, 0, 0.0 },
+        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
+        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
+        { "heading", -720.0, 720.0, "deg", 0, 0, 0.0, NULL },
+        { "radius", 1.0, 10000.0, "mm", 1, 0, 0.0, NULL },
     };
     if (r->have_robot)
         ERR(r, line_of(r), "duplicate <robot>");
@@ -173,27 +187,31 @@ static void start_robot(sreader_t *r, const char **attr)
 static void start_object(sreader_t *r, const char *el, int cls, const char **attr)
 {
     attr_spec_t spec[] = {
-        { "name", 0, 0, NULL, 0, 0, 0.0 },
-        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
-        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
-        { "radius", 0.0, SC_RADIUS_MAX, "mm", 1, 0, 0.0 },
-        { "vx", -SC_SPEED_MAX, SC_SPEED_MAX, "mm/s", 0, 0, 0.0 },
-        { "vy", -SC_SPEED_MAX, SC_SPEED_MAX, "mm/s", 0, 0, 0.0 },
+        { "name", 0, 0, NULL, 0, 0, 0.0, NULL },
+        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
+        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
+        { "radius", 0.0, SC_RADIUS_MAX, "mm", 1, 0, 0.0, NULL },
+        { "vx", -SC_SPEED_MAX, SC_SPEED_MAX, "mm/s", 0, 0, 0.0, NULL },
+        { "vy", -SC_SPEED_MAX, SC_SPEED_MAX, "mm/s", 0, 0, 0.0, NULL },
     };
     hs_scenario_t *sc = r->sc;
     r->level = S_OBJECT;
     r->wp_bad = 0;
-    int is_target = strcmp(el, "target") == 0;
+    /* the class named "target" matters only to a scenario without <goal>
+     * (known at the end): count them, judge in final_checks */
+    int is_target = strcmp(el, HS_LEGACY_GOAL_CLASS) == 0;
+    if (is_target) {
+        r->n_targets++;
+        if (r->n_targets == 2u)
+            r->second_target_line = line_of(r);
+        if (r->n_targets == 1u)
+            sc->target = sc->n_obj;
+    }
     if (sc->n_obj >= r->classes->max_objects || sc->n_obj >= HS_MAX_OBJECTS) {
         if (!r->too_many)
             ERR(r, line_of(r), "too many objects: the knowledge base takes at most %u per snapshot",
                 (unsigned)r->classes->max_objects);
         r->too_many = 1;
-        if (is_target) { /* not stored, but counted: no false "has no <target>" */
-            r->n_targets++;
-            if (r->n_targets == 2u)
-                ERR(r, line_of(r), "a scenario has exactly one <target>; this is the second");
-        }
         r->cur_obj = -1;
         sc->n_obj = (uint16_t)(sc->n_obj + (sc->n_obj < UINT16_MAX ? 1 : 0));
         return;
@@ -204,14 +222,6 @@ static void start_object(sreader_t *r, const char *el, int cls, const char **att
     sc->n_obj++;
     o->cls = (uint8_t)cls;
     o->line = line_of(r);
-    o->is_target = (uint8_t)is_target;
-    if (o->is_target) {
-        r->n_targets++;
-        if (r->n_targets == 2u)
-            ERR(r, line_of(r), "a scenario has exactly one <target>; this is the second");
-        if (r->n_targets == 1u)
-            sc->target = (uint16_t)r->cur_obj;
-    }
     const char *name = NULL;
     check_attrs(r, el, attr, spec, sizeof spec / sizeof spec[0], &name);
     r->named[r->cur_obj] = 0;
@@ -239,12 +249,102 @@ static void start_object(sreader_t *r, const char *el, int cls, const char **att
     o->has_velocity = spec[4].seen || spec[5].seen;
 }
 
+static const char *const k_task_names[] = { "reach", "follow", "survive" };
+
+const char *hs_task_name(hs_task_t task)
+{
+    return (unsigned)task < sizeof k_task_names / sizeof k_task_names[0] ? k_task_names[task] : "?";
+}
+
+/* <goal object="NAME" task="reach|follow|survive" min= max= distance= settle=/>:
+ * which object is the goal and what the run must do with it. The object is
+ * looked up by name once the whole file is read (final_checks). */
+static void start_goal(sreader_t *r, const char **attr)
+{
+    enum { G_OBJECT = 0, G_TASK, G_MIN, G_MAX, G_DISTANCE, G_SETTLE, G_COUNT };
+    attr_spec_t spec[G_COUNT] = {
+        { "object", 0, 0, NULL, 0, 0, 0.0, NULL },
+        { "task", 0, 0, NULL, 0, 0, 0.0, NULL },
+        { "min", 0.0, SC_RADIUS_MAX, "mm", 0, 0, 0.0, NULL },
+        { "max", 0.0, SC_RADIUS_MAX, "mm", 0, 0, 0.0, NULL },
+        { "distance", 0.0, SC_RADIUS_MAX, "mm", 0, 0, 0.0, NULL },
+        { "settle", 0.0, SC_SETTLE_MAX, "s", 0, 0, 0.0, NULL },
+    };
+    hs_goal_t *g = &r->sc->goal;
+    uint32_t line = line_of(r);
+    if (r->have_goal) {
+        ERR(r, line, "duplicate <goal>");
+        return;
+    }
+    r->have_goal = 1;
+    r->goal_line = line;
+    uint32_t before = r->errors;
+    check_attrs(r, "goal", attr, spec, G_COUNT, NULL);
+    g->given = 1;
+    g->task = HS_TASK_REACH;
+    if (spec[G_TASK].text != NULL) {
+        size_t k;
+        for (k = 0; k < sizeof k_task_names / sizeof k_task_names[0]; k++)
+            if (strcmp(spec[G_TASK].text, k_task_names[k]) == 0)
+                break;
+        if (k == sizeof k_task_names / sizeof k_task_names[0]) {
+            ERR(r, line, "<goal task=\"%s\">: unknown task (reach, follow or survive)", spec[G_TASK].text);
+            r->goal_bad = 1;
+            return;
+        }
+        g->task = (hs_task_t)k;
+    }
+    const char *task = k_task_names[g->task];
+    if (spec[G_OBJECT].text != NULL) {
+        if (g->task == HS_TASK_SURVIVE)
+            ERR(r, line, "<goal task=\"survive\"> takes no object: the task is to touch no obstacle until the timeout");
+        else if (!valid_name(spec[G_OBJECT].text, HS_NAME_MAX))
+            ERR(r, line, "<goal object=\"%s\">: a name is 1 to %d characters of A-Z a-z 0-9 _ - .",
+                spec[G_OBJECT].text, HS_NAME_MAX - 1);
+        else {
+            (void)snprintf(r->goal_object, sizeof r->goal_object, "%s", spec[G_OBJECT].text);
+            r->goal_has_object = 1;
+        }
+    } else if (g->task != HS_TASK_SURVIVE) {
+        ERR(r, line, "<goal task=\"%s\"> needs the attribute 'object'", task);
+    }
+    /* the band belongs to follow only */
+    for (int k = G_MIN; k < G_COUNT; k++) {
+        if (g->task == HS_TASK_FOLLOW && (k == G_MIN || k == G_MAX) && !spec[k].seen)
+            ERR(r, line, "<goal task=\"follow\"> needs the attribute '%s'", spec[k].name);
+        if (g->task != HS_TASK_FOLLOW && spec[k].seen)
+            ERR(r, line, "<goal task=\"%s\"> has no attribute '%s' (the distance band is for task follow)", task,
+                spec[k].name);
+    }
+    if (r->errors != before) {
+        r->goal_bad = 1;
+        return;
+    }
+    if (g->task != HS_TASK_FOLLOW)
+        return;
+    g->band_min = spec[G_MIN].value;
+    g->band_max = spec[G_MAX].value;
+    g->settle_s = spec[G_SETTLE].value;
+    if (!(g->band_min < g->band_max)) {
+        ERR(r, line, "<goal min=\"%g\" max=\"%g\">: the band is empty (min must be below max)", g->band_min,
+            g->band_max);
+        r->goal_bad = 1;
+        return;
+    }
+    g->set_point = spec[G_DISTANCE].seen ? spec[G_DISTANCE].value : 0.5 * (g->band_min + g->band_max);
+    if (g->set_point < g->band_min || g->set_point > g->band_max) {
+        ERR(r, line, "<goal distance=\"%g\">: outside the band [%g, %g] mm", g->set_point, g->band_min,
+            g->band_max);
+        r->goal_bad = 1;
+    }
+}
+
 static void start_waypoint(sreader_t *r, const char **attr)
 {
     attr_spec_t spec[] = {
-        { "t", 0.0, SC_T_MAX, "s", 1, 0, 0.0 },
-        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
-        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0 },
+        { "t", 0.0, SC_T_MAX, "s", 1, 0, 0.0, NULL },
+        { "x", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
+        { "y", -SC_COORD_MAX, SC_COORD_MAX, "mm", 1, 0, 0.0, NULL },
     };
     uint32_t before = r->errors;
     check_attrs(r, "waypoint", attr, spec, sizeof spec / sizeof spec[0], NULL);
@@ -301,7 +401,7 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
             r->level = S_DONE;
             return;
         }
-        attr_spec_t spec[] = { { "name", 0, 0, NULL, 1, 0, 0.0 } };
+        attr_spec_t spec[] = { { "name", 0, 0, NULL, 1, 0, 0.0, NULL } };
         const char *name = NULL;
         check_attrs(r, "scenario", attr, spec, 1, &name);
         if (name != NULL) {
@@ -315,9 +415,14 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
         return;
     }
     case S_SCENARIO: {
-        if (strcmp(el, "robot") == 0) {
-            start_robot(r, attr);
-            r->leaf_el = "robot";
+        /* <robot> and <goal> hold attributes only */
+        int is_robot = strcmp(el, "robot") == 0;
+        if (is_robot || strcmp(el, "goal") == 0) {
+            if (is_robot)
+                start_robot(r, attr);
+            else
+                start_goal(r, attr);
+            r->leaf_el = is_robot ? "robot" : "goal";
             r->leaf_back = S_SCENARIO;
             r->level = S_LEAF;
             return;
@@ -327,6 +432,8 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
                 if (r->have_text[k])
                     ERR(r, line_of(r), "duplicate <%s>", el);
                 r->have_text[k] = 1;
+                if (k == T_REACH)
+                    r->reach_line = line_of(r);
                 if (attr[0] != NULL)
                     ERR(r, line_of(r), "<%s> takes no attribute '%s'", el, attr[0]);
                 r->text_el = k;
@@ -351,7 +458,7 @@ static void XMLCALL s_start(void *ud, const XML_Char *el, const XML_Char **attr)
                 used += (size_t)w;
         }
         ERR(r, line_of(r),
-            "unknown element <%s> in <scenario> (expected <robot>, %s<time_slice>, <timeout_loops>, "
+            "unknown element <%s> in <scenario> (expected <robot>, <goal>, %s<time_slice>, <timeout_loops>, "
             "<reach_distance>, <description>)",
             el, known);
         r->skip = 1;
@@ -516,15 +623,58 @@ static void default_names(sreader_t *r, uint16_t n)
             continue;
         for (unsigned k = 0; k <= HS_MAX_OBJECTS; k++) { /* at most n names can be in the way */
             if (k == 0u)
-                (void)snprintf(o->name, sizeof o->name, "%c%u", o->is_target ? 'T' : 'O', (unsigned)i);
+                (void)snprintf(o->name, sizeof o->name, "%c%u", o->is_goal ? 'T' : 'O', (unsigned)i);
             else
-                (void)snprintf(o->name, sizeof o->name, "%c%u.%u", o->is_target ? 'T' : 'O', (unsigned)i, k);
+                (void)snprintf(o->name, sizeof o->name, "%c%u.%u", o->is_goal ? 'T' : 'O', (unsigned)i, k);
             uint16_t j = 0;
             while (j < n && (j == i || (!r->named[j] && j > i) || strcmp(sc->obj[j].name, o->name) != 0))
                 j++;
             if (j == n)
                 break;
         }
+    }
+}
+
+/* The goal object and the task. With a <goal>: the object it names (by a
+ * given name: defaults are chosen after this, around the goal). Without
+ * one: the one object of class "target", task reach. */
+static void resolve_goal(sreader_t *r, uint16_t n)
+{
+    hs_scenario_t *sc = r->sc;
+    uint32_t line = r->root_line ? r->root_line : 1u;
+    if (!r->have_goal) {
+        if (r->n_targets == 0u)
+            ERR(r, line, "<scenario> has no <target>");
+        if (r->n_targets >= 2u)
+            ERR(r, r->second_target_line, "a scenario has exactly one <target>; this is the second");
+        if (class_of(r, HS_LEGACY_GOAL_CLASS) < 0)
+            ERR(r, line, "the knowledge base has no object class 'target' for the goal: name the goal with "
+                         "<goal object=\"...\" task=\"...\"/>");
+        if (r->n_targets == 0u || sc->target >= n)
+            sc->target = HS_NO_GOAL;
+    } else {
+        sc->target = HS_NO_GOAL;
+        if (r->goal_has_object) {
+            for (uint16_t i = 0; i < n; i++)
+                if (r->named[i] && strcmp(sc->obj[i].name, r->goal_object) == 0)
+                    sc->target = i;
+            if (sc->target == HS_NO_GOAL && !r->too_many)
+                ERR(r, r->goal_line, "<goal object=\"%s\">: no object of this scenario is named '%s'",
+                    r->goal_object, r->goal_object);
+        }
+        if (sc->goal.task != HS_TASK_REACH && r->reach_line != 0u)
+            ERR(r, r->reach_line, "<reach_distance> is for task reach; this scenario's task is %s",
+                hs_task_name(sc->goal.task));
+    }
+    if (sc->target != HS_NO_GOAL)
+        sc->obj[sc->target].is_goal = 1;
+    /* obstacles: the robot description's classes; the goal of a reach is
+     * where the robot is meant to get to, never something it hits */
+    for (uint16_t i = 0; i < n; i++) {
+        hs_sc_obj_t *o = &sc->obj[i];
+        o->is_obstacle = (uint8_t)(o->cls < 32u && (r->obstacles >> o->cls) & 1u);
+        if (o->is_goal && sc->goal.task == HS_TASK_REACH)
+            o->is_obstacle = 0;
     }
 }
 
@@ -535,20 +685,17 @@ static void final_checks(sreader_t *r)
     uint32_t line = r->root_line ? r->root_line : 1u;
     if (!r->have_robot)
         ERR(r, line, "<scenario> has no <robot>");
-    if (r->n_targets == 0u)
-        ERR(r, line, "<scenario> has no <target>");
-    if (class_of(r, "target") < 0)
-        ERR(r, line, "the knowledge base has no object class 'target' for the goal");
-    if (!r->have_robot)
-        return;
     /* objects past the KB's limit were counted but never stored */
     uint16_t cap = r->classes->max_objects < HS_MAX_OBJECTS ? r->classes->max_objects : HS_MAX_OBJECTS;
     uint16_t n = sc->n_obj < cap ? sc->n_obj : cap;
+    resolve_goal(r, n);
+    if (!r->have_robot)
+        return;
     default_names(r, n);
     for (uint16_t i = 0; i < n; i++) {
         const hs_sc_obj_t *o = &sc->obj[i];
         double d = hypot(o->x - sc->robot_x, o->y - sc->robot_y);
-        if (!o->is_target && d < sc->robot_radius + o->radius)
+        if (o->is_obstacle && d < sc->robot_radius + o->radius)
             ERR(r, o->line, "%s '%s' overlaps the robot at the start (centres %.1f mm apart, radii %.1f + %.1f)",
                 r->classes->names[o->cls], o->name, d, sc->robot_radius, o->radius);
     }
@@ -556,7 +703,8 @@ static void final_checks(sreader_t *r)
 
 static sreader_t g_sr;
 
-rb_status_t hs_scenario_load(const char *path, const hs_classes_t *classes, hs_scenario_t *sc)
+rb_status_t hs_scenario_load(const char *path, const hs_classes_t *classes, uint32_t obstacle_classes,
+                             hs_scenario_t *sc)
 {
     if (path == NULL || classes == NULL || sc == NULL)
         return RB_ERR_NULL;
@@ -568,6 +716,7 @@ rb_status_t hs_scenario_load(const char *path, const hs_classes_t *classes, hs_s
     sc->reach_distance = HS_SC_DEFAULT_REACH;
     r->file = path;
     r->classes = classes;
+    r->obstacles = obstacle_classes;
     r->sc = sc;
     r->cur_obj = -1;
     FILE *f = hs_open_input(path); /* a device or FIFO (/dev/zero) would never end */

@@ -93,7 +93,12 @@ void hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const c
         hs_wb_json_num(f, sc->robot_y, 3);
         fputc(',', f);
         hs_wb_json_num(f, sc->robot_heading, 3);
-        fprintf(f, "],\"target\":%u,\"objects\":[", (unsigned)sc->target);
+        /* target: the goal object's index, null when the task has none (survive) */
+        if (sc->target != HS_NO_GOAL)
+            fprintf(f, "],\"task\":\"%s\",\"target\":%u,\"objects\":[", hs_task_name(sc->goal.task),
+                    (unsigned)sc->target);
+        else
+            fprintf(f, "],\"task\":\"%s\",\"target\":null,\"objects\":[", hs_task_name(sc->goal.task));
         for (uint16_t i = 0; i < sc->n_obj; i++) {
             const hs_sc_obj_t *o = &sc->obj[i];
             fprintf(f, "%s{\"name\":", i ? "," : "");

@@ -90,6 +90,24 @@ int hs_live_write_scenario(FILE *f, const hs_scenario_t *sc)
     }
     fprintf(f, "  <time_slice>%.3f</time_slice>\n  <timeout_loops>%u</timeout_loops>\n", sc->time_slice,
             (unsigned)sc->timeout_loops);
-    fprintf(f, "  <reach_distance>%.6f</reach_distance>\n</scenario>\n", sc->reach_distance);
+    const hs_goal_t *g = &sc->goal;
+    if (!g->given) {
+        /* the scenario named no goal: neither does its copy (same meaning) */
+        fprintf(f, "  <reach_distance>%.6f</reach_distance>\n</scenario>\n", sc->reach_distance);
+        return ferror(f) ? -1 : 0;
+    }
+    fprintf(f, "  <goal task=\"%s\"", hs_task_name(g->task));
+    if (sc->target != HS_NO_GOAL)
+        fprintf(f, " object=\"%s\"", sc->obj[sc->target].name);
+    if (g->task == HS_TASK_FOLLOW) {
+        attr_num(f, "min", g->band_min);
+        attr_num(f, "max", g->band_max);
+        attr_num(f, "distance", g->set_point);
+        attr_num(f, "settle", g->settle_s);
+    }
+    fprintf(f, "/>\n");
+    if (g->task == HS_TASK_REACH)
+        fprintf(f, "  <reach_distance>%.6f</reach_distance>\n", sc->reach_distance);
+    fprintf(f, "</scenario>\n");
     return ferror(f) ? -1 : 0;
 }

@@ -22,6 +22,7 @@
 #include "hs_wb_live.h"
 #include "hs_wb_page.h"
 #include "robutt_kb.h"
+#include "robutt_robot.h"
 
 extern char **environ;
 
@@ -459,7 +460,7 @@ int hs_wb_serve(int argc, char **argv)
         hs_diag_error("robutt-sim", 0, "serve takes one scenario file");
         return 1;
     }
-    if (hs_scenario_load(s->scenario_path, &hs_kb_classes, &s->sc) != RB_OK)
+    if (hs_scenario_load(s->scenario_path, &hs_kb_classes, rb_robot.envelope.classes, &s->sc) != RB_OK)
         return 2;
     ssize_t n = readlink("/proc/self/exe", s->exe, sizeof s->exe - 1);
     if (n > 0)

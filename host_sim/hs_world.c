@@ -35,13 +35,19 @@ double hs_segment_distance(double ax, double ay, double bx, double by)
     return hypot(ax + u * dx, ay + u * dy);
 }
 
-/* Obstacles: robot rim to obstacle edge. Target: robot centre to target
- * edge (the KB's clearance of the target). */
-static double gap_to(const hs_world_t *w, const hs_sc_obj_t *o, double px, double py, double t)
+/* Centre distance d to the object -> its gap. Goal: robot centre to the
+ * goal's edge (the KB's clearance of it). Obstacle (rim = 1): robot rim to
+ * its edge. */
+static double gap_of(const hs_world_t *w, const hs_sc_obj_t *o, double d, int rim)
+{
+    return d - (rim ? w->sc->robot_radius : 0.0) - o->radius;
+}
+
+static double centre_distance(const hs_sc_obj_t *o, double px, double py, double t)
 {
     double ox, oy;
     hs_scenario_position(o, t, &ox, &oy);
-    return hypot(ox - px, oy - py) - (o->is_target ? 0.0 : w->sc->robot_radius) - o->radius;
+    return hypot(ox - px, oy - py);
 }
 
 void hs_world_init(hs_world_t *w, const hs_scenario_t *sc)
@@ -53,13 +59,14 @@ void hs_world_init(hs_world_t *w, const hs_scenario_t *sc)
     w->pose.heading = hs_wrap360(sc->robot_heading);
     w->hit = -1;
     w->min_clearance = INFINITY;
+    w->target_gap = NAN; /* no goal object (survive) */
     for (uint16_t i = 0; i < sc->n_obj; i++) {
         const hs_sc_obj_t *o = &sc->obj[i];
-        double g = gap_to(w, o, w->pose.x, w->pose.y, 0.0);
-        if (o->is_target)
-            w->target_gap = g;
-        else if (g < w->min_clearance)
-            w->min_clearance = g;
+        double d = centre_distance(o, w->pose.x, w->pose.y, 0.0);
+        if (o->is_goal)
+            w->target_gap = gap_of(w, o, d, 0);
+        if (o->is_obstacle && gap_of(w, o, d, 1) < w->min_clearance)
+            w->min_clearance = gap_of(w, o, d, 1);
     }
 }
 
@@ -127,14 +134,15 @@ hs_outcome_t hs_world_advance(hs_world_t *w, const hs_body_t *body, double dt)
         hs_scenario_position(o, t0, &ax, &ay);
         hs_scenario_position(o, t1, &bx, &by);
         /* robot relative to the object over the step, as a straight segment */
-        double g = hs_segment_distance(x0 - ax, y0 - ay, w->pose.x - bx, w->pose.y - by) -
-                   (o->is_target ? 0.0 : sc->robot_radius) - o->radius;
-        if (o->is_target) {
-            w->target_gap = gap_to(w, o, w->pose.x, w->pose.y, t1);
-            if (g <= sc->reach_distance && out == HS_RUNNING)
+        double d = hs_segment_distance(x0 - ax, y0 - ay, w->pose.x - bx, w->pose.y - by);
+        if (o->is_goal) {
+            w->target_gap = gap_of(w, o, centre_distance(o, w->pose.x, w->pose.y, t1), 0);
+            if (sc->goal.task == HS_TASK_REACH && gap_of(w, o, d, 0) <= sc->reach_distance && out == HS_RUNNING)
                 out = HS_REACHED;
-            continue;
         }
+        if (!o->is_obstacle)
+            continue; /* neither the reach goal nor a class robot.xml lists */
+        double g = gap_of(w, o, d, 1);
         if (g < w->min_clearance)
             w->min_clearance = g;
         if (g < 0.0 && w->hit < 0) {

@@ -8,8 +8,9 @@
  * KB's clearance source subtracts the object radius; the robot's own radius
  * is part of the KB's set breakpoints, knowledge/marmot/kb.xml).
  *
- * Collision: robot disc (scenario radius) overlaps an obstacle disc.
- * Reached: robot centre within reach_distance of the target's edge.
+ * Collision: robot disc (scenario radius) overlaps the disc of an obstacle
+ * (an object of a class robot.xml lists: hs_sc_obj_t.is_obstacle).
+ * Reached (task reach): robot centre within reach_distance of the goal's edge.
  * Both are checked along the whole step (swept segment), so a long time
  * slice cannot jump over an obstacle or past the target.
  */
@@ -31,7 +32,12 @@ typedef struct {
     double jog;         /* [deg/s], clockwise */
 } hs_body_t;
 
-typedef enum { HS_RUNNING = 0, HS_REACHED, HS_COLLISION, HS_TIMEOUT } hs_outcome_t;
+/* How a run ended. The last three are judged at the timeout of a follow or
+ * survive task (hs_task.h); the world itself gives RUNNING, REACHED (reach
+ * only) or COLLISION. */
+typedef enum {
+    HS_RUNNING = 0, HS_REACHED, HS_COLLISION, HS_TIMEOUT, HS_IN_BAND, HS_OUT_OF_BAND, HS_SURVIVED
+} hs_outcome_t;
 
 typedef struct {
     const hs_scenario_t *sc;
@@ -39,7 +45,7 @@ typedef struct {
     double t;                   /* [s] */
     double path_length;         /* [mm] */
     double min_clearance;       /* [mm] robot rim to the nearest obstacle edge, ever */
-    double target_gap;          /* [mm] robot centre to target edge, now */
+    double target_gap;          /* [mm] robot centre to the goal's edge, now; NAN: no goal */
     int32_t hit;                /* index of the obstacle hit, -1 */
 } hs_world_t;
 

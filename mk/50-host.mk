@@ -85,7 +85,7 @@ HT_UNITS := test_env_reader test_scenario test_canlog test_world
 HT_LIB_test_env_reader := hs_env.c hs_env_write.c hs_diag.c hs_files.c hs_xmlraw.c
 HT_LIB_test_scenario := hs_scenario.c hs_env.c hs_diag.c hs_files.c hs_xmlraw.c
 HT_LIB_test_canlog := hs_canlog.c hs_diag.c hs_socketcan.c hs_files.c
-HT_LIB_test_world := hs_world.c hs_scenario.c hs_env.c hs_diag.c hs_files.c hs_xmlraw.c
+HT_LIB_test_world := hs_world.c hs_task.c hs_scenario.c hs_env.c hs_diag.c hs_files.c hs_xmlraw.c
 
 define HT_RULE
 $(HT_DIR)/$(1): tests/host_sim/$(1).c $(addprefix host_sim/,$(HT_LIB_$(1))) $(wildcard host_sim/*.h)

@@ -33,7 +33,8 @@
   function fmt(v, d) { return v === null || v === undefined ? "-" : Number(v).toFixed(d); }
   function classColor(c) { return CLASS_COLORS[c % CLASS_COLORS.length]; }
   function targetClass() {
-    if (RUN.scenario) return RUN.scenario.objects[RUN.scenario.target].class;
+    // the goal's class (a survive task has no goal: target null, nothing excluded)
+    if (RUN.scenario) return RUN.scenario.target === null ? -1 : RUN.scenario.objects[RUN.scenario.target].class;
     return KB.classes.indexOf("target");
   }
 

@@ -38,7 +38,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fclose(f);
     hs_diag_capture(g_msg, sizeof g_msg);
     hs_diag_reset();
-    rb_status_t st = hs_scenario_load(g_path, &k_cls, &g_sc);
+    rb_status_t st = hs_scenario_load(g_path, &k_cls, 0x2u /* obstacle */, &g_sc);
     FZ_CHECK(st == RB_OK || st == RB_ERR_ARG);
     if (st != RB_OK) {
         FZ_CHECK(hs_diag_count() > 0u);
@@ -47,8 +47,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     FZ_CHECK(hs_diag_count() == 0u);
-    FZ_CHECK(g_sc.n_obj >= 1u && g_sc.n_obj <= 64u);
-    FZ_CHECK(g_sc.target < g_sc.n_obj && g_sc.obj[g_sc.target].is_target);
+    FZ_CHECK(g_sc.n_obj <= 64u);
+    /* a goal object unless the task is survive, and exactly that one marked */
+    if (g_sc.goal.task == HS_TASK_SURVIVE)
+        FZ_CHECK(g_sc.target == HS_NO_GOAL);
+    else
+        FZ_CHECK(g_sc.target < g_sc.n_obj && g_sc.obj[g_sc.target].is_goal);
+    for (uint16_t i = 0; i < g_sc.n_obj; i++)
+        FZ_CHECK(g_sc.obj[i].is_goal == (i == g_sc.target));
+    if (g_sc.goal.task == HS_TASK_FOLLOW)
+        FZ_CHECK(g_sc.goal.band_min < g_sc.goal.band_max && g_sc.goal.set_point >= g_sc.goal.band_min &&
+                 g_sc.goal.set_point <= g_sc.goal.band_max);
     FZ_CHECK(g_sc.robot_radius >= 1.0 && g_sc.robot_radius <= 10000.0);
     FZ_CHECK(g_sc.time_slice >= 0.001 && g_sc.time_slice <= 1.0);
     FZ_CHECK(g_sc.timeout_loops >= 1u && g_sc.timeout_loops <= 1000000u);

@@ -1,6 +1,8 @@
 /*
  * test_world.c - the simulated world: robot-centred snapshots against hand
- * geometry, exact arc integration, swept collision and reach checks.
+ * geometry, exact arc integration, swept collision and reach checks; issue
+ * 22: only obstacles collide, follow and survive do not end at the goal,
+ * and the task judge (hs_task.c) on hand-made gaps.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -10,6 +12,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "hs_task.h"
 #include "hs_world.h"
 
 static hs_scenario_t g_sc;
@@ -23,12 +26,13 @@ static void setup_world(double heading)
     g_sc.reach_distance = 50.0;
     g_sc.n_obj = 2;
     g_sc.target = 0;
-    g_sc.obj[0].is_target = 1;
+    g_sc.obj[0].is_goal = 1;
     g_sc.obj[0].cls = 0;
     g_sc.obj[0].x = 0.0;
     g_sc.obj[0].y = 1000.0;
     g_sc.obj[0].radius = 5.0;
     g_sc.obj[1].cls = 1;
+    g_sc.obj[1].is_obstacle = 1;
     g_sc.obj[1].x = 300.0;
     g_sc.obj[1].y = 400.0;
     g_sc.obj[1].radius = 60.0;
@@ -104,15 +108,21 @@ static void a_full_turn_on_an_arc_comes_back(void **state)
     assert_true(fabs(w.pose.heading - 90.0) < 1e-9);
 }
 
-static void long_steps_cannot_jump_over_an_obstacle(void **state)
+/* target 3000 mm north, a 10 mm post 500 mm north, right in the way */
+static void setup_post_in_the_way(void)
 {
-    (void)state;
-    hs_world_t w;
     setup_world(0.0);
     g_sc.obj[0].y = 3000.0;
     g_sc.obj[1].x = 0.0;
     g_sc.obj[1].y = 500.0;
     g_sc.obj[1].radius = 10.0;
+}
+
+static void long_steps_cannot_jump_over_an_obstacle(void **state)
+{
+    (void)state;
+    hs_world_t w;
+    setup_post_in_the_way();
     hs_world_init(&w, &g_sc);
     hs_body_t fast = { 1000.0, 0.0, 0.0 };
     assert_int_equal(hs_world_advance(&w, &fast, 1.0), HS_COLLISION); /* ends at y = 1000, past it */
@@ -156,6 +166,86 @@ static void moving_obstacles_move_in_the_snapshot(void **state)
     assert_int_equal(hs_world_advance(&w, &still, 1.0), HS_COLLISION);
 }
 
+/* issue 22: an object of a class robot.xml does not list is driven through;
+ * a follow goal is never "reached" */
+static void only_obstacles_collide_and_follow_never_reaches(void **state)
+{
+    (void)state;
+    hs_world_t w;
+    setup_post_in_the_way();
+    g_sc.obj[1].is_obstacle = 0; /* e.g. a marker on the floor */
+    hs_world_init(&w, &g_sc);
+    assert_true(isinf(w.min_clearance));
+    hs_body_t fast = { 1000.0, 0.0, 0.0 };
+    assert_int_equal(hs_world_advance(&w, &fast, 1.0), HS_RUNNING); /* through it */
+    assert_int_equal(w.hit, -1);
+    g_sc.goal.task = HS_TASK_FOLLOW;
+    /* y = 1000 -> 3000: through the goal, but following is not reaching */
+    hs_body_t on = { 2000.0, 0.0, 0.0 };
+    assert_int_equal(hs_world_advance(&w, &on, 1.0), HS_RUNNING);
+    assert_true(fabs(w.target_gap - (-5.0)) < 1e-9); /* centre 0 mm from its centre, radius 5 */
+    /* survive: no goal object at all */
+    setup_world(0.0);
+    g_sc.obj[0].is_goal = 0;
+    g_sc.target = HS_NO_GOAL;
+    g_sc.goal.task = HS_TASK_SURVIVE;
+    hs_world_init(&w, &g_sc);
+    assert_true(isnan(w.target_gap));
+}
+
+/* the judge, on gaps set by hand: band [1000, 2000], set point 1500,
+ * settle 1 s, loops of 0.5 s */
+static void follow_is_judged_after_settle(void **state)
+{
+    (void)state;
+    hs_world_t w;
+    hs_judge_t j;
+    memset(&g_sc, 0, sizeof g_sc);
+    g_sc.goal.task = HS_TASK_FOLLOW;
+    g_sc.goal.band_min = 1000.0;
+    g_sc.goal.band_max = 2000.0;
+    g_sc.goal.set_point = 1500.0;
+    g_sc.goal.settle_s = 1.0;
+    memset(&w, 0, sizeof w);
+    w.sc = &g_sc;
+    hs_judge_init(&j, &g_sc);
+    static const double gap[] = { 3000.0, 2500.0, 1800.0, 1400.0, 2100.0, 1500.0 };
+    for (int i = 0; i < 6; i++) {
+        w.t = 0.5 * (i + 1);
+        w.target_gap = gap[i];
+        hs_judge_loop(&j, &w, 0.5);
+    }
+    /* t = 0.5 and 1.0 are not judged (settle); 1800, 1400, 2100, 1500 are:
+     * errors 300, 100, 600, 0 -> mean 250, max 600; 3 of 4 loops in band */
+    assert_int_equal(j.judged, 4);
+    assert_int_equal(j.in_band, 3);
+    assert_true(fabs(j.judged_s - 2.0) < 1e-12 && fabs(j.in_band_s - 1.5) < 1e-12);
+    assert_true(fabs(j.err_sum / j.judged - 250.0) < 1e-9 && j.err_max == 600.0);
+    assert_int_equal(hs_judge_end(&j, HS_RUNNING), HS_OUT_OF_BAND);
+    assert_int_equal(hs_judge_end(&j, HS_COLLISION), HS_COLLISION);
+    assert_false(hs_outcome_success(HS_OUT_OF_BAND));
+    /* the same run without the excursion: in band */
+    hs_judge_init(&j, &g_sc);
+    for (int i = 0; i < 6; i++) {
+        w.t = 0.5 * (i + 1);
+        w.target_gap = i == 4 ? 1900.0 : gap[i];
+        hs_judge_loop(&j, &w, 0.5);
+    }
+    assert_int_equal(hs_judge_end(&j, HS_RUNNING), HS_IN_BAND);
+    assert_true(hs_outcome_success(HS_IN_BAND));
+    assert_string_equal(hs_outcome_name(HS_IN_BAND), "in_band");
+    /* nothing judged (settle as long as the run) is not in band */
+    hs_judge_init(&j, &g_sc);
+    assert_int_equal(hs_judge_end(&j, HS_RUNNING), HS_OUT_OF_BAND);
+    /* survive and reach at the timeout */
+    g_sc.goal.task = HS_TASK_SURVIVE;
+    assert_int_equal(hs_judge_end(&j, HS_RUNNING), HS_SURVIVED);
+    assert_int_equal(hs_judge_end(&j, HS_COLLISION), HS_COLLISION);
+    g_sc.goal.task = HS_TASK_REACH;
+    assert_int_equal(hs_judge_end(&j, HS_RUNNING), HS_TIMEOUT);
+    assert_int_equal(hs_judge_end(&j, HS_REACHED), HS_REACHED);
+}
+
 static void helpers(void **state)
 {
     (void)state;
@@ -175,6 +265,8 @@ int main(void)
         cmocka_unit_test(long_steps_cannot_jump_over_an_obstacle),
         cmocka_unit_test(reaching_is_checked_along_the_step),
         cmocka_unit_test(moving_obstacles_move_in_the_snapshot),
+        cmocka_unit_test(only_obstacles_collide_and_follow_never_reaches),
+        cmocka_unit_test(follow_is_judged_after_settle),
         cmocka_unit_test(helpers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
