@@ -106,9 +106,14 @@ $(HT_DIR)/test_envgate: tests/host_sim/test_envgate.c host_sim/hs_envgate.c firm
 test-host-units: $(addprefix $(HT_DIR)/,$(HT_UNITS) $(HT_KB_UNITS)) ## host_sim's C units alone, ASan+UBSan (make check)
 	@for u in $(HT_UNITS) $(HT_KB_UNITS); do echo "== $$u"; $(HT_DIR)/$$u || exit 1; done
 
+# The follow scenario (host_sim/scenarios/follow-person.xml) is for the
+# follower knowledge (class person): its robutt-sim is built beside.
+HOST_FOLLOWER_KB := knowledge/follower
 test-host: venv test-host-units ## host_sim: C units (ASan+UBSan), replay vs. reference, scenarios, corpus, golden CAN log
 	$(MAKE) --no-print-directory host SANITIZE=1 KB=$(KB)
+	$(MAKE) --no-print-directory host SANITIZE=1 KB=$(HOST_FOLLOWER_KB)
 	ROBUTT_SIM=$(HOST_DIR)-asan/robutt-sim ROBUTT_KB=$(KB) ROBUTT_BUILD=$(BUILD) \
+	  ROBUTT_SIM_FOLLOWER=$(BUILD)/host-$(notdir $(HOST_FOLLOWER_KB))-asan/robutt-sim \
 	  $(PY) -m pytest -q -p no:cacheprovider tests/host_sim
 
 # ---- the demo: the paper's target + 50 obstacles run, with pictures.

@@ -23,7 +23,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from lxml import etree  # noqa: E402
 
-RESERVED = {"robot", "time_slice", "timeout_loops", "reach_distance", "description"}
+RESERVED = {"robot", "goal", "time_slice", "timeout_loops", "reach_distance", "description"}
+# without a <goal>, the goal is the object of this class (docs/scenario-format.md, "Compatibility")
+LEGACY_GOAL_CLASS = "target"
 
 
 def load_scenario(path: Path) -> dict:
@@ -47,6 +49,15 @@ def load_scenario(path: Path) -> dict:
             "vx": float(el.get("vx", "0")), "vy": float(el.get("vy", "0")),
             "wp": wps,
         })
+    # the goal object's index in objects (None: survive) and the task
+    goal = root.find("goal")
+    sc["task"] = "reach" if goal is None else goal.get("task", "reach")
+    sc["band"] = (float(goal.get("min")), float(goal.get("max"))) if sc["task"] == "follow" else None
+    if goal is None:
+        want = [i for i, o in enumerate(sc["objects"]) if o["cls"] == LEGACY_GOAL_CLASS]
+    else:
+        want = [i for i, o in enumerate(sc["objects"]) if goal.get("object") and o["name"] == goal.get("object")]
+    sc["goal"] = want[0] if want else None
     return sc
 
 
@@ -83,8 +94,8 @@ def plot(sc: dict, rows: list[dict], result: dict | None, out: Path) -> list[Pat
     rr = sc["robot"]["radius"]
     xs = [r["x"] for r in rows]
     ys = [r["y"] for r in rows]
-    for o in sc["objects"]:
-        target = o["cls"] == "target"
+    for i, o in enumerate(sc["objects"]):
+        target = i == sc["goal"]
         colour = "tab:green" if target else "tab:red"
         if moves(o):
             n = 50
@@ -94,8 +105,10 @@ def plot(sc: dict, rows: list[dict], result: dict | None, out: Path) -> list[Pat
             ax.add_patch(Circle((x0, y0), max(o["r"], 5), fill=False, ec=colour, ls="--", lw=0.8))
         x1, y1 = position(o, t_end)
         if target:
-            ax.add_patch(Circle((x1, y1), o["r"] + sc["reach"], fill=False, ec=colour, ls="--", lw=1))
-            ax.plot([x1], [y1], marker="*", ms=14, color=colour, label=f"target {o['name']}")
+            # reach: the reach circle; follow: the band's two circles (goal gaps, at the end)
+            for g in sc["band"] or (sc["reach"],):
+                ax.add_patch(Circle((x1, y1), o["r"] + g, fill=False, ec=colour, ls="--", lw=1))
+            ax.plot([x1], [y1], marker="*", ms=14, color=colour, label=f"{sc['task']} {o['name']}")
         else:
             ax.add_patch(Circle((x1, y1), max(o["r"], 5), color=colour, alpha=0.6))
     ax.plot(xs, ys, color="tab:blue", lw=1.5, label="robot centre")

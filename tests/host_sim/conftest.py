@@ -1,8 +1,9 @@
 """Shared fixtures of the host_sim suite: where robutt-sim and the KB are.
 
-`make test-host` sets ROBUTT_SIM (the ASan+UBSan build), ROBUTT_KB and
-ROBUTT_BUILD; run by hand, the defaults are build/host/robutt-sim and
-knowledge/marmot.
+`make test-host` sets ROBUTT_SIM (the ASan+UBSan build), ROBUTT_KB,
+ROBUTT_BUILD and ROBUTT_SIM_FOLLOWER (knowledge/follower's build); run by
+hand, the defaults are build/host/robutt-sim, knowledge/marmot and
+build/host-follower/robutt-sim.
 """
 from __future__ import annotations
 
@@ -24,6 +25,18 @@ def sim() -> Path:
         p = ROOT / p
     if not p.exists():
         pytest.fail(f"{p} is not built: run `make host`")
+    return p
+
+
+@pytest.fixture(scope="session")
+def follower_sim() -> Path:
+    """robutt-sim built with knowledge/follower (class person), for the
+    follow scenario: `make test-host` builds it (ROBUTT_SIM_FOLLOWER)."""
+    p = Path(os.environ.get("ROBUTT_SIM_FOLLOWER", ROOT / "build" / "host-follower" / "robutt-sim"))
+    if not p.is_absolute():
+        p = ROOT / p
+    if not p.exists():
+        pytest.fail(f"{p} is not built: run `make host KB=knowledge/follower`")
     return p
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import re
 from pathlib import Path
 
@@ -138,13 +139,27 @@ def test_folder_is_replayed_in_name_order(sim, tmp_path):
     assert etree.parse(str(files[1])).getroot().get("t") == "0.050000"
 
 
+# issue 22: a scenario's task is its <goal> (reach without one); the follow
+# scenario is for the follower knowledge (class person)
+KB_OF = {"follow-person": "follower"}
+DONE = {"reach": "reached", "follow": "in_band", "survive": "survived"}
+
+
+def task_of(scenario: Path) -> str:
+    goal = etree.parse(str(scenario)).find("goal")
+    return "reach" if goal is None else goal.get("task", "reach")
+
+
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
-def test_shipped_scenario_reaches_the_target_without_collision(sim, scenario, tmp_path):
+def test_shipped_scenario_does_its_task_without_collision(sim, follower_sim, scenario, tmp_path):
     res = tmp_path / "result.json"
     trace = tmp_path / "trace.csv"
-    out = run([sim, "run", scenario, "--result", res, "--trace", trace, "--quiet"])
+    binary = follower_sim if KB_OF.get(scenario.stem) == "follower" else sim
+    out = run([binary, "run", scenario, "--result", res, "--trace", trace, "--quiet"])
     r = json.loads(res.read_text())
-    assert r["outcome"] == "reached", (r["outcome"], r["hit"], r["loops"])
+    task = task_of(scenario)
+    assert r["task"] == task
+    assert r["outcome"] == DONE[task], (r["outcome"], r["hit"], r["loops"], r["follow"])
     assert out.returncode == 0
     assert r["min_clearance_mm"] is None or r["min_clearance_mm"] >= 0.0
     assert r["master"] == "RUN"
@@ -153,6 +168,98 @@ def test_shipped_scenario_reaches_the_target_without_collision(sim, scenario, tm
     for col in ("t", "x", "y", "heading", "speed", "phy", "jog"):
         assert col in rows[0]
     assert float(rows[-1]["t"]) == pytest.approx(r["sim_time_s"])
+    if task == "follow":
+        f = r["follow"]
+        # in band at the end of every judged loop; the trace's gaps say the same
+        assert f["in_band_s"] == pytest.approx(f["judged_s"]) and f["judged_loops"] == r["loops"]
+        gaps = [float(x["target_gap"]) for x in rows[1:]]
+        assert f["band_min_mm"] <= min(gaps) and max(gaps) <= f["band_max_mm"]
+        assert f["error_max_mm"] == pytest.approx(max(abs(g - f["set_point_mm"]) for g in gaps), abs=1e-3)
+        assert f["error_mean_mm"] == pytest.approx(sum(abs(g - f["set_point_mm"]) for g in gaps) / len(gaps),
+                                                   abs=1e-3)
+    if task == "survive":
+        assert r["goal"] is None and r["target_gap_mm"] is None and r["follow"] is None
+        assert r["loops"] == int(etree.parse(str(scenario)).findtext("timeout_loops"))
+
+
+SHIPPED = ROOT / "host_sim" / "scenarios"
+
+
+def with_goal(tmp_path, name: str, old: str, new: str) -> Path:
+    """A shipped scenario with its text changed (old must be in it)."""
+    text = (SHIPPED / name).read_text()
+    assert old in text
+    p = tmp_path / name
+    p.write_text(text.replace(old, new))
+    return p
+
+
+def test_follow_out_of_its_band_exits_6_with_the_figures(follower_sim, tmp_path):
+    sc = with_goal(tmp_path, "follow-person.xml", 'min="800" max="2200"', 'min="1400" max="1700"')
+    res = tmp_path / "r.json"
+    out = run([follower_sim, "run", sc, "--result", res])
+    assert out.returncode == 6, out.stderr
+    r = json.loads(res.read_text())
+    assert r["outcome"] == "out_of_band" and r["hit"] is None
+    f = r["follow"]
+    assert 0.0 < f["in_band_s"] < f["judged_s"] == pytest.approx(r["sim_time_s"])
+    assert 0.0 < f["error_mean_mm"] < f["error_max_mm"]
+    assert "  outcome            out_of_band\n" in out.stdout
+    assert "  task               follow P1\n" in out.stdout
+    assert f"  distance error     mean {f['error_mean_mm']:.1f} mm, max {f['error_max_mm']:.1f} mm\n" in out.stdout
+    assert f"  time in band       {f['in_band_s']:.3f} s of {f['judged_s']:.3f} s judged\n" in out.stdout
+
+
+def test_the_followed_person_is_an_obstacle_because_robot_xml_says_so(follower_sim, tmp_path):
+    """knowledge/follower/robot.xml lists person as an obstacle class: a
+    person walking back into the robot (which only goes forward) is a
+    collision with the goal itself."""
+    sc = tmp_path / "back.xml"
+    sc.write_text('<scenario name="back">\n<robot x="0" y="0" radius="250"/>\n'
+                  '<person name="P1" x="0" y="1500" radius="200" vx="0" vy="-400"/>\n'
+                  '<goal object="P1" task="follow" min="800" max="2200"/>\n<timeout_loops>600</timeout_loops>\n'
+                  '</scenario>\n')
+    res = tmp_path / "r.json"
+    out = run([follower_sim, "run", sc, "--result", res, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"], r["hit"]) == (3, "collision", "P1")
+
+
+def test_survive_collision_exits_3_and_an_ordinary_object_is_driven_over(sim, tmp_path):
+    # an obstacle that comes at the robot from behind at 500 mm/s, faster than it can go
+    sc = tmp_path / "chase.xml"
+    sc.write_text('<scenario name="chase">\n<robot x="0" y="0" radius="250"/>\n'
+                  '<obstacle name="O3" x="0" y="-2000" radius="50">\n<waypoint t="10" x="0" y="3000"/>\n'
+                  '</obstacle>\n<goal task="survive"/>\n<timeout_loops>1500</timeout_loops>\n</scenario>\n')
+    res, trace = tmp_path / "r.json", tmp_path / "t.csv"
+    out = run([sim, "run", sc, "--result", res, "--trace", trace, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"], r["hit"], r["task"], r["goal"]) == (3, "collision", "O3", "survive", None)
+    assert {row["target_gap"] for row in csv.DictReader(trace.open())} == {"nan"}  # no goal object
+    # MARMOT's robot.xml lists only `obstacle`: its reach behaviour drives
+    # onto a <target> (not the goal here), the discs overlap, and that is no contact
+    sc.write_text('<scenario name="onto">\n<robot x="0" y="0" radius="250"/>\n'
+                  '<target name="T1" x="0" y="1000" radius="100"/>\n'
+                  '<goal task="survive"/>\n<timeout_loops>1000</timeout_loops>\n</scenario>\n')
+    out = run([sim, "run", sc, "--result", res, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"]) == (0, "survived")
+    p = r["final_pose"]
+    assert math.hypot(p["x"], p["y"] - 1000.0) < 250.0 + 100.0  # overlapping T1
+
+
+def test_a_reach_goal_named_by_goal_and_the_workbench_page_of_a_survive_run(sim, tmp_path):
+    sc = with_goal(tmp_path, "paper-T5.xml", "  <time_slice>", '  <goal object="T1" task="reach"/>\n  <time_slice>')
+    res = tmp_path / "r.json"
+    plain = tmp_path / "plain.json"
+    assert run([sim, "run", sc, "--result", res, "--quiet"]).returncode == 0
+    assert run([sim, "run", SHIPPED / "paper-T5.xml", "--result", plain, "--quiet"]).returncode == 0
+    a, b = json.loads(res.read_text()), json.loads(plain.read_text())
+    for k in ("outcome", "loops", "path_length_mm", "min_clearance_mm", "target_gap_mm", "final_pose", "goal"):
+        assert a[k] == b[k], k
+    page = tmp_path / "s.html"
+    assert run([sim, "run", SHIPPED / "survive-crossing.xml", "--html", page, "--quiet"]).returncode == 0
+    assert '"task":"survive","target":null' in page.read_text()
 
 
 def test_closed_loop_snapshots_agree_with_the_reference(sim, kb, bounds, tmp_path):
