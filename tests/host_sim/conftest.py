@@ -18,26 +18,27 @@ ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
 
-@pytest.fixture(scope="session")
-def sim() -> Path:
-    p = Path(os.environ.get("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim"))
+def built(variable: str, default: Path, make: str) -> Path:
+    """The binary $variable names (relative to the repository), else default."""
+    p = Path(os.environ.get(variable, default))
     if not p.is_absolute():
         p = ROOT / p
     if not p.exists():
-        pytest.fail(f"{p} is not built: run `make host`")
+        pytest.fail(f"{p} is not built: run `{make}`")
     return p
+
+
+@pytest.fixture(scope="session")
+def sim() -> Path:
+    return built("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim", "make host")
 
 
 @pytest.fixture(scope="session")
 def follower_sim() -> Path:
     """robutt-sim built with knowledge/follower (class person), for the
     follow scenario: `make test-host` builds it (ROBUTT_SIM_FOLLOWER)."""
-    p = Path(os.environ.get("ROBUTT_SIM_FOLLOWER", ROOT / "build" / "host-follower" / "robutt-sim"))
-    if not p.is_absolute():
-        p = ROOT / p
-    if not p.exists():
-        pytest.fail(f"{p} is not built: run `make host KB=knowledge/follower`")
-    return p
+    return built("ROBUTT_SIM_FOLLOWER", ROOT / "build" / "host-follower" / "robutt-sim",
+                 "make host KB=knowledge/follower")
 
 
 @pytest.fixture(scope="session")
