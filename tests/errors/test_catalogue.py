@@ -69,8 +69,10 @@ def test_every_produced_message_is_catalogued(produced):
 # prints each of them. Every entry says why there is no case.
 NO_CASE = {
     "file is too large": "an environment file past 2 GiB (INT32_MAX)",
-    "the knowledge base has no object class 'target' for the goal":
-        "robutt-sim's tables are MARMOT's, which has the class",
+    ("the knowledge base has no object class 'target' for the goal: "
+     "name the goal with <goal object=\"...\" task=\"...\"/>"):
+        "robutt-sim's tables are MARMOT's, which has the class (tests/host_sim/test_scenario.c checks the text "
+        "with a KB without it)",
     "cannot read the robot description: {detail}": "robot.xsd lets no such file through (a generator bug)",
     "no such CAN interface: {reason}": "needs a kernel with AF_CAN (this machine has none)",
     "cannot bind: {reason}": "needs a kernel with AF_CAN",
