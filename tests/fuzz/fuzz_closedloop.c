@@ -135,13 +135,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         rc = hs_run(&o, input);
     }
     hs_diag_capture(NULL, 0);
-    FZ_CHECK(rc >= 0 && rc <= 5);
+    FZ_CHECK(rc >= 0 && rc <= 6); /* 6: a follow run out of its band (issue 22) */
     if (mode == 3u)
         FZ_CHECK(rc == 1 || rc == 2);
     if (o.result != NULL && read_file(g_res) > 0u) {
         const char *stopped = strstr(g_text, "\"stopped\": true");
         if (rc == 5)
             FZ_CHECK(stopped != NULL);
+        /* the exit code is the outcome's (docs/scenario-format.md, "Tasks") */
+        if (rc == 6)
+            FZ_CHECK(strstr(g_text, "\"outcome\": \"out_of_band\"") != NULL);
+        if (rc == 0 && mode != 2u)
+            FZ_CHECK(strstr(g_text, "\"outcome\": \"reached\"") != NULL ||
+                     strstr(g_text, "\"outcome\": \"in_band\"") != NULL ||
+                     strstr(g_text, "\"outcome\": \"survived\"") != NULL);
         if (stopped != NULL || strstr(g_text, "\"master\": \"STOP") != NULL) {
             FZ_CHECK(stopped != NULL);
             FZ_CHECK(strstr(g_text, "\"wheels_sent\": [0, 0, 0]") != NULL);

@@ -16,7 +16,8 @@ CORPUS = ROOT / "tests" / "fuzz" / "corpus"
 
 ENV = ["good_table1.xml", "recording_mixed.xml", "doctype.xml", "too_many_objects.xml",
        "nan_value.xml", "malformed_unclosed.xml", "no_radius_ok.xml"]
-SCENARIO = ["good.xml", "three_errors.xml", "velocity_and_waypoints.xml", "doctype.xml"]
+SCENARIO = ["good.xml", "three_errors.xml", "velocity_and_waypoints.xml", "doctype.xml",
+            "goal_four_errors.xml"]
 
 
 def write(harness, name, data):
@@ -73,6 +74,15 @@ def closedloop_seeds():
             b"</object>\n</recording>\n")
     write("closedloop", "run_can_in", bytes([0, 40]) + sc + b"\n@@\n" + log)
     write("closedloop", "run_drive_models", bytes([1, 60]) + t5)
+    # issue 22: a survive task (no goal object), and a follow one
+    survive = (ROOT / "host_sim/scenarios/survive-crossing.xml").read_bytes()
+    follow = t5.replace(b"  <reach_distance>50</reach_distance>\n",
+                        b'  <goal object="T1" task="follow" min="0" max="900" settle="1"/>\n')
+    assert follow != t5
+    write("closedloop", "run_survive", bytes([1, 60]) + survive)
+    write("closedloop", "run_follow", bytes([1, 60]) + follow)
+    write("scenario", "goal_survive.xml", survive)
+    write("scenario", "goal_follow.xml", follow)
     write("closedloop", "replay_can_in", bytes([2, 0]) + near + b"\n@@\n" + log[:4000])
     write("closedloop", "replay_time_jump", bytes([2, 0]) + jump + b"\n@@\n" + log)
     write("closedloop", "can_in_dev_zero", bytes([3, 0]) + sc)
