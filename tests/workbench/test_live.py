@@ -273,3 +273,31 @@ def test_rebuild_restarts_in_place(sim, tmp_path):
     finally:
         p.terminate()
         p.wait(timeout=20)
+
+
+def test_run_from_here_keeps_the_goal_and_task(sim_asan, tmp_path):
+    """Issue 22: "run from here" writes the scenario again (hs_wb_live.c):
+    its <goal> comes with it, so a follow scenario stays a follow run (and
+    the goal the same object), and a survive one has no goal object."""
+    text = (ROOT / "host_sim" / "scenarios" / "paper-T5.xml").read_text()
+    follow = text.replace("  <reach_distance>50</reach_distance>\n",
+                          '  <goal object="T1" task="follow" min="0" max="900" settle="1"/>\n')
+    assert follow != text
+    for name, body, want in (("follow.xml", follow, '"task":"follow","target":0,'),
+                             ("survive.xml", (ROOT / "host_sim" / "scenarios" / "survive-crossing.xml").read_text(),
+                              '"task":"survive","target":null,')):
+        sc = tmp_path / name
+        sc.write_text(body)
+        port = free_port()
+        env = dict(os.environ, ROBUTT_GEN=str(Path(sys.executable).parent / "robutt-gen"))
+        p = subprocess.Popen([str(sim_asan), "serve", str(sc), "--port", str(port)], cwd=ROOT, env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert p.stdout.readline().startswith("robutt-sim serve:")
+            st, data = request({"port": port}, "POST", "/api/run", {"pose": [0, -300, 0], "t": 0.5})
+            assert st == 200, data
+            assert want in data.decode()
+            assert p.poll() is None
+        finally:
+            p.terminate()
+            p.wait(timeout=20)
