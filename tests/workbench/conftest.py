@@ -89,7 +89,7 @@ def demo(sim, tmp_path_factory) -> dict:
     assert r.returncode == 0, r.stderr
     with open(d / "trace.csv", newline="") as fh:
         trace = {int(row["loop"]): row for row in csv.DictReader(fh)}
-    return {"dir": d, "html": d / "run.html", "trace": trace, "out": d / "out"}
+    return {"dir": d, "html": d / "run.html", "trace": trace, "out": d / "out", "sim": sim}
 
 
 @pytest.fixture(scope="session")

@@ -159,6 +159,15 @@ def test_json_matches_schema_and_run(demo):
     bad["steps"][3]["fired"][0][1] = 0
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.Draft202012Validator(schema).validate(bad)
+    # issue 22: a survive run's page (no goal object: target null) fits it too
+    assert data["scenario"]["task"] == "reach"
+    page = demo["dir"] / "survive.html"
+    r = run([demo["sim"], "run", ROOT / "host_sim" / "scenarios" / "survive-crossing.xml", "--html", page, "--quiet"])
+    assert r.returncode == 0, r.stderr
+    survive = page_json(page)
+    jsonschema.Draft202012Validator(schema).validate(survive)
+    assert (survive["scenario"]["task"], survive["scenario"]["target"]) == ("survive", None)
+    assert survive["result"]["outcome"] == "survived"
 
 
 def test_kb_description_matches_the_tables(demo, kb):
