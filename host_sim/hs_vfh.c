@@ -60,13 +60,13 @@ rb_status_t hs_vfh_step(const hs_env_t *env, const hs_scenario_t *sc, rb_output_
     memset(out, 0, sizeof *out);
     double rr = sc->robot_radius, enlarge = rr + SAFETY_MM;
     if (sc->target >= env->count)
-        return RB_DEFAULTED; /* no target in view: stop */
+        return RB_DEFAULTED; /* no target in view (or none: survive): stop */
     double tdist = (env->obj[sc->target].distance - env->obj[sc->target].radius) / 16.0;
     double thead = env->obj[sc->target].heading / 16.0;
     for (uint16_t i = 0; i < env->count && i < sc->n_obj; i++) {
         double d = env->obj[i].distance / 16.0, h = env->obj[i].heading / 16.0, r = env->obj[i].radius / 16.0;
-        /* far ones, and those beyond the target, do not block */
-        if (i == sc->target || d - r - rr > LOOKAHEAD_MM || d - r - rr > tdist)
+        /* only obstacles (robot.xml's classes) block; far ones, and those beyond the target, do not */
+        if (i == sc->target || !sc->obj[i].is_obstacle || d - r - rr > LOOKAHEAD_MM || d - r - rr > tdist)
             continue;
         double half = d > r + enlarge ? asin((r + enlarge) / d) * 180.0 / M_PI : 90.0;
         for (int s = 0; s < SECTORS; s++)
@@ -90,7 +90,7 @@ rb_status_t hs_vfh_step(const hs_env_t *env, const hs_scenario_t *sc, rb_output_
         return RB_DEFAULTED; /* boxed in: stop */
     double free_mm = LOOKAHEAD_MM + rr, nearest = INFINITY;
     for (uint16_t i = 0; i < env->count && i < sc->n_obj; i++) {
-        if (i == sc->target)
+        if (i == sc->target || !sc->obj[i].is_obstacle)
             continue;
         nearest = fmin(nearest, (env->obj[i].distance - env->obj[i].radius) / 16.0 - rr);
         double t = ray_hit(dir, env->obj[i].distance / 16.0, env->obj[i].heading / 16.0,
