@@ -37,6 +37,7 @@ static void obstacle(double dist, double head, double r)
     g_env.obj[i].distance = (int32_t)(dist * 16);
     g_env.obj[i].heading = (int32_t)(head * 16);
     g_env.obj[i].radius = (int32_t)(r * 16);
+    g_sc.obj[i].is_obstacle = 1; /* of a class robot.xml lists (issue 22) */
 }
 
 static rb_output_t step(rb_status_t want)
@@ -72,6 +73,20 @@ static void test_obstacle_ahead(void **s)
     rb_output_t o = step(RB_OK);
     assert_int_equal(o.value[RB_KB_ROLE_DIRECTION], 75 * 16);
     assert_int_equal(o.value[RB_KB_ROLE_SPEED], 420 * 16);
+}
+
+/* issue 22: the same object dead ahead, but of a class robot.xml does not
+ * list: it blocks nothing (the world never counts it as a contact), so the
+ * open field's answer: 0 deg at 600 mm/s. */
+static void test_non_obstacle_ahead_is_ignored(void **s)
+{
+    (void)s;
+    world(2000, 0);
+    obstacle(400, 0, 50);
+    g_sc.obj[1].is_obstacle = 0;
+    rb_output_t o = step(RB_OK);
+    assert_int_equal(o.value[RB_KB_ROLE_DIRECTION], 0);
+    assert_int_equal(o.value[RB_KB_ROLE_SPEED], 600 * 16);
 }
 
 /* An obstacle behind the target (clearance 700 > 495 to the target) does
@@ -127,6 +142,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_open_field),          cmocka_unit_test(test_obstacle_ahead),
+        cmocka_unit_test(test_non_obstacle_ahead_is_ignored),
         cmocka_unit_test(test_obstacle_beyond_target), cmocka_unit_test(test_far_obstacle_ignored),
         cmocka_unit_test(test_boxed_in_stops),      cmocka_unit_test(test_final_approach),
     };
