@@ -125,6 +125,7 @@ static const bad_t k_bad[] = {
     { "goal_reach_needs_object.xml", 1, "goal_reach_needs_object.xml:5: error: <goal task=\"reach\"> needs the attribute 'object'" },
     { "goal_reach_distance_on_follow.xml", 1, "goal_reach_distance_on_follow.xml:6: error: <reach_distance> is for task reach; this scenario's task is follow" },
     { "duplicate_goal.xml", 1, "duplicate_goal.xml:6: error: duplicate <goal>" },
+    { "element_in_goal.xml", 1, "element_in_goal.xml:5: error: unknown element <band> in <goal> (it holds nothing)" },
     { "goal_four_errors.xml", 4, "goal_four_errors.xml:6: error: <reach_distance> is for task reach; this scenario's task is follow" },
 };
 

@@ -1,0 +1,6 @@
+<?xml version="1.0"?>
+<scenario name="x">
+  <robot x="0" y="0" radius="250"/>
+  <target name="T1" x="0" y="999" radius="5"/>
+  <goal object="T1"><band min="1" max="2"/></goal>
+</scenario>
