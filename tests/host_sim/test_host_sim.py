@@ -23,10 +23,9 @@ def parse_outputs(text: str) -> list:
     return [etree.fromstring(d.encode()) for d in docs]
 
 
-@pytest.fixture(scope="module")
-def bounds(kb):
+def report_bounds(kb: Path, name: str) -> dict:
     """The generator's own fixed-point error bound per output (--report)."""
-    out = gen("build", kb, "-o", ROOT / "build" / "host-test" / "gen-bounds", "--report")
+    out = gen("build", kb, "-o", ROOT / "build" / "host-test" / name, "--report")
     assert out.returncode == 0, out.stderr
     b = {}
     section = False
@@ -39,6 +38,11 @@ def bounds(kb):
             b[m.group(1)] = float(m.group(2))
     assert b, out.stdout
     return b
+
+
+@pytest.fixture(scope="module")
+def bounds(kb):
+    return report_bounds(kb, "gen-bounds")
 
 
 def test_version_prints_the_fingerprint_it_was_built_with(sim):
@@ -274,6 +278,25 @@ def test_closed_loop_snapshots_agree_with_the_reference(sim, kb, bounds, tmp_pat
     want = etree.fromstring(ref.stdout.encode())
     got = etree.parse(str(tmp_path / "out" / "step-000000.xml")).getroot()
     for name, bound in bounds.items():
+        assert abs(float(got.findtext(name)) - float(want.findtext(name))) <= bound
+
+
+@pytest.mark.parametrize("gap", [400, 1000, 1400, 1800, 2600, 3600])
+def test_follower_snapshots_agree_with_the_reference(follower_sim, gap, tmp_path):
+    """knowledge/follower (issue 22) on the engine: loop 0 of the follow
+    scenario with the person at each of its distance sets, against
+    `robutt-gen eval` within the bound its build reports."""
+    kb = ROOT / "knowledge" / "follower"
+    sc = with_goal(tmp_path, "follow-person.xml", '<person name="P1" x="0" y="1700"',
+                   f'<person name="P1" x="300" y="{gap + 200}"')
+    out = run([follower_sim, "run", sc, "--timeout-loops", "1", "--env-out", tmp_path / "env",
+               "--out", tmp_path / "out", "--quiet"])
+    assert out.returncode in (0, 6), out.stderr
+    ref = gen("eval", kb, tmp_path / "env" / "env-000000.xml")
+    assert ref.returncode == 0, ref.stderr
+    want = etree.fromstring(ref.stdout.encode())
+    got = etree.parse(str(tmp_path / "out" / "step-000000.xml")).getroot()
+    for name, bound in report_bounds(kb, "gen-bounds-follower").items():
         assert abs(float(got.findtext(name)) - float(want.findtext(name))) <= bound
 
 
