@@ -1,8 +1,9 @@
 """Shared fixtures of the host_sim suite: where robutt-sim and the KB are.
 
-`make test-host` sets ROBUTT_SIM (the ASan+UBSan build), ROBUTT_KB and
-ROBUTT_BUILD; run by hand, the defaults are build/host/robutt-sim and
-knowledge/marmot.
+`make test-host` sets ROBUTT_SIM (the ASan+UBSan build), ROBUTT_KB,
+ROBUTT_BUILD and ROBUTT_SIM_FOLLOWER (knowledge/follower's build); run by
+hand, the defaults are build/host/robutt-sim, knowledge/marmot and
+build/host-follower/robutt-sim.
 """
 from __future__ import annotations
 
@@ -17,14 +18,27 @@ ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
 
-@pytest.fixture(scope="session")
-def sim() -> Path:
-    p = Path(os.environ.get("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim"))
+def built(variable: str, default: Path, make: str) -> Path:
+    """The binary $variable names (relative to the repository), else default."""
+    p = Path(os.environ.get(variable, default))
     if not p.is_absolute():
         p = ROOT / p
     if not p.exists():
-        pytest.fail(f"{p} is not built: run `make host`")
+        pytest.fail(f"{p} is not built: run `{make}`")
     return p
+
+
+@pytest.fixture(scope="session")
+def sim() -> Path:
+    return built("ROBUTT_SIM", ROOT / "build" / "host" / "robutt-sim", "make host")
+
+
+@pytest.fixture(scope="session")
+def follower_sim() -> Path:
+    """robutt-sim built with knowledge/follower (class person), for the
+    follow scenario: `make test-host` builds it (ROBUTT_SIM_FOLLOWER)."""
+    return built("ROBUTT_SIM_FOLLOWER", ROOT / "build" / "host-follower" / "robutt-sim",
+                 "make host KB=knowledge/follower")
 
 
 @pytest.fixture(scope="session")
