@@ -1,6 +1,7 @@
 /*
  * rb_co_frames.c - CANopen frame encoding for the master: byte order,
- * NMT commands and RPDO1 from the robot description's mapping.
+ * SDO frames (both the client and the server side), NMT commands and RPDO1
+ * from the robot description's mapping.
  */
 #include "rb_co_internal.h"
 
@@ -36,6 +37,18 @@ static void clear(rb_can_frame_t *f)
     for (i = 0u; i < 8u; i++) {
         f->data[i] = 0u;
     }
+}
+
+void rb_co_sdo_frame(uint32_t cob, uint8_t cmd, uint16_t index, uint8_t sub, uint32_t value,
+                     rb_can_frame_t *f)
+{
+    clear(f);
+    f->id = cob;
+    f->dlc = 8u;
+    f->data[0] = cmd;
+    rb_co_put_u16(f->data, 1u, index);
+    f->data[3] = sub;
+    rb_co_put_u32(f->data, 4u, value);
 }
 
 void rb_co_nmt(rb_co_master_t *m, uint8_t cmd, uint8_t node_id, uint32_t now_ms)

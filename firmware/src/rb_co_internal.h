@@ -1,6 +1,7 @@
 /*
  * rb_co_internal.h - shared between the files of the CANopen master
- * (rb_co_master.c, rb_co_sdo.c, rb_co_frames.c). Not a public API.
+ * (rb_co_master.c, rb_co_sdo.c, rb_co_frames.c) and with the SDO server
+ * (rb_co_sdo_server.c). Not a public API.
  */
 #ifndef RB_CO_INTERNAL_H
 #define RB_CO_INTERNAL_H
@@ -33,6 +34,14 @@ void rb_co_boot_service(rb_co_master_t *m, uint32_t now_ms);
 
 /* RPDO1 of one drive from the robot's mapping. */
 void rb_co_rpdo_frame(const rb_robot_t *r, uint8_t node_id, uint16_t cw, int32_t vel, rb_can_frame_t *f);
+
+/* SDO command bytes both sides use (CiA 301). */
+#define RB_CO_SDO_SCS_DOWNLOAD_OK 0x60u /* server: initiate download response */
+#define RB_CO_SDO_ABORT 0x80u           /* abort transfer, either side */
+
+/* An 8-byte SDO frame on cob: cmd, index, subindex, then value (LE) in 4..7. */
+void rb_co_sdo_frame(uint32_t cob, uint8_t cmd, uint16_t index, uint8_t sub, uint32_t value,
+                     rb_can_frame_t *f);
 
 /* Little-endian access (CANopen byte order), independent of the CPU's. */
 uint16_t rb_co_get_u16(const uint8_t *p, uint32_t off);

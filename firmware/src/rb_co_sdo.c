@@ -15,28 +15,10 @@
 #define SDO_CCS_DOWNLOAD_1 0x2Fu /* initiate download, expedited, 1 byte */
 #define SDO_CCS_DOWNLOAD_2 0x2Bu
 #define SDO_CCS_DOWNLOAD_4 0x23u
-#define SDO_SCS_DOWNLOAD_OK 0x60u
-#define SDO_ABORT 0x80u
 
 static uint8_t download_cmd(uint8_t size)
 {
     return size == 1u ? SDO_CCS_DOWNLOAD_1 : (size == 2u ? SDO_CCS_DOWNLOAD_2 : SDO_CCS_DOWNLOAD_4);
-}
-
-static void sdo_frame(uint8_t node_id, uint8_t cmd, uint16_t index, uint8_t sub, uint32_t value,
-                      rb_can_frame_t *f)
-{
-    unsigned i;
-    f->id = RB_CO_COB_SDO_RX + node_id;
-    f->dlc = 8u;
-    f->flags = 0u;
-    for (i = 0u; i < 8u; i++) {
-        f->data[i] = 0u;
-    }
-    f->data[0] = cmd;
-    rb_co_put_u16(f->data, 1u, index);
-    f->data[3] = sub;
-    rb_co_put_u32(f->data, 4u, value);
 }
 
 static void send_request(rb_co_master_t *m, rb_co_node_t *n, uint32_t now_ms)
@@ -47,7 +29,8 @@ static void send_request(rb_co_master_t *m, rb_co_node_t *n, uint32_t now_ms)
     if (e->size < 4u) {
         value &= (1u << (8u * e->size)) - 1u; /* unused bytes stay zero */
     }
-    sdo_frame(n->node_id, download_cmd(e->size), e->index, e->subindex, value, &f);
+    rb_co_sdo_frame(RB_CO_COB_SDO_RX + n->node_id, download_cmd(e->size), e->index, e->subindex, value,
+                    &f);
     rb_co_send(m, &f, now_ms);
     n->sdo_pending = 1u;
     n->sdo_sent_ms = now_ms;
@@ -97,11 +80,11 @@ void rb_co_on_sdo(rb_co_master_t *m, rb_co_node_t *n, const rb_can_frame_t *f, u
         return;
     }
     cmd = f->data[0];
-    if (cmd == SDO_SCS_DOWNLOAD_OK) {
+    if (cmd == RB_CO_SDO_SCS_DOWNLOAD_OK) {
         n->sdo_pending = 0u;
         n->sdo_tries = 0u;
         n->sdo_step++;
-    } else if (cmd == SDO_ABORT) {
+    } else if (cmd == RB_CO_SDO_ABORT) {
         n->sdo_abort = rb_co_get_u32(f->data, 4u);
         fail(m, n, RB_CO_FAULT_SDO_ABORT, n->sdo_abort, now_ms);
     } else {
@@ -136,7 +119,8 @@ void rb_co_boot_service(rb_co_master_t *m, uint32_t now_ms)
                 } else {
                     const rb_sdo_entry_t *e = &r->sdo[n->sdo_step];
                     rb_can_frame_t f;
-                    sdo_frame(n->node_id, SDO_ABORT, e->index, e->subindex, RB_SDO_ABORT_TIMEOUT, &f);
+                    rb_co_sdo_frame(RB_CO_COB_SDO_RX + n->node_id, RB_CO_SDO_ABORT, e->index, e->subindex,
+                                    RB_SDO_ABORT_TIMEOUT, &f);
                     rb_co_send(m, &f, now_ms);
                     fail(m, n, RB_CO_FAULT_SDO_TIMEOUT,
                          ((uint32_t)e->index << 8) | e->subindex, now_ms);

@@ -12,6 +12,8 @@
 
 #include <stddef.h>
 
+#include "rb_crc16.h"
+
 #define FRAME_DLC 8u
 
 static uint32_t get_u24(const uint8_t *p)
@@ -42,18 +44,7 @@ rb_status_t rb_envlink_crc16(uint16_t *crc, const uint8_t *data, uint16_t len)
     if (crc == NULL || (data == NULL && len != 0u)) {
         return RB_ERR_NULL;
     }
-    uint16_t c = *crc;
-    for (uint16_t i = 0; i < len; i++) {
-        c = (uint16_t)(c ^ (uint16_t)((uint16_t)data[i] << 8));
-        for (uint8_t b = 0; b < 8u; b++) {
-            if ((c & 0x8000u) != 0u) {
-                c = (uint16_t)((uint16_t)(c << 1) ^ 0x1021u);
-            } else {
-                c = (uint16_t)(c << 1);
-            }
-        }
-    }
-    *crc = c;
+    *crc = rb_crc16_update(*crc, data, len);
     return RB_OK;
 }
 
