@@ -41,6 +41,11 @@ typedef struct {
     uint32_t size;        /* bytes of the area */
     uint32_t sector_size; /* erase unit; slots start on a sector boundary */
     uint32_t prog_size;   /* program unit: 1, 2, 4 or 8 bytes */
+    /* 1: an erase stalls the CPU for the sector's erase time (one flash
+     * bank: STM32F405/F407/F446), so the control loop would miss its
+     * periods; the download objects then erase only while the robot is
+     * stopped (rb_kb_download.h). 0: host, dual-bank parts, tests. */
+    uint8_t erase_stalls_cpu;
 } rb_flash_port_t;
 
 #endif /* RB_FLASH_PORT_H */

@@ -26,7 +26,10 @@
  * Abort codes of a download that fails (docs/knowledge-download.md):
  *   0x08000020  not a valid image (header, CRC, version, offsets, tables)
  *   0x06040043  a valid image of a different robot description
- *   0x08000022  an activation is still pending (try again after a step)
+ *   0x08000022  an activation is still pending (try again after a step), or
+ *               the free slot needs an erase that would stall the CPU
+ *               (flash->erase_stalls_cpu) while the robot drives: clear it
+ *               (0x1F51 = 3) with the robot stopped, then download at will
  *   0x06070012  longer than a slot;  0x06070010  length not as announced
  *   0x06060000  the flash failed (erase, program or read back)
  *
@@ -72,6 +75,8 @@ typedef struct {
     uint8_t in_progress;
     uint8_t code;            /* RB_KB_FLASH_* of the last download or clear */
     uint8_t status;          /* rb_status_t behind it */
+    uint8_t driving;         /* set by the app each step: 1 while the drives are enabled */
+    uint8_t reserved[3];
     uint32_t activations;    /* images made active at a step boundary */
     uint32_t refused;        /* downloads answered with an abort */
 } rb_kb_download_t;

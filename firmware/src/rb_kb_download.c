@@ -93,6 +93,15 @@ static uint32_t store_abort(rb_kb_download_t *dl, rb_status_t st)
     }
 }
 
+/* An erase now would stall the control loop of a driving robot. */
+static int erase_would_stall(const rb_kb_download_t *dl, int erase_anyway)
+{
+    const rb_kb_store_t *st = dl->store;
+    uint8_t free_slot = st->active == RB_KB_SLOT_A ? RB_KB_SLOT_B : RB_KB_SLOT_A;
+    return st->cfg->flash->erase_stalls_cpu != 0u && dl->driving != 0u &&
+           (erase_anyway || st->clean[free_slot] == 0u);
+}
+
 static uint32_t od_write_begin(void *ctx, uint16_t index, uint8_t sub, uint32_t size, uint32_t now_ms)
 {
     rb_kb_download_t *dl = (rb_kb_download_t *)ctx;
@@ -115,6 +124,11 @@ static uint32_t od_write_begin(void *ctx, uint16_t index, uint8_t sub, uint32_t 
         dl->sub = sub;
         dl->small_len = 0u;
         return 0u;
+    }
+    if (erase_would_stall(dl, 0)) {
+        outcome(dl, RB_KB_FLASH_BUSY, RB_ERR_BUSY);
+        dl->refused++;
+        return RB_SDO_AB_DEVICE_STATE;
     }
     dl->in_progress = 1u;
     dl->index = index;
@@ -164,6 +178,9 @@ static uint32_t control(rb_kb_download_t *dl)
         dl->reset_request = 1u;
         return 0u;
     case RB_KB_CTRL_CLEAR:
+        if (erase_would_stall(dl, 1)) {
+            return RB_SDO_AB_DEVICE_STATE;
+        }
         return store_abort(dl, rb_kb_store_clear(dl->store));
     case RB_KB_CTRL_STOP:
         return RB_SDO_AB_LOCAL;

@@ -138,7 +138,7 @@ COMMANDS = {}
 
 # Modules that add subcommands through register(); each is optional so the
 # compiler keeps working while one of them is being written.
-PLUGINS = ("fll", "workbench")
+PLUGINS = ("fll", "upload", "workbench")
 
 
 def _load_plugins():

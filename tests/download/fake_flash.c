@@ -81,6 +81,7 @@ void fake_flash_init(fake_flash_t *ff, rb_flash_port_t *port, uint32_t prog_size
     port->size = FAKE_FLASH_SIZE;
     port->sector_size = FAKE_FLASH_SECTOR;
     port->prog_size = prog_size;
+    port->erase_stalls_cpu = 0u;
 }
 
 void fake_flash_cut_after(fake_flash_t *ff, uint32_t n)

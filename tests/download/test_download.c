@@ -587,6 +587,27 @@ static void test_program_control(void **state)
     assert_int_equal(read_u32(r, 0x1F56u), 0x80u);
 }
 
+/* A single-bank part (erase stalls the CPU): no erase while driving; a
+ * slot cleared while stopped takes a download while driving. */
+static void test_no_stalling_erase_while_driving(void **state)
+{
+    (void)state;
+    rig_t *r = fresh(4u);
+    r->flash.erase_stalls_cpu = 1u;
+    r->dl.driving = 1u;
+    make_image(g_img, 400u, 0x99u, ROBOT_ID, 16u);
+    uint32_t erases = r->ff.erases;
+    assert_int_equal(seg_download(r, g_img, 400u, 0u), RB_SDO_AB_DEVICE_STATE);
+    assert_int_equal(write_u8(r, 0x1F51u, 1u, RB_KB_CTRL_CLEAR), RB_SDO_AB_DEVICE_STATE);
+    assert_int_equal(r->ff.erases, erases);
+    r->dl.driving = 0u;
+    assert_int_equal(write_u8(r, 0x1F51u, 1u, RB_KB_CTRL_CLEAR), 0u);
+    r->dl.driving = 1u;
+    assert_int_equal(seg_download(r, g_img, 400u, 0u), 0u);
+    assert_int_equal(boundary(r), RB_KB_SLOT_A);
+    assert_int_equal(read_u32(r, 0x1F56u), 0x99u);
+}
+
 static void test_busy_port_answer_sent_later(void **state)
 {
     (void)state;
@@ -728,6 +749,7 @@ int main(void)
         cmocka_unit_test(test_bad_image_and_other_robot_refused),
         cmocka_unit_test(test_client_abort_and_timeout),
         cmocka_unit_test(test_program_control),
+        cmocka_unit_test(test_no_stalling_erase_while_driving),
         cmocka_unit_test(test_busy_port_answer_sent_later),
         cmocka_unit_test(test_power_cut_every_kib),
         cmocka_unit_test(test_sequence_wraps),

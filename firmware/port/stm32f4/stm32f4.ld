@@ -36,6 +36,7 @@ SECTIONS
     .data : ALIGN(4)
     {
         __data_start = .;
+        *(.ramfunc*) /* code that must run while the flash is busy (flash.c) */
         *(.data*)
         . = ALIGN(4);
         __data_end = .;
