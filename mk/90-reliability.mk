@@ -4,7 +4,7 @@
 # the figures and the catalogue.
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
-#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody kbbind)
 #   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
@@ -22,7 +22,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
 FUZZ_SECONDS ?= 60
 FUZZ_CI_SECONDS ?= 30
 FUZZ_JOBS ?= 1
-FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody
+FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody kbbind
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
@@ -32,6 +32,9 @@ FZ_SRC_canlog := host_sim/hs_canlog.c host_sim/hs_diag.c host_sim/hs_files.c
 FZ_SRC_envlink := firmware/src/rb_envlink.c
 FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src/rb_program.c \
   firmware/src/rb_defuzz.c $(GEN)/robutt_kb.c
+# kbbind (issue 18): rb_kb_bind on any bytes, then the engine on what bound
+FZ_SRC_kbbind := firmware/src/rb_kb_image.c $(FZ_SRC_engine)
+FZ_INC_kbbind := $(FZ_CORE_INC)
 FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co_master.c \
   firmware/src/rb_co_sdo.c firmware/src/rb_co_frames.c firmware/src/rb_drive_sim.c \
   tests/canopen/bench.c tests/canopen/fault_port.c $(GEN)/robutt_robot.c
@@ -67,7 +70,16 @@ fuzz-$(1): $(FZ_DIR)/fuzz_$(1) ## (one libFuzzer harness, FUZZ_SECONDS=N)
 endef
 $(foreach h,$(FZ_HARNESSES),$(eval $(call FZ_RULE,$(h))))
 
-$(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master $(FZ_DIR)/fuzz_closedloop: $(GEN_FILES)
+$(FZ_DIR)/fuzz_engine $(FZ_DIR)/fuzz_envlink $(FZ_DIR)/fuzz_master $(FZ_DIR)/fuzz_closedloop $(FZ_DIR)/fuzz_kbbind: $(GEN_FILES)
+# kbbind's best seed is the default base's own image (mode byte 0 and 1:
+# the CRC as it is, and recomputed), made from the build, not committed
+$(FZ_DIR)/fuzz_kbbind: $(FZ_DIR)/work/kbbind/default-image
+$(FZ_DIR)/work/kbbind/default-image: $(GEN_STAMP)
+	@mkdir -p $(@D)
+	@$(GEN_TOOL) pack $(KB) -o $(@D)/.default.rbk >/dev/null
+	@printf '\000' | cat - $(@D)/.default.rbk > $@
+	@printf '\001' | cat - $(@D)/.default.rbk > $(@D)/default-image-crc
+	@rm -f $(@D)/.default.rbk
 # closedloop links all of host_sim, the workbench's recorder too: its two
 # generated headers (mk/55-workbench.mk)
 $(FZ_DIR)/fuzz_closedloop: $(WB_GEN)/hs_wb_assets.h $(GEN)/robutt_kb_desc.h

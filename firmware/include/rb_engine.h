@@ -137,6 +137,12 @@ typedef struct {
  * tables do not match the counts this runtime was compiled with. */
 rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb);
 
+/* The table checks of rb_engine_init alone, with no engine state: every
+ * index inside its table, the counts those of this build, the programs
+ * within the stack. RB_OK, RB_ERR_KB, RB_ERR_NULL. rb_kb_bind runs them on
+ * a knowledge image before anything steps on it. */
+rb_status_t rb_engine_check_kb(const rb_kb_t *kb);
+
 /* Forget hysteresis state (all behaviours off). */
 rb_status_t rb_engine_reset(rb_engine_t *eng);
 

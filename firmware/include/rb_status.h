@@ -28,7 +28,23 @@ typedef enum {
     RB_ERR_IO = 41,            /* port failure */
     RB_ERR_TIMEOUT = 42,
     RB_ERR_STATE = 43,         /* call not valid in the current state */
-    RB_ERR_FAULT = 44          /* a latched fault stops motion; see the module's fault code */
+    RB_ERR_FAULT = 44,         /* a latched fault stops motion; see the module's fault code */
+    /* Knowledge images (rb_kb_bind, docs/knowledge-image.md): why one was refused */
+    RB_ERR_IMG_ALIGN = 50,     /* the image or a section is not 8-byte aligned */
+    RB_ERR_IMG_TRUNCATED = 51, /* fewer bytes than the header or its length field says */
+    RB_ERR_IMG_MAGIC = 52,     /* not a knowledge image (magic) */
+    RB_ERR_IMG_VERSION = 53,   /* another container version, header or table entry size */
+    RB_ERR_IMG_LENGTH = 54,    /* the length field cannot hold the header and section table */
+    RB_ERR_IMG_CRC = 55,       /* CRC-32 mismatch: corrupted */
+    RB_ERR_IMG_KB_FORMAT = 56, /* records of another RB_KB_FORMAT_VERSION / RB_ROBOT_FORMAT_VERSION */
+    RB_ERR_IMG_SECTIONS = 57,  /* a section missing, repeated, unknown or out of order */
+    RB_ERR_IMG_RECORD = 58,    /* a section's record size is not its C record's */
+    RB_ERR_IMG_RANGE = 59,     /* a section reaches outside the image or overlaps another */
+    RB_ERR_IMG_COUNT = 60,     /* a record count too small, too large or inconsistent */
+    RB_ERR_IMG_NAMES = 61,     /* the name field or the names section is malformed */
+    RB_ERR_IMG_ROBOT = 62,     /* the robot section is of another format or knowledge base */
+    RB_ERR_IMG_SHAPE = 63,     /* counts this runtime was not built for (RB_KB_N_*) */
+    RB_ERR_IMG_TABLES = 64     /* the tables fail the engine's checks (rb_engine_check_kb) */
 } rb_status_t;
 
 #endif /* RB_STATUS_H */

@@ -96,12 +96,11 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
     return RB_OK;
 }
 
-rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
+rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
 {
-    if (eng == NULL || kb == NULL) {
+    if (kb == NULL) {
         return RB_ERR_NULL;
     }
-    eng->kb = NULL; /* set only once every check below has passed */
     /* The tables must be the ones this runtime was compiled against. */
 #if RB_KB_N_MFS > RB_KB_MAX_MFS
 #error "more input sets than the runtime's 64-bit region masks hold"
@@ -115,7 +114,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= RB_KB_N_OUTPUTS)) {
         return RB_ERR_KB;
     }
-    uint8_t direct = 1u;
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         if (rb_program_verify(kb, &beh->trigger) != RB_OK ||
@@ -126,12 +124,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             if (kb->rules[beh->first_rule + r].beh != b) {
                 return RB_ERR_KB;
             }
-        }
-        /* max or bounded sum inside the behaviour and across behaviours are
-         * order-free: each rule may then go straight into alpha, in any
-         * order, with the same bits as aggregating behaviour by behaviour */
-        if (beh->tconorm != kb->tconorm || kb->tconorm == (uint8_t)RB_TCONORM_PROBSUM) {
-            direct = 0u;
         }
     }
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
@@ -260,9 +252,11 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     }
     for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
         const rb_outset_t *os = &kb->outsets[s];
-        /* the precomputed lengths must be the set's own */
-        if (os->len != os->d - os->a || os->rf != os->b - os->a + os->d - os->c || os->f != os->d - os->c ||
-            os->sym != (os->b - os->a == os->f && os->c3 == 0 ? 1u : 0u)) {
+        /* a <= b <= c <= d, and the precomputed lengths the set's own (in
+         * 64 bits: tables from a knowledge image may hold any value) */
+        const int64_t a = os->a, b = os->b, c = os->c, d = os->d;
+        if (a > b || b > c || c > d || (int64_t)os->len != d - a || (int64_t)os->rf != b - a + d - c ||
+            (int64_t)os->f != d - c || os->sym != (b - a == d - c && os->c3 == 0 ? 1u : 0u)) {
             return RB_ERR_KB;
         }
     }
@@ -271,6 +265,31 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
             return RB_ERR_KB;
         }
+    }
+    return RB_OK;
+}
+
+rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
+{
+    if (eng == NULL || kb == NULL) {
+        return RB_ERR_NULL;
+    }
+    eng->kb = NULL; /* set only once every check has passed */
+    rb_status_t st = rb_engine_check_kb(kb);
+    if (st != RB_OK) {
+        return st;
+    }
+    uint8_t direct = 1u;
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        /* max or bounded sum inside the behaviour and across behaviours are
+         * order-free: each rule may then go straight into alpha, in any
+         * order, with the same bits as aggregating behaviour by behaviour */
+        if (kb->behaviours[b].tconorm != kb->tconorm || kb->tconorm == (uint8_t)RB_TCONORM_PROBSUM) {
+            direct = 0u;
+        }
+    }
+    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        const rb_outvar_t *ov = &kb->outvars[o];
         /* largest quotient: the span, or two turns for a circular output */
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
         eng->div_bits[o] = (uint8_t)(31u - bits_of(qmax + 1u));

@@ -71,19 +71,50 @@ def report(kb, tables, fp, elapsed, robot=None) -> str:
     return "\n".join(lines)
 
 
+def _image_errors(kb_dir, err) -> int:
+    """The knowledge does not fit the image format: every reason, exit 2."""
+    for m in err.messages:
+        print(f"{Path(kb_dir) / 'kb.xml'}: error: {m}", file=sys.stderr)
+    n = len(err.messages)
+    print(f"robutt-gen: {n} error{'s' if n != 1 else ''}; nothing written", file=sys.stderr)
+    return 2
+
+
 def cmd_build(args) -> int:
+    from .image import ImageError
     diags = Diagnostics()
     t0 = time.perf_counter()
     try:
         kb, tables, fp, files = pipeline.build(Path(args.kb), Path(args.output), diags)
     except KbError as e:
         return _fail(diags, e)
+    except ImageError as e:
+        return _image_errors(args.kb, e)
     elapsed = time.perf_counter() - t0
     diags.print_warnings()
     if args.report:
         print(report(kb, tables, fp, elapsed, pipeline.load(Path(args.kb), Diagnostics())[1]))
     else:
         print(f"robutt-gen: wrote {', '.join(sorted(files))} to {args.output}")
+    return 0
+
+
+def cmd_pack(args) -> int:
+    """The knowledge image (docs/knowledge-image.md), written atomically."""
+    from . import writer
+    from .image import ImageError
+    loaded = _load(args.kb)
+    if isinstance(loaded, int):
+        return loaded
+    kb, robot, fp, diags = loaded
+    try:
+        data = pipeline.pack_image(kb, robot, fp)
+    except ImageError as e:
+        return _image_errors(args.kb, e)
+    diags.print_warnings()
+    out = Path(args.output)
+    writer.write_all(out.parent if str(out.parent) else Path("."), {out.name: data})
+    print(f"robutt-gen: wrote {out}: {len(data)} bytes, knowledge base '{kb.name}', fingerprint {fp[:16]}")
     return 0
 
 
@@ -165,6 +196,10 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--report", action="store_true", help="table bytes and error bounds")
     p.set_defaults(fn=cmd_build)
+    p = sub.add_parser("pack", help="compile a knowledge base to a binary image (.rbk)")
+    p.add_argument("kb")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(fn=cmd_pack)
     p = sub.add_parser("eval", help="float reference evaluation of one environment file")
     p.add_argument("kb")
     p.add_argument("env")

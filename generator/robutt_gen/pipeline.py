@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import FORMAT_VERSION, checks, compile as lower_mod, model, render, writer, xmlio
+from . import FORMAT_VERSION, checks, compile as lower_mod, image, model, render, writer, xmlio
 from .diag import Diagnostics, KbError
 
 
@@ -49,7 +49,17 @@ def render_all(kb, robot, fp):
     rm = _robot_module()
     if robot is not None and rm is not None:
         files.update(rm.render_robot(robot, rnd))
+    files.update(image.c_array(pack_image(kb, robot, fp, tables), fp))
     return files, tables
+
+
+def pack_image(kb, robot, fp, tables=None) -> bytes:
+    """Stage 5c: the knowledge image (image.py). Raises image.ImageError."""
+    if tables is None:
+        tables = lower_mod.lower(kb, fp)
+    rm = _robot_module()
+    lowered = rm.lower(robot) if robot is not None and rm is not None else None
+    return image.pack(tables, kb, lowered, fp)
 
 
 def build(kb_dir: Path, out_dir: Path, diags: Diagnostics):
@@ -59,4 +69,4 @@ def build(kb_dir: Path, out_dir: Path, diags: Diagnostics):
     return kb, tables, fp, files
 
 
-__all__ = ["load", "render_all", "build", "KbError"]
+__all__ = ["load", "render_all", "pack_image", "build", "KbError"]

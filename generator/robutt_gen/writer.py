@@ -30,10 +30,11 @@ class WriteError(OSError):
         self.path, self.reason = path, reason
 
 
-def _stage(out_dir: Path, name: str, text: str) -> str:
+def _stage(out_dir: Path, name: str, text: str | bytes) -> str:
     fd, tmp = tempfile.mkstemp(prefix="." + name + ".", dir=out_dir)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+        with (os.fdopen(fd, "wb") if isinstance(text, bytes)
+              else os.fdopen(fd, "w", encoding="utf-8", newline="\n")) as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
@@ -68,8 +69,8 @@ def _sync_dir(out_dir: Path) -> None:
         os.close(fd)
 
 
-def write_all(out_dir: Path, files: dict[str, str]) -> list[Path]:
-    """Write files (name -> text) into out_dir, all or none; WriteError
+def write_all(out_dir: Path, files: dict[str, str | bytes]) -> list[Path]:
+    """Write files (name -> text, or bytes for a binary file) into out_dir, all or none; WriteError
     names the file that failed."""
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,8 @@
  * With RB_CFG_TRACE, the rule strengths follow after a '|'.
  * Lines that do not parse are answered with "parse-error" (the tests send
  * none; the driver must still never read past its buffers).
+ * --image FILE: the tables come from a knowledge image bound with
+ * rb_kb_bind (tests/kbimage: the same bits as the compiled-in rb_kb).
  */
 #include <inttypes.h>
 #include <stdio.h>
@@ -16,6 +18,7 @@
 #include <string.h>
 
 #include "rb_engine.h"
+#include "rb_kb_image.h"
 
 static rb_engine_t eng;
 static rb_snapshot_t snap;
@@ -48,10 +51,31 @@ static int read_env(FILE *in, int *eof)
     return 1;
 }
 
+static _Alignas(8) uint8_t image[1u << 20];
+static rb_kb_image_t bound;
+
 int main(int argc, char **argv)
 {
-    int stateful = argc > 1 && strcmp(argv[1], "--stateful") == 0;
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+    int stateful = 0;
+    const rb_kb_t *kb = &rb_kb;
+    for (int a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--stateful") == 0) {
+            stateful = 1;
+        } else if (strcmp(argv[a], "--image") == 0 && a + 1 < argc) {
+            FILE *f = fopen(argv[++a], "rb");
+            size_t n = f != NULL ? fread(image, 1, sizeof image, f) : 0u;
+            rb_status_t st = rb_kb_bind(image, (uint32_t)n, &bound);
+            if (f != NULL) {
+                fclose(f);
+            }
+            if (st != RB_OK) {
+                fprintf(stderr, "%s: error: %s\n", argv[a], rb_kb_image_strerror(st));
+                return 2;
+            }
+            kb = &bound.kb;
+        }
+    }
+    if (rb_engine_init(&eng, kb) != RB_OK) {
         fprintf(stderr, "engine_cli: rb_engine_init failed\n");
         return 1;
     }

@@ -29,7 +29,7 @@ def build_driver(kb_dir, out_dir: Path, sanitize=False, trace=False, defines=())
     pipeline.build(Path(kb_dir), gen, Diagnostics())
     exe = out_dir / ("engine_cli_asan" if sanitize else "engine_cli")
     srcs = sorted(str(p) for p in (ROOT / "firmware" / "src").glob("rb_engine*.c")) + \
-        [str(ROOT / "firmware" / "src" / n) for n in ("rb_fuzzify.c", "rb_program.c", "rb_defuzz.c")]
+        [str(ROOT / "firmware" / "src" / n) for n in ("rb_fuzzify.c", "rb_program.c", "rb_defuzz.c", "rb_kb_image.c")]
     srcs = sorted(set(srcs))
     cmd = ["gcc", *CFLAGS, *(SANITIZE if sanitize else []), f"-DRB_CFG_TRACE={1 if trace else 0}",
            *(f"-D{d}" for d in defines),

@@ -80,6 +80,14 @@ def closedloop_seeds():
     write("closedloop", "recording_dev_zero", bytes([3, 6]) + near)
 
 
+def kbbind_seeds():
+    # mode byte (bit 0: recompute the CRC), then the image; the default
+    # base's whole image is made by the build (mk/90-reliability.mk)
+    head = struct.pack("<4sHHIIIIIHH", b"RBKI", 1, 96, 96, 0, 2, 2, 0, 0, 16) + bytes(32) + b"tiny".ljust(32, b"\0")
+    write("kbbind", "header_only", bytes([1]) + head)
+    write("kbbind", "bad_magic", bytes([0]) + b"RBKJ" + head[4:])
+
+
 def main():
     for name in ENV:
         write("env", name, (ROOT / "tests/host_sim/corpus/env" / name).read_bytes())
@@ -94,6 +102,7 @@ def main():
     envlink_seeds()
     master_seeds()
     closedloop_seeds()
+    kbbind_seeds()
 
 
 if __name__ == "__main__":

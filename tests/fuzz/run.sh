@@ -20,8 +20,11 @@ if [ "$jobs" -gt 1 ]; then
 else
     extra=""
 fi
+# a knowledge image is bigger than the other harnesses' inputs
+maxlen=8192
+[ "$h" = kbbind ] && maxlen=32768
 # shellcheck disable=SC2086
-"$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+"$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len="$maxlen" \
     -print_final_stats=1 -artifact_prefix="$art" $extra "$work" "$seeds" >"$log" 2>&1
 rc=$?
 execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)

@@ -1,0 +1,486 @@
+/*
+ * rb_kb_image.c - check a knowledge image and bind an rb_kb_t to it
+ * (rb_kb_image.h; the format: docs/knowledge-image.md).
+ *
+ * Order of the checks: nothing is read through a header field before the
+ * field has been checked against the bytes there are. Sums of offsets and
+ * sizes are done in 64 bits, so no count can wrap them.
+ */
+#include <stddef.h>
+
+#include "rb_kb_image.h"
+
+/* ---- The layout is the C records' own: pin it ------------------------- */
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "knowledge images are little-endian and bound in place: this target is not"
+#endif
+
+#define RB_PIN(type, size) _Static_assert(sizeof(type) == (size), #type " is not the size docs/knowledge-image.md gives")
+#define RB_AT(type, field, off) _Static_assert(offsetof(type, field) == (off), #type "." #field " moved (docs/knowledge-image.md)")
+
+RB_PIN(rb_kb_image_header_t, 96);
+RB_AT(rb_kb_image_header_t, length, 8);
+RB_AT(rb_kb_image_header_t, crc32, 12);
+RB_AT(rb_kb_image_header_t, kb_format, 16);
+RB_AT(rb_kb_image_header_t, fingerprint, 24);
+RB_AT(rb_kb_image_header_t, n_sections, 28);
+RB_AT(rb_kb_image_header_t, hash, 32);
+RB_AT(rb_kb_image_header_t, name, 64);
+RB_PIN(rb_kb_image_section_t, 16);
+RB_AT(rb_kb_image_section_t, offset, 4);
+RB_AT(rb_kb_image_section_t, count, 8);
+RB_PIN(rb_kb_image_params_t, 12);
+RB_AT(rb_kb_image_params_t, min_activation, 4);
+RB_AT(rb_kb_image_params_t, role_speed, 6);
+RB_AT(rb_kb_image_params_t, max_objects, 10);
+
+RB_PIN(rb_invar_t, 24);
+RB_AT(rb_invar_t, min, 4);
+RB_AT(rb_invar_t, max, 8);
+RB_AT(rb_invar_t, first_knot, 12);
+RB_AT(rb_invar_t, first_mask, 14);
+RB_AT(rb_invar_t, first_bucket, 16);
+RB_AT(rb_invar_t, last_bucket, 18);
+RB_AT(rb_invar_t, bucket_shift, 20);
+RB_AT(rb_invar_t, n_mfs, 23);
+RB_PIN(rb_rset_t, 8);
+RB_AT(rb_rset_t, mf, 4);
+RB_AT(rb_rset_t, mul, 6);
+RB_AT(rb_rset_t, slot, 7);
+RB_PIN(rb_mf_t, 16);
+RB_AT(rb_mf_t, n, 4);
+RB_AT(rb_mf_t, below, 6);
+RB_AT(rb_mf_t, above, 8);
+RB_AT(rb_mf_t, var, 10);
+RB_AT(rb_mf_t, shift, 11);
+RB_AT(rb_mf_t, offset, 12);
+RB_PIN(rb_class_t, 40);
+RB_AT(rb_class_t, gate_lo, 8);
+RB_AT(rb_class_t, gate_hi, 12);
+RB_AT(rb_class_t, first_cell, 16);
+RB_AT(rb_class_t, n_cells, 18);
+RB_AT(rb_class_t, first_grid, 20);
+RB_AT(rb_class_t, first_rset_a, 22);
+RB_AT(rb_class_t, first_rset_b, 24);
+RB_AT(rb_class_t, k_a, 26);
+RB_AT(rb_class_t, map, 28);
+RB_AT(rb_class_t, var_a, 29);
+RB_AT(rb_class_t, var_b, 30);
+RB_AT(rb_class_t, fast, 31);
+RB_AT(rb_class_t, kinds, 32);
+RB_PIN(rb_cell_t, 12);
+RB_AT(rb_cell_t, n_terms, 1);
+RB_AT(rb_cell_t, mf, 2);
+RB_AT(rb_cell_t, run_end, 10);
+RB_PIN(rb_program_t, 4);
+RB_PIN(rb_rule_t, 12);
+RB_AT(rb_rule_t, first_cons, 4);
+RB_AT(rb_rule_t, n_cons, 6);
+RB_AT(rb_rule_t, guard, 8);
+RB_AT(rb_rule_t, flat, 10);
+RB_AT(rb_rule_t, beh, 11);
+RB_PIN(rb_guarded_t, 8);
+RB_AT(rb_guarded_t, other, 2);
+RB_AT(rb_guarded_t, first_cons, 4);
+RB_AT(rb_guarded_t, n_cons, 6);
+RB_AT(rb_guarded_t, beh, 7);
+RB_PIN(rb_behaviour_t, 16);
+RB_AT(rb_behaviour_t, threshold, 4);
+RB_AT(rb_behaviour_t, hysteresis, 6);
+RB_AT(rb_behaviour_t, weight, 8);
+RB_AT(rb_behaviour_t, tnorm, 10);
+RB_AT(rb_behaviour_t, tconorm, 11);
+RB_AT(rb_behaviour_t, first_rule, 12);
+RB_AT(rb_behaviour_t, n_rules, 14);
+RB_PIN(rb_outvar_t, 20);
+RB_AT(rb_outvar_t, default_value, 8);
+RB_AT(rb_outvar_t, first_set, 12);
+RB_AT(rb_outvar_t, n_sets, 14);
+RB_AT(rb_outvar_t, circular, 15);
+RB_AT(rb_outvar_t, defuzz, 16);
+RB_PIN(rb_outset_t, 48);
+RB_AT(rb_outset_t, centre, 16);
+RB_AT(rb_outset_t, cos_q15, 20);
+RB_AT(rb_outset_t, sin_q15, 22);
+RB_AT(rb_outset_t, c3, 24);
+RB_AT(rb_outset_t, len, 32);
+RB_AT(rb_outset_t, rf, 36);
+RB_AT(rb_outset_t, f, 40);
+RB_AT(rb_outset_t, sym, 44);
+
+RB_PIN(rb_wheel_t, 16);
+RB_AT(rb_wheel_t, angle_deg, 2);
+RB_AT(rb_wheel_t, inv_fwd, 4);
+RB_PIN(rb_pdo_map_t, 4);
+RB_PIN(rb_pdo_t, 24);
+RB_AT(rb_pdo_t, trans_type, 4);
+RB_AT(rb_pdo_t, map, 8);
+RB_PIN(rb_sdo_entry_t, 12);
+RB_AT(rb_sdo_entry_t, value, 4);
+RB_AT(rb_sdo_entry_t, add_node_id, 8);
+RB_PIN(rb_envelope_cfg_t, 24);
+RB_AT(rb_envelope_cfg_t, classes, 4);
+RB_PIN(rb_robot_t, 700);
+RB_AT(rb_robot_t, wheel, 8);
+RB_AT(rb_robot_t, fwd, 56);
+RB_AT(rb_robot_t, max_wheel_vel, 92);
+RB_AT(rb_robot_t, control_period_ms, 116);
+RB_AT(rb_robot_t, sdo_retries, 128);
+RB_AT(rb_robot_t, boot_timeout_ms, 130);
+RB_AT(rb_robot_t, fault_reset, 138);
+RB_AT(rb_robot_t, rpdo, 140);
+RB_AT(rb_robot_t, tpdo, 164);
+RB_AT(rb_robot_t, rpdo_cw_off, 188);
+RB_AT(rb_robot_t, n_sdo, 192);
+RB_AT(rb_robot_t, sdo, 196);
+RB_AT(rb_robot_t, envelope, 676);
+
+/* ---- The section table ------------------------------------------------ */
+
+enum {
+    SEC_PARAMS,
+    SEC_ROBOT,
+    SEC_NAMES,
+    SEC_RULE_LINES,
+#define RB_SEC_ENUM(id, name, type, least) SEC_##name,
+    RB_KB_IMAGE_ARRAYS(RB_SEC_ENUM)
+#undef RB_SEC_ENUM
+    SEC_COUNT
+};
+
+typedef struct {
+    uint16_t id;
+    uint16_t size;   /* record size */
+    uint32_t least;  /* fewest records */
+    uint32_t most;   /* most records */
+} sec_kind_t;
+
+static const sec_kind_t sec_kinds[SEC_COUNT] = {
+    { RB_KB_SEC_PARAMS, (uint16_t)sizeof(rb_kb_image_params_t), 1u, 1u },
+    { RB_KB_SEC_ROBOT, (uint16_t)sizeof(rb_robot_t), 0u, 1u },
+    { RB_KB_SEC_NAMES, 1u, 1u, 0xFFFFu },
+    { RB_KB_SEC_RULE_LINES, (uint16_t)sizeof(uint32_t), 1u, 0xFFFFu },
+#define RB_SEC_KIND(id, name, type, least) { (id), (uint16_t)sizeof(type), (least), 0xFFFFu },
+    RB_KB_IMAGE_ARRAYS(RB_SEC_KIND)
+#undef RB_SEC_KIND
+};
+
+/* ---- CRC-32 ------------------------------------------------------------ */
+
+/* Bitwise, no table: 1 KB less flash, and bind runs once per image. */
+uint32_t rb_kb_image_crc32(uint32_t crc, const uint8_t *data, uint32_t n)
+{
+    crc = ~crc;
+    for (uint32_t i = 0; i < n; i++) {
+        crc ^= data[i];
+        for (uint32_t b = 0; b < 8u; b++) {
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+        }
+    }
+    return ~crc;
+}
+
+/* ---- Reading little-endian fields byte by byte --------------------------
+ * The header is read with explicit byte loads: it is checked before the
+ * image is known to be an image at all. */
+
+static uint16_t le16(const uint8_t *p)
+{
+    return (uint16_t)(p[0] | (uint16_t)(p[1] << 8));
+}
+
+static uint32_t le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/* The strings of the names section: count NUL-terminated strings from
+ * *at, each pointer into dst (dst may be NULL to skip). RB_ERR_IMG_NAMES
+ * if one runs past end. */
+static rb_status_t take_names(const char *base, uint32_t end, uint32_t *at, const char **dst, uint32_t count)
+{
+    for (uint32_t i = 0; i < count; i++) {
+        uint32_t p = *at;
+        while (p < end && base[p] != '\0') { /* bounded by end */
+            p++;
+        }
+        if (p >= end) {
+            return RB_ERR_IMG_NAMES;
+        }
+        if (dst != NULL) {
+            dst[i] = &base[*at];
+        }
+        *at = p + 1u;
+    }
+    return RB_OK;
+}
+
+static rb_status_t bind_names(rb_kb_image_t *out, const char *names, uint32_t n)
+{
+    uint32_t at = 0u;
+    rb_status_t st = take_names(names, n, &at, &out->names.robot, 1u);
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, &out->names.rules_file, 1u);
+    }
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, out->names.cls, RB_KB_N_CLASSES);
+    }
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, out->names.input, RB_KB_N_INVARS);
+    }
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, out->names.output, RB_KB_N_OUTPUTS);
+    }
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, out->names.unit, RB_KB_N_OUTPUTS);
+    }
+    if (st == RB_OK) {
+        st = take_names(names, n, &at, out->names.behaviour, RB_KB_N_BEHAVIOURS);
+    }
+    if (st == RB_OK && at != n) {
+        st = RB_ERR_IMG_NAMES; /* nothing may follow the last name */
+    }
+    return st;
+}
+
+static void zero(rb_kb_image_t *out)
+{
+    uint8_t *p = (uint8_t *)out;
+    for (size_t i = 0; i < sizeof *out; i++) {
+        p[i] = 0u;
+    }
+}
+
+/* The header and the section table: where each section is and how many
+ * records it holds. Reads only inside [image, image + length). */
+static rb_status_t check_container(const uint8_t *image, uint32_t length, uint32_t sec_off[SEC_COUNT],
+                                   uint32_t sec_count[SEC_COUNT])
+{
+    const uint32_t hsize = (uint32_t)sizeof(rb_kb_image_header_t);
+    if (length < hsize) {
+        return RB_ERR_IMG_TRUNCATED;
+    }
+    if (le32(image) != RB_KB_IMAGE_MAGIC) {
+        return RB_ERR_IMG_MAGIC;
+    }
+    if (le16(image + 4) != RB_KB_IMAGE_VERSION || le16(image + 6) != hsize ||
+        le16(image + 30) != (uint16_t)sizeof(rb_kb_image_section_t)) {
+        return RB_ERR_IMG_VERSION;
+    }
+    const uint32_t n_sec = le16(image + 28);
+    const uint32_t total = le32(image + 8);
+    const uint64_t table_end = (uint64_t)hsize + (uint64_t)n_sec * sizeof(rb_kb_image_section_t);
+    if (total < table_end || total % RB_KB_IMAGE_ALIGN != 0u) {
+        return RB_ERR_IMG_LENGTH;
+    }
+    if (total > length) {
+        return RB_ERR_IMG_TRUNCATED;
+    }
+    if (rb_kb_image_crc32(0u, image + RB_KB_IMAGE_CRC_FROM, total - RB_KB_IMAGE_CRC_FROM) != le32(image + 12)) {
+        return RB_ERR_IMG_CRC;
+    }
+    if (le32(image + 16) != RB_KB_FORMAT_VERSION || le32(image + 20) != RB_ROBOT_FORMAT_VERSION) {
+        return RB_ERR_IMG_KB_FORMAT;
+    }
+    if (n_sec != SEC_COUNT) {
+        return RB_ERR_IMG_SECTIONS;
+    }
+    uint64_t prev_end = table_end;
+    for (uint32_t i = 0; i < SEC_COUNT; i++) {
+        const uint8_t *e = image + hsize + i * (uint32_t)sizeof(rb_kb_image_section_t);
+        const sec_kind_t *k = &sec_kinds[i];
+        if (le16(e) != k->id || le32(e + 12) != 0u) {
+            return RB_ERR_IMG_SECTIONS;
+        }
+        if (le16(e + 2) != k->size) {
+            return RB_ERR_IMG_RECORD;
+        }
+        const uint32_t off = le32(e + 4);
+        const uint32_t count = le32(e + 8);
+        if (off % RB_KB_IMAGE_ALIGN != 0u) {
+            return RB_ERR_IMG_ALIGN;
+        }
+        /* sections follow the table and each other, in id order, and end
+         * inside the image: 64-bit sums, so no count wraps them */
+        const uint64_t end = (uint64_t)off + (uint64_t)count * k->size;
+        if (off < prev_end || end > total) {
+            return RB_ERR_IMG_RANGE;
+        }
+        if (count < k->least || count > k->most) {
+            return RB_ERR_IMG_COUNT;
+        }
+        prev_end = end;
+        sec_off[i] = off;
+        sec_count[i] = count;
+    }
+    return RB_OK;
+}
+
+rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out)
+{
+    if (out == NULL) {
+        return RB_ERR_NULL;
+    }
+    zero(out);
+    if (image == NULL) {
+        return RB_ERR_NULL;
+    }
+    if (((uintptr_t)image % RB_KB_IMAGE_ALIGN) != 0u) {
+        return RB_ERR_IMG_ALIGN;
+    }
+    uint32_t off[SEC_COUNT];
+    uint32_t n[SEC_COUNT];
+    rb_status_t st = check_container(image, length, off, n);
+    if (st != RB_OK) {
+        return st;
+    }
+    /* From here every section is known to be inside the image, aligned to
+     * 8 (so to its record's alignment) and of its record's size: the
+     * records may be read in place. */
+    const rb_kb_image_header_t *h = (const rb_kb_image_header_t *)(const void *)image;
+    out->header = h;
+    out->fingerprint = h->fingerprint;
+    /* a name of 1 to 32 bytes, NUL-padded: nothing after the first NUL */
+    uint8_t ended = 0u;
+    for (uint32_t i = 0; i < RB_KB_IMAGE_NAME_LEN; i++) {
+        if ((ended != 0u && h->name[i] != '\0') || (i == 0u && h->name[0] == '\0')) {
+            zero(out);
+            return RB_ERR_IMG_NAMES;
+        }
+        ended |= (uint8_t)(h->name[i] == '\0');
+        out->name[i] = h->name[i];
+    }
+
+    rb_kb_t *kb = &out->kb;
+    const rb_kb_image_params_t *par = (const rb_kb_image_params_t *)(const void *)(image + off[SEC_PARAMS]);
+    kb->format = h->kb_format;
+    kb->fingerprint = h->fingerprint;
+    kb->tnorm = par->tnorm;
+    kb->tconorm = par->tconorm;
+    kb->desirability = par->desirability;
+    kb->arbitration = par->arbitration;
+    kb->min_activation = par->min_activation;
+    kb->role_speed = par->role_speed;
+    kb->role_direction = par->role_direction;
+    kb->role_rotation = par->role_rotation;
+    kb->max_objects = par->max_objects;
+#define RB_SEC_BIND(id, name, type, least) kb->name = (const type *)(const void *)(image + off[SEC_##name]);
+    RB_KB_IMAGE_ARRAYS(RB_SEC_BIND)
+#undef RB_SEC_BIND
+    kb->n_classes = (uint16_t)n[SEC_classes];
+    kb->n_invars = (uint16_t)n[SEC_invars];
+    kb->n_mfs = (uint16_t)n[SEC_mfs];
+    kb->n_cells = (uint16_t)n[SEC_cells];
+    kb->n_rules = (uint16_t)n[SEC_rules];
+    kb->n_behaviours = (uint16_t)n[SEC_behaviours];
+    kb->n_outvars = (uint16_t)n[SEC_outvars];
+    kb->n_outsets = (uint16_t)n[SEC_outsets];
+    kb->n_knots = (uint16_t)n[SEC_knots];
+    kb->n_masks = (uint16_t)n[SEC_masks];
+    kb->n_buckets = (uint16_t)n[SEC_buckets];
+    kb->n_grid = (uint16_t)n[SEC_grid];
+    kb->n_rsets = (uint16_t)n[SEC_rsets];
+    kb->n_code = (uint16_t)n[SEC_code];
+    kb->n_cons = (uint16_t)n[SEC_cons];
+    kb->n_guarded = (uint16_t)n[SEC_guarded];
+
+    /* The arrays without a count of their own in rb_kb_t follow from the
+     * others; the engine reads them up to those. */
+    if (n[SEC_guard_first] != (uint32_t)kb->n_cells + 1u || n[SEC_unguarded] != ((uint32_t)kb->n_rules + 31u) / 32u ||
+        n[SEC_RULE_LINES] != kb->n_rules) {
+        st = RB_ERR_IMG_COUNT;
+    }
+    /* The engine's state arrays are sized by this build's counts. */
+    if (st == RB_OK &&
+        (kb->n_classes != RB_KB_N_CLASSES || kb->n_invars != RB_KB_N_INVARS || kb->n_mfs != RB_KB_N_MFS ||
+         kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES || kb->n_behaviours != RB_KB_N_BEHAVIOURS ||
+         kb->n_outvars != RB_KB_N_OUTPUTS || kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS ||
+         n[SEC_mf_points] != RB_KB_N_MF_POINTS)) {
+        st = RB_ERR_IMG_SHAPE;
+    }
+    if (st == RB_OK && n[SEC_ROBOT] == 1u) {
+        const rb_robot_t *robot = (const rb_robot_t *)(const void *)(image + off[SEC_ROBOT]);
+        if (robot->format != RB_ROBOT_FORMAT_VERSION || robot->fingerprint != h->fingerprint) {
+            st = RB_ERR_IMG_ROBOT;
+        }
+        out->robot = robot;
+    }
+    if (st == RB_OK) {
+        st = bind_names(out, (const char *)(image + off[SEC_NAMES]), n[SEC_NAMES]);
+    }
+    if (st == RB_OK && (out->robot == NULL) != (out->names.robot[0] == '\0')) {
+        st = RB_ERR_IMG_NAMES; /* a robot has a name, and only a robot */
+    }
+    out->rule_lines = (const uint32_t *)(const void *)(image + off[SEC_RULE_LINES]);
+    if (st == RB_OK && rb_engine_check_kb(kb) != RB_OK) {
+        st = RB_ERR_IMG_TABLES;
+    }
+    if (st != RB_OK) {
+        zero(out);
+    }
+    return st;
+}
+
+uint8_t rb_kb_image_same_robot(const rb_kb_image_t *a, const rb_kb_image_t *b)
+{
+    if (a == NULL || b == NULL) {
+        return 0u;
+    }
+    if (a->robot == NULL || b->robot == NULL) {
+        return (uint8_t)(a->robot == b->robot);
+    }
+    /* everything but the fingerprint, which names the knowledge base */
+    const uint8_t *pa = (const uint8_t *)a->robot;
+    const uint8_t *pb = (const uint8_t *)b->robot;
+    const size_t skip_from = offsetof(rb_robot_t, fingerprint);
+    const size_t skip_to = skip_from + sizeof a->robot->fingerprint;
+    for (size_t i = 0; i < sizeof(rb_robot_t); i++) {
+        if ((i < skip_from || i >= skip_to) && pa[i] != pb[i]) {
+            return 0u;
+        }
+    }
+    return 1u;
+}
+
+const char *rb_kb_image_strerror(rb_status_t st)
+{
+    switch (st) {
+    case RB_OK:
+        return "ok";
+    case RB_ERR_NULL:
+        return "no image";
+    case RB_ERR_IMG_ALIGN:
+        return "the image or one of its sections is not 8-byte aligned";
+    case RB_ERR_IMG_TRUNCATED:
+        return "truncated: fewer bytes than the image header says";
+    case RB_ERR_IMG_MAGIC:
+        return "not a knowledge image (bad magic)";
+    case RB_ERR_IMG_VERSION:
+        return "another image container version";
+    case RB_ERR_IMG_LENGTH:
+        return "the length field is inconsistent";
+    case RB_ERR_IMG_CRC:
+        return "CRC-32 mismatch: the image is corrupted";
+    case RB_ERR_IMG_KB_FORMAT:
+        return "tables of another format version: pack it again with this robutt-gen";
+    case RB_ERR_IMG_SECTIONS:
+        return "a section is missing, repeated, unknown or out of order";
+    case RB_ERR_IMG_RECORD:
+        return "a section's record size is not this runtime's";
+    case RB_ERR_IMG_RANGE:
+        return "a section reaches outside the image or overlaps another";
+    case RB_ERR_IMG_COUNT:
+        return "a section's record count is out of range or inconsistent";
+    case RB_ERR_IMG_NAMES:
+        return "the knowledge base name or the names section is malformed";
+    case RB_ERR_IMG_ROBOT:
+        return "the robot section is of another format or knowledge base";
+    case RB_ERR_IMG_SHAPE:
+        return "the knowledge base's counts differ from those this runtime was built for";
+    case RB_ERR_IMG_TABLES:
+        return "the tables fail the engine's checks";
+    default:
+        return "refused";
+    }
+}
