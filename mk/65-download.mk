@@ -10,11 +10,11 @@ TEST_TARGETS += test-download
 
 DL_BUILD := $(BUILD)/download
 DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c
-DL_TEST_SRC := tests/download/test_download.c tests/download/fake_flash.c tests/canopen/fault_port.c
+DL_TEST_SRC := tests/download/test_download.c tests/download/rig.c tests/download/fake_flash.c tests/canopen/fault_port.c
 DL_INC := $(MO_INC) -Itests/download
 DL_HDRS := $(MO_HDRS) $(wildcard tests/download/*.h)
 
-.PHONY: test-download
+.PHONY: test-download test-download-fake test-download-real
 
 $(DL_BUILD)/test_download: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL_HDRS)
 	@mkdir -p $(@D)
@@ -23,6 +23,38 @@ $(DL_BUILD)/test_download_san: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_INC) -o $@ $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
 
-test-download: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san ## knowledge download: SDO server (segmented, block, aborts, timeout), CiA 302-3 objects, two flash slots, a power cut at every KiB (CMocka, + ASan/UBSan)
+test-download: test-download-fake test-download-real ## knowledge download: SDO server (segmented, block, aborts, timeout), CiA 302-3 objects, two flash slots, a power cut at every KiB (CMocka, + ASan/UBSan)
+test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 	$(DL_BUILD)/test_download
 	$(DL_BUILD)/test_download_san
+
+# The same path with real images and the real bind (rb_kb_binder.c): two
+# variants of MARMOT packed by robutt-gen, one with every "fast" rule made
+# "slow" (another knowledge base, same robot), one with another centre
+# distance (another robot description).
+DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
+DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
+  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
+DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
+  tests/canopen/fault_port.c
+DL_REAL_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/canopen -Itests/download
+
+$(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
+$(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
+$(DL_BUILD)/%.rbk: $(DL_BUILD)/%/kb.xml $(wildcard generator/robutt_gen/*.py)
+	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(<D) -o $@ > /dev/null
+
+$(DL_BUILD)/test_download_real: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(DL_REAL_INC) -o $@ $(DL_REAL_SRC) $(DL_REAL_FW) -lcmocka -lm
+$(DL_BUILD)/test_download_real_san: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_REAL_INC) -o $@ $(DL_REAL_SRC) $(DL_REAL_FW) -lcmocka -lm
+
+test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
+	$(DL_BUILD)/test_download_real $(DL_VARIANTS)
+	$(DL_BUILD)/test_download_real_san $(DL_VARIANTS)

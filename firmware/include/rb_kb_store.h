@@ -42,11 +42,12 @@ typedef struct {
     const rb_flash_port_t *flash;
     uint32_t slot_size;   /* bytes per slot: a multiple of flash->sector_size, 2 slots fit */
     /* Bind the image of a slot in place (it stays mapped while active).
-     * RB_OK with *fingerprint set; RB_ERR_KB: not a valid image (header,
-     * CRC, format version, offsets, table checks); RB_ERR_STATE: a valid
-     * image of a different robot description (a different robot needs a
-     * reflash). The callback keeps whatever it bound, per slot: the app
-     * runs it once rb_kb_store_take hands over that slot. */
+     * RB_OK with *fingerprint set; RB_ERR_STATE: a valid image of a
+     * different robot description (a different robot needs a reflash);
+     * any other status: not a valid image (RB_ERR_KB, rb_kb_bind's
+     * RB_ERR_IMG_*), passed on by rb_kb_store_finish. The callback keeps
+     * whatever it bound, per slot (rb_kb_binder.h): the app runs it once
+     * rb_kb_store_take hands over that slot. */
     rb_status_t (*bind)(void *ctx, uint8_t slot, const uint8_t *image, uint32_t length,
                         uint32_t *fingerprint);
     void *bind_ctx;
@@ -96,8 +97,8 @@ rb_status_t rb_kb_store_write(rb_kb_store_t *st, const uint8_t *data, uint32_t l
 /*
  * Close the write: program the last unit, bind the image as it reads back
  * from flash, then program the record with the next sequence number. RB_OK:
- * committed, pending activation. RB_ERR_KB (bad image), RB_ERR_STATE (a
- * different robot, or no write open), RB_ERR_ARG (length differs from the
+ * committed, pending activation. The bind's refusal (bad image),
+ * RB_ERR_STATE (a different robot, or no write open), RB_ERR_ARG (length differs from the
  * announced one), RB_ERR_IO (flash): nothing committed, the active slot
  * and the old knowledge untouched.
  */

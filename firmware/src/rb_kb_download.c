@@ -75,9 +75,6 @@ static uint32_t store_abort(rb_kb_download_t *dl, rb_status_t st)
     case RB_OK:
         outcome(dl, RB_KB_FLASH_OK, st);
         return 0u;
-    case RB_ERR_KB:
-        outcome(dl, RB_KB_FLASH_FORMAT, st);
-        return RB_SDO_AB_STORE;
     case RB_ERR_STATE:
         outcome(dl, RB_KB_FLASH_ROBOT, st);
         return RB_SDO_AB_INCOMPATIBLE;
@@ -87,9 +84,13 @@ static uint32_t store_abort(rb_kb_download_t *dl, rb_status_t st)
     case RB_ERR_ARG:
         outcome(dl, RB_KB_FLASH_ADDRESS, st);
         return RB_SDO_AB_TOO_LONG; /* past the slot or the announced length */
-    default:
+    case RB_ERR_IO:
+    case RB_ERR_NULL:
         outcome(dl, RB_KB_FLASH_WRITE, st);
         return RB_SDO_AB_HARDWARE;
+    default: /* the bind's refusal (RB_ERR_KB, RB_ERR_IMG_*): kept in bits 8..15 */
+        outcome(dl, RB_KB_FLASH_FORMAT, st);
+        return RB_SDO_AB_STORE;
     }
 }
 

@@ -40,15 +40,14 @@ ABORTS = {
     0x08000022: "an activation is still pending: try again",
 }
 
-# Where the fingerprint sits in an image header (docs/knowledge-image.md).
-FINGERPRINT_OFFSET = 16
-
-
 def image_fingerprint(data: bytes):
-    """The fingerprint the image header carries, or None if it is too short."""
-    if len(data) < FINGERPRINT_OFFSET + 4:
+    """The fingerprint the image header carries (rb_kb_image_header_t, as
+    image.HEADER unpacks it), or None if the file is too short for one:
+    the controller then judges the image alone."""
+    from .image import HEADER
+    if len(data) < HEADER.size:
         return None
-    return struct.unpack_from("<I", data, FINGERPRINT_OFFSET)[0]
+    return HEADER.unpack_from(data)[7]
 
 
 def _abort_text(code: int) -> str:
