@@ -9,6 +9,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "hs_app.h"
+#include "hs_download.h"
 
 #include <errno.h>
 #include <math.h>
@@ -127,6 +128,37 @@ static rb_status_t write_step(const hs_opts_t *o, const hs_step_out_t *s)
     return hs_out_commit(&f);
 }
 
+/* --flash: the knowledge slots and the controller's SDO server (hs_download.h) */
+static hs_download_t g_dl;
+static uint8_t g_dl_open;
+
+/* The engine on the knowledge it boots with: with --flash the newest slot
+ * of the file that binds, else (and without --flash) the compiled-in one. */
+static int start_engine(const hs_opts_t *o, rb_engine_t *eng)
+{
+    const rb_kb_t *kb = &rb_kb;
+    g_dl_open = 0;
+    if (o->flash != NULL) {
+        if (hs_download_open(&g_dl, o->flash, &rb_robot, &rb_kb) != RB_OK)
+            return -1;
+        g_dl_open = 1;
+        kb = hs_download_boot_kb(&g_dl);
+    }
+    if (rb_engine_init(eng, kb) != RB_OK) {
+        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+        return -1;
+    }
+    return 0;
+}
+
+/* Between two control steps: a downloaded image becomes the engine's. */
+static void step_download(rb_engine_t *eng, const hs_motion_t *m, uint32_t step)
+{
+    if (g_dl_open && hs_download_step(&g_dl, eng, m->master.phase == (uint8_t)RB_CO_PHASE_RUN, step) != RB_OK)
+        hs_diag_error("robutt-sim", 0, "step %u: the engine refused a downloaded knowledge base; the old one drives on",
+                      (unsigned)step);
+}
+
 static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
 {
     hs_motion_cfg_t cfg;
@@ -146,6 +178,7 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
     cfg.log_rx = o->can_log_rx;
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
     cfg.envelope = o->envelope;
+    cfg.download = g_dl_open ? &g_dl : NULL;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
         g_node_ids[i] = rb_robot.wheel[i].node_id;
     if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
@@ -287,6 +320,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (st == RB_OK)
         est = hs_kb_snapshot(env, r->step, &g_snap);
     double t3 = now_ns();
+    step_download(&r->eng, m, r->step);
     if (est == RB_OK) {
         est = rb_engine_step(&r->eng, &g_snap, &out);
         if (est != RB_OK && est != RB_DEFAULTED)
@@ -358,10 +392,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
-    if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
-        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+    if (start_engine(o, &r->eng) != 0)
         return HS_EXIT_USAGE;
-    }
     if (o->emit_env != NULL && open_emit(r, o->emit_env) != 0) {
         rc = HS_EXIT_USAGE;
         goto done;
@@ -421,6 +453,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
+    if (g_dl_open)
+        hs_download_close(&g_dl);
     /* a failed start-up (or anything above that jumped here) leaves no file */
     hs_out_abort(&can_log);
     hs_out_abort(&r->env_file);
@@ -498,10 +532,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                       (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(max_sim_ms(o) / 1000u));
         return HS_EXIT_INPUT;
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
-        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+    if (start_engine(o, &eng) != 0)
         return HS_EXIT_USAGE;
-    }
     if (o->env_out != NULL && ensure_dir(o->env_out) != 0)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
@@ -580,6 +612,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         /* 2. the engine's list, 3. inference */
         rb_status_t est = env_ok ? hs_kb_snapshot(&env, loop, &g_snap) : RB_ERR_ARG;
         double t2 = now_ns();
+        step_download(&eng, &m, loop);
         if (est == RB_OK) {
             /* --planner vfh: the sweep's comparison planner instead of the KB (hs_vfh.h) */
             est = o->planner_vfh ? hs_vfh_step(&env, sc, &out) : rb_engine_step(&eng, &g_snap, &out);
@@ -730,6 +763,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
+    if (g_dl_open)
+        hs_download_close(&g_dl);
     hs_out_abort(&trace_out); /* only after a failure: the commits above cleared them */
     hs_out_abort(&can_log);
     return rc;

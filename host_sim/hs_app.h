@@ -35,6 +35,7 @@ typedef struct {
     uint8_t planner_vfh;      /* --planner vfh: the sweep's baseline drives, not the KB */
     /* replay and run */
     const char *html;         /* the workbench page (hs_wb_rec.h), NULL = none */
+    const char *flash;        /* --flash FILE: knowledge slots + SDO server (hs_download.h) */
 } hs_opts_t;
 
 /* Exit codes. */

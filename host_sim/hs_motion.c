@@ -129,6 +129,12 @@ rb_status_t hs_motion_init(hs_motion_t *m, const rb_robot_t *robot, const hs_mot
     } else {
         m->port = m->inner_port;
     }
+    if (cfg->download != NULL) {
+        /* behind the log writer, so that the server's answers are logged */
+        st = hs_download_tap(cfg->download, &m->port, &m->now_ms, robot->master_node_id);
+        if (st != RB_OK)
+            return st;
+    }
     st = rb_ramp_init(&m->ramp, robot);
     if (st == RB_OK)
         st = hs_envgate_init(&m->gate, robot->env_timeout_ms);

@@ -18,6 +18,7 @@
 #include <stdio.h>
 
 #include "hs_canlog.h"
+#include "hs_download.h"
 #include "hs_envgate.h"
 #include "hs_socketcan.h"
 #include "hs_world.h"
@@ -42,6 +43,7 @@ typedef struct {
     uint8_t log_rx;         /* also log received frames */
     uint32_t fault_reset_at_ms; /* 0: never; else one explicit fault reset at this master time */
     uint8_t envelope;       /* HS_ENVELOPE_*: robot.xml's setting or --envelope */
+    hs_download_t *download; /* --flash: the controller's SDO server taps the bus; NULL: none */
 } hs_motion_cfg_t;
 
 #define HS_ENVELOPE_ROBOT 0u /* as robot.xml says */

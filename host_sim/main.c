@@ -8,6 +8,7 @@
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet] [--planner kb|vfh]
  *   both: [--envelope on|off] (the safety envelope, overriding robot.xml)
+ *         [--flash FILE] (knowledge slots in FILE, downloadable over CAN: hs_download.h)
  *   robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]      (hs_wb_serve.h)
  *
  * docs/host-sim.md describes every option and exit code.
@@ -29,12 +30,12 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
-            "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE]\n"
+            "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE] [--flash FILE]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
             "                  [--fault-reset-at MS] [--envelope on|off] [--planner kb|vfh]\n"
-            "                  [--html FILE]\n"
+            "                  [--html FILE] [--flash FILE]\n"
             "       robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]\n");
 }
 
@@ -102,6 +103,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--html") == 0) {
             NEED_VALUE();
             o.html = v;
+        } else if (strcmp(a, "--flash") == 0) {
+            NEED_VALUE();
+            o.flash = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {

@@ -14,7 +14,7 @@ DL_TEST_SRC := tests/download/test_download.c tests/download/rig.c tests/downloa
 DL_INC := $(MO_INC) -Itests/download
 DL_HDRS := $(MO_HDRS) $(wildcard tests/download/*.h)
 
-.PHONY: test-download test-download-fake test-download-real
+.PHONY: test-download test-download-fake test-download-real test-download-boot
 
 $(DL_BUILD)/test_download: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL_HDRS)
 	@mkdir -p $(@D)
@@ -23,7 +23,7 @@ $(DL_BUILD)/test_download_san: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_INC) -o $@ $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
 
-test-download: test-download-fake test-download-real ## knowledge download: SDO server (segmented, block, aborts, timeout), CiA 302-3 objects, two flash slots, a power cut at every KiB (CMocka, + ASan/UBSan)
+test-download: test-download-fake test-download-real test-download-boot ## knowledge download: SDO server (segmented, block, aborts, timeout), CiA 302-3 objects, two flash slots, a power cut at every KiB (CMocka, + ASan/UBSan); robutt-sim --flash boot slots (pytest)
 test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 	$(DL_BUILD)/test_download
 	$(DL_BUILD)/test_download_san
@@ -33,6 +33,7 @@ test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 # "slow" (another knowledge base, same robot), one with another centre
 # distance (another robot description).
 DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
+DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
 DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
   $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
 DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
@@ -45,6 +46,8 @@ $(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 $(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
+$(DL_BUILD)/marmot.rbk: $(wildcard knowledge/marmot/*.xml generator/robutt_gen/*.py) | venv
+	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack knowledge/marmot -o $@ > /dev/null
 $(DL_BUILD)/%.rbk: $(DL_BUILD)/%/kb.xml $(wildcard generator/robutt_gen/*.py)
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(<D) -o $@ > /dev/null
 
@@ -58,3 +61,9 @@ $(DL_BUILD)/test_download_real_san: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GE
 test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
 	$(DL_BUILD)/test_download_real $(DL_VARIANTS)
 	$(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
+
+# robutt-sim --flash: which slot boots (pytest on flash files written by
+# tests/download/flashfile.py).
+DL_HOST_DEP := $(if $(HAVE_HOST),host)
+test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
+	$(call quiet,PYTEST,tests/download)ROBUTT_BUILD=$(BUILD) $(PY) -m pytest -q -p no:cacheprovider tests/download
