@@ -56,6 +56,7 @@ def _abort_text(code: int) -> str:
 
 def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
            interface: str = "socketcan") -> int:
+    import can
     import canopen
     from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
@@ -71,7 +72,7 @@ def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
     net = canopen.Network()
     try:
         net.connect(interface=interface, channel=iface)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, can.CanError) as exc:
         print(f"robutt-gen upload: error: cannot open CAN interface {iface}: {exc}", file=sys.stderr)
         return 1
     try:

@@ -81,6 +81,13 @@ NO_CASE = {
     "loop {n}: snapshot does not fit the text buffer": "the scenario bounds keep a snapshot inside it",
     "field {key} came back twice": "a sweep's cluster that returns a field twice (a scheduler bug)",
     "rows do not match the fields: {n} missing, {m} unexpected": "a sweep's cluster that loses or adds rows (a scheduler bug)",
+    "no answer from node {n} on {iface}: {reason}": "needs a CAN bus (AF_CAN): the QEMU suite meets it",
+    "node {n} refused the image: {abort}": "needs a CAN bus (AF_CAN): test-download-vcan produces it",
+    "node {n} still runs fingerprint 0x{fp}, not the image's 0x{fp}": "a controller that accepts an image and never steps",
+    "cannot read the flash file: {reason}": "a file that shrinks between fstat and read",
+    "cannot read the knowledge slots: status {s}": "the host flash's geometry is fixed and fits",
+    "step {n}: the engine refused a downloaded knowledge base; the old one drives on":
+        "bind runs the engine's own table checks first",
 }
 
 
