@@ -6,7 +6,7 @@
 # Links the CANopen sources of 40-motion.mk (the frame helpers and
 # rb_co_elapsed) and its MARMOT robot table.
 
-TEST_TARGETS += test-download
+TEST_TARGETS += test-download test-download-vcan
 
 DL_BUILD := $(BUILD)/download
 DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c
@@ -67,3 +67,10 @@ test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_rea
 DL_HOST_DEP := $(if $(HAVE_HOST),host)
 test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 	$(call quiet,PYTEST,tests/download)ROBUTT_BUILD=$(BUILD) $(PY) -m pytest -q -p no:cacheprovider tests/download
+
+# Real SocketCAN in the QEMU guest (tests/integration/guest/download.sh):
+# robutt-gen upload (the canopen package) while robutt-sim drives the
+# simulated drives on vcan0. The guest harness of test-socketcan.
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
+	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
+	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=240 sh tests/integration/run-suite.sh

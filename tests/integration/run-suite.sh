@@ -6,13 +6,19 @@
 # test-socketcan` calls it. Env: BUILD (build), PY (.venv/bin/python),
 # VM_TIMEOUT (seconds, default 170), VM_BOOT_TIMEOUT (default 60),
 # VM_NICE (qemu's nice value when run as root, default -10).
+# Another suite on the same guest: SUITE (results in $BUILD/$SUITE/,
+# default socketcan), GUEST_SCRIPT (default guest/suite.sh) and CHECKS
+# (the pytest files run on its results).
 set -eu
 me=tests/integration/run-suite.sh
 ROOT=$(pwd)
 BUILD=${BUILD:-build}
 PY=${PY:-$ROOT/.venv/bin/python}
 VM=$ROOT/$BUILD/vm
-RES=$ROOT/$BUILD/socketcan/results
+SUITE=${SUITE:-socketcan}
+GUEST_SCRIPT=${GUEST_SCRIPT:-tests/integration/guest/suite.sh}
+CHECKS=${CHECKS:-tests/integration/test_sim_drives.py tests/integration/test_robot_xml.py tests/integration/check_socketcan.py}
+RES=$ROOT/$BUILD/$SUITE/results
 T0=$(date +%s.%N)
 [ -x "$PY" ] || { echo "$me:${LINENO:-0}: error: no $PY (make venv)" >&2; exit 2; }
 [ -f tests/integration/guest/suite.sh ] || { echo "$me:${LINENO:-0}: error: run me from the repository root" >&2; exit 2; }
@@ -29,12 +35,13 @@ mkdir -p "$RES"
 {
     echo "ROBUTT_ROOT=$ROOT"
     echo "ROBUTT_SIM=$ROOT/$BUILD/host/robutt-sim"
+    echo "ROBUTT_BUILD=$ROOT/$BUILD"
     echo "RBVM_PY=$PY"
 } > "$RES/env.sh"
 rc=0
 "$PY" tests/integration/run_vm.py --kernel "$kdir/boot/vmlinuz-$kver" --initrd "$initrd" \
     --kmods "$kdir/lib/modules/$kver" --results "$RES" \
-    --script "$ROOT/tests/integration/guest/suite.sh" --quiet \
+    --script "$ROOT/$GUEST_SCRIPT" --quiet \
     --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" || rc=$?
 if [ "$rc" != 0 ]; then
     echo "$me:${LINENO:-0}: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
@@ -42,9 +49,8 @@ if [ "$rc" != 0 ]; then
     exit 1
 fi
 prc=0
-ROBUTT_SC_RESULTS=$RES "$PY" -m pytest -q -p no:cacheprovider \
-    tests/integration/test_sim_drives.py tests/integration/test_robot_xml.py \
-    tests/integration/check_socketcan.py || prc=$?
-[ -f "$BUILD/socketcan/figures.json" ] && echo "test-socketcan figures: $(tr -d '\n' < "$BUILD/socketcan/figures.json")"
-echo "test-socketcan: wall time $(echo "$(date +%s.%N) $T0" | awk '{ printf "%.1f", $1 - $2 }') s (figures: $BUILD/socketcan/figures.json)"
+# shellcheck disable=SC2086 # CHECKS is a list of files
+ROBUTT_SC_RESULTS=$RES "$PY" -m pytest -q -p no:cacheprovider $CHECKS || prc=$?
+[ -f "$BUILD/$SUITE/figures.json" ] && echo "test-$SUITE figures: $(tr -d '\n' < "$BUILD/$SUITE/figures.json")"
+echo "test-$SUITE: wall time $(echo "$(date +%s.%N) $T0" | awk '{ printf "%.1f", $1 - $2 }') s (figures: $BUILD/$SUITE/figures.json)"
 exit "$prc"
