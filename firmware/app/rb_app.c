@@ -22,6 +22,9 @@ static rb_status_t tap_recv(void *ctx, rb_can_frame_t *frame)
         if (st != RB_OK) {
             return st; /* RB_NO_DATA or a port error: the master handles it */
         }
+        if (app->dl != NULL && rb_co_sdo_server_rx(&app->dl->server, frame, app->now_ms) == RB_OK) {
+            continue; /* a request to the controller's own SDO server */
+        }
         st = rb_envlink_rx_frame(&app->link, frame, app->now_ms);
         if (st == RB_NO_DATA) {
             return RB_OK; /* not a perception frame: the master's */
@@ -75,6 +78,7 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
     app->fatal = 1; /* until everything below succeeded */
     app->robot = robot;
     app->bus = bus;
+    app->dl = NULL;
     app->tap.ctx = app;
     app->tap.send = tap_send;
     app->tap.recv = tap_recv;
@@ -115,6 +119,60 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
     app->last_step_ms = now_ms;
     app->fatal = 0;
     return RB_OK;
+}
+
+/* ---- Knowledge download ------------------------------------------------------ */
+
+/* The engine on a slot's tables; the old ones stay if it refuses them. */
+static rb_status_t engine_to(rb_app_t *app, uint8_t slot)
+{
+    rb_app_download_t *dl = app->dl;
+    const rb_kb_t *old = app->eng.kb;
+    rb_status_t st = rb_engine_init(&app->eng, rb_kb_binder_kb(dl->binder, slot, dl->default_kb));
+    if (st != RB_OK) {
+        dl->refused_tables++;
+        (void)rb_engine_init(&app->eng, old); /* bound and checked already: should not happen */
+        return st;
+    }
+    dl->activations++;
+    return RB_OK;
+}
+
+rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_store_t *store,
+                                   const rb_kb_binder_t *binder, const rb_kb_t *default_kb)
+{
+    if (app == NULL || dl == NULL || store == NULL || binder == NULL || default_kb == NULL) {
+        return RB_ERR_NULL;
+    }
+    dl->store = store;
+    dl->binder = binder;
+    dl->default_kb = default_kb;
+    dl->activations = 0u;
+    dl->refused_tables = 0u;
+    rb_status_t st = rb_kb_download_init(&dl->objects, store, default_kb->fingerprint);
+    if (st != RB_OK) {
+        return st;
+    }
+    rb_kb_download_od(&dl->objects, &dl->od);
+    dl->cfg = (rb_co_sdo_server_cfg_t){ app->bus, &dl->od, app->robot->master_node_id,
+                                        RB_APP_SDO_BLKSIZE, RB_APP_SDO_TIMEOUT_MS };
+    st = rb_co_sdo_server_init(&dl->server, &dl->cfg);
+    if (st != RB_OK) {
+        return st;
+    }
+    app->dl = dl;
+    return store->active == RB_KB_SLOT_DEFAULT ? RB_OK : engine_to(app, store->active);
+}
+
+/* Between two control steps: a committed image becomes the engine's (or
+ * 0x1F51 = 2 asked for a reset); the drives' state for the next erase. */
+static void download_boundary(rb_app_t *app)
+{
+    uint8_t slot = RB_KB_SLOT_DEFAULT;
+    app->dl->objects.driving = (uint8_t)(app->master.phase == (uint8_t)RB_CO_PHASE_RUN);
+    if (rb_kb_download_boundary(&app->dl->objects, &slot) == RB_OK) {
+        (void)engine_to(app, slot);
+    }
 }
 
 /* ---- One control step ----------------------------------------------------- */
@@ -209,6 +267,9 @@ rb_status_t rb_app_run(rb_app_t *app, uint32_t now_ms)
             app->cnt.late++;
             app->next_step_ms = now_ms; /* skip the missed periods, do not catch up */
         }
+        if (app->dl != NULL) {
+            download_boundary(app);
+        }
         app->last_status = control_step(app, now_ms);
         app->started = 1;
         app->last_step_ms = now_ms;
@@ -218,6 +279,9 @@ rb_status_t rb_app_run(rb_app_t *app, uint32_t now_ms)
         (void)rb_co_master_set_velocity(&app->master, app->wheel_vel);
     }
     rb_status_t st = rb_co_master_process(&app->master, now_ms);
+    if (app->dl != NULL) {
+        (void)rb_co_sdo_server_process(&app->dl->server, now_ms); /* timeouts, a refused answer */
+    }
     if (st == RB_ERR_NULL) {
         app->fatal = 1;
         return RB_ERR_STATE;

@@ -32,6 +32,10 @@
 #include "rb_engine.h"
 #include "rb_envelope.h"
 #include "rb_envlink.h"
+#include "rb_co_sdo_server.h"
+#include "rb_kb_binder.h"
+#include "rb_kb_download.h"
+#include "rb_kb_store.h"
 #include "rb_kin.h"
 #include "rb_robot.h"
 #include "rb_status.h"
@@ -54,9 +58,34 @@ typedef struct {
     uint32_t limited;        /* steps whose motion the safety envelope capped */
 } rb_app_counters_t;
 
+/* Segments per sub-block the board offers a block-transfer client: two
+ * sub-blocks fit the bxCAN receive ring (64 frames) with room to spare. */
+#define RB_APP_SDO_BLKSIZE 32u
+#define RB_APP_SDO_TIMEOUT_MS 1000u
+
+/*
+ * Knowledge download (issue 18, docs/knowledge-download.md), attached by
+ * the board with rb_app_attach_download: the SDO server of the
+ * controller's own node (robot->master_node_id) takes its requests out of
+ * the tap, the CiA 302-3 objects write the free flash slot, and a
+ * committed image becomes the engine's between two control steps.
+ */
+typedef struct {
+    rb_kb_store_t *store;       /* the board's slots (rb_kb_store_init done) */
+    const rb_kb_binder_t *binder; /* the store's bind ctx: the tables per slot */
+    const rb_kb_t *default_kb;  /* the compiled-in knowledge */
+    rb_kb_download_t objects;
+    rb_co_od_t od;
+    rb_co_sdo_server_cfg_t cfg;
+    rb_co_sdo_server_t server;
+    uint32_t activations;       /* engine re-inits on a new image or a reset */
+    uint32_t refused_tables;    /* an image that bound, but rb_engine_init refused */
+} rb_app_download_t;
+
 typedef struct {
     const rb_robot_t *robot;
     const rb_can_port_t *bus;   /* the board's CAN port */
+    rb_app_download_t *dl;      /* NULL: no knowledge download */
     rb_can_port_t tap;          /* what the master sees */
     rb_envlink_rx_t link;
     rb_engine_t eng;
@@ -84,6 +113,16 @@ typedef struct {
  */
 rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robot,
                         const rb_can_port_t *bus, uint8_t after_watchdog, uint32_t now_ms);
+
+/*
+ * Attach the knowledge download path (after rb_app_init): the engine is
+ * re-initialised at once with the store's active slot (the boot slot),
+ * and from then on SDO requests to the master's node id are served.
+ * RB_OK; RB_ERR_NULL; RB_ERR_ARG (node id); RB_ERR_KB (the engine refused
+ * the boot slot's tables: the default runs).
+ */
+rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_store_t *store,
+                                   const rb_kb_binder_t *binder, const rb_kb_t *default_kb);
 
 /*
  * Service the CANopen master (and, through the tap, the perception link);

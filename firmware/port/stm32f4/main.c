@@ -8,13 +8,22 @@
 #include "bxcan.h"
 #include "board.h"
 #include "board_can.h"
+#include "flash.h"
 #include "rb_app.h"
+#include "rb_kb_binder.h"
+#include "rb_kb_store.h"
 #include "robutt_kb.h"
 #include "robutt_robot.h"
 
 static rb_bxcan_t can1;
 static rb_can_port_t can1_port;
 static rb_app_t app;
+/* knowledge download (issue 18): two slots in flash sectors 6 and 7 */
+static rb_flash_port_t flash_port;
+static rb_kb_binder_t binder;
+static rb_kb_store_cfg_t store_cfg;
+static rb_kb_store_t store;
+static rb_app_download_t download;
 
 void rb_systick_handler(void);
 void rb_can1_rx0_handler(void);
@@ -60,6 +69,15 @@ int main(void)
     if (st == RB_OK) {
         (void)rb_board_can_irq_enable();
         st = rb_app_init(&app, &rb_kb, &rb_robot, &can1_port, after_wdg, rb_board_now_ms());
+    }
+    /* The slots: boot takes the newest that binds. Any failure here leaves
+     * the compiled-in knowledge driving, without the download path. */
+    if (st == RB_OK && rb_f4_flash_port(&flash_port) == RB_OK &&
+        rb_kb_binder_init(&binder, &rb_robot) == RB_OK) {
+        store_cfg = (rb_kb_store_cfg_t){ &flash_port, RB_F4_FLASH_SECTOR_SIZE, rb_kb_binder_bind, &binder };
+        if (rb_kb_store_init(&store, &store_cfg) == RB_OK) {
+            (void)rb_app_attach_download(&app, &download, &store, &binder, &rb_kb);
+        }
     }
     /* The watchdog starts even when init failed: then it is never fed and
      * resets the board, which retries (with the drives never enabled). */
