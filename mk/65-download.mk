@@ -58,9 +58,23 @@ $(DL_BUILD)/test_download_real_san: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GE
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_REAL_INC) -o $@ $(DL_REAL_SRC) $(DL_REAL_FW) -lcmocka -lm
 
-test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
+# The board's main loop with the download attached (rb_app.c).
+DL_APP_SRC := tests/download/test_download_app.c tests/download/rig.c tests/download/fake_flash.c \
+  tests/canopen/fault_port.c firmware/app/rb_app.c $(sort $(wildcard firmware/src/*.c)) \
+  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
+$(DL_BUILD)/test_download_app: $(DL_APP_SRC) $(DL_HDRS) $(GEN_FILES) firmware/app/rb_app.h
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(DL_REAL_INC) -Ifirmware/app -o $@ $(DL_APP_SRC) -lcmocka -lm
+$(DL_BUILD)/test_download_app_san: $(DL_APP_SRC) $(DL_HDRS) $(GEN_FILES) firmware/app/rb_app.h
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_REAL_INC) -Ifirmware/app -o $@ $(DL_APP_SRC) -lcmocka -lm
+
+test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_real_san $(DL_VARIANTS) \
+  $(DL_BUILD)/test_download_app $(DL_BUILD)/test_download_app_san
 	$(DL_BUILD)/test_download_real $(DL_VARIANTS)
 	$(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
+	$(DL_BUILD)/test_download_app $(DL_BUILD)/kb-slow.rbk
+	$(DL_BUILD)/test_download_app_san $(DL_BUILD)/kb-slow.rbk
 
 # robutt-sim --flash: which slot boots (pytest on flash files written by
 # tests/download/flashfile.py).

@@ -52,10 +52,34 @@ void rig_fresh(rig_t *r, uint32_t prog_size)
 }
 
 /* What the node does in one ms: read the bus, service the server. */
+/* The next frame the node sent on the answer COB-ID (a whole node also
+ * sends heartbeats, NMT, ...: skipped). */
+static int take_answer(rig_t *r, rb_can_frame_t *a)
+{
+    while (fault_port_take(&r->fp, a)) {
+        if (a->id == ANS) {
+            return 1;
+        }
+        r->other_frames++;
+    }
+    return 0;
+}
+
+/* What the node offers block clients: the rig's server, or r->blksize. */
+static uint8_t rig_blksize(const rig_t *r)
+{
+    return r->blksize != 0u ? r->blksize : (uint8_t)BLKSIZE;
+}
+
 void tick(rig_t *r)
 {
     rb_can_frame_t f;
     fault_port_set_time(&r->fp, r->now);
+    if (r->node != NULL) {
+        r->node(r); /* a whole controller reads the bus itself */
+        r->now++;
+        return;
+    }
     while (r->port.recv(r->port.ctx, &f) == RB_OK) {
         rb_status_t st = rb_co_sdo_server_rx(&r->srv, &f, r->now);
         assert_true(st == RB_OK || st == RB_NO_DATA);
@@ -76,13 +100,13 @@ int xchg(rig_t *r, const uint8_t d[8], rb_can_frame_t *ans)
 {
     inject(r, d);
     tick(r);
-    if (!fault_port_take(&r->fp, ans)) {
+    if (!take_answer(r, ans)) {
         return 0;
     }
     assert_int_equal(ans->id, ANS);
     assert_int_equal(ans->dlc, 8u);
     rb_can_frame_t extra;
-    assert_false(fault_port_take(&r->fp, &extra)); /* one answer per request */
+    assert_false(take_answer(r, &extra)); /* one answer per request */
     return 1;
 }
 
@@ -168,7 +192,7 @@ uint32_t blk_download(rig_t *r, const uint8_t *data, uint32_t len, blk_opts_t *o
     if (a.data[0] == 0x80u) {
         return abort_code(&a);
     }
-    assert_memory_equal(a.data, ((uint8_t[8]){ 0xA4u, 0x50u, 0x1Fu, 1u, BLKSIZE, 0, 0, 0 }), 8u);
+    assert_memory_equal(a.data, ((uint8_t[8]){ 0xA4u, 0x50u, 0x1Fu, 1u, rig_blksize(r), 0, 0, 0 }), 8u);
     uint32_t blksize = a.data[4];
     uint32_t off = 0u;    /* first byte of the sub-block */
     uint32_t sent = 0u;
@@ -190,11 +214,11 @@ uint32_t blk_download(rig_t *r, const uint8_t *data, uint32_t len, blk_opts_t *o
             if (o->drop_seq != 0u && seq == o->drop_seq && !dropped) {
                 dropped = 1; /* lost on the bus: the node never sees it */
                 tick(r);
-                assert_false(fault_port_take(&r->fp, &a));
+                assert_false(take_answer(r, &a));
             } else {
                 inject(r, q);
                 tick(r);
-                answered = fault_port_take(&r->fp, &a);
+                answered = take_answer(r, &a);
             }
             if (answered || last) {
                 break;
@@ -202,7 +226,7 @@ uint32_t blk_download(rig_t *r, const uint8_t *data, uint32_t len, blk_opts_t *o
         }
         if (!answered) {
             tick(r);
-            answered = fault_port_take(&r->fp, &a);
+            answered = take_answer(r, &a);
         }
         assert_true(answered);
         if (a.data[0] == 0x80u) {
@@ -214,7 +238,7 @@ uint32_t blk_download(rig_t *r, const uint8_t *data, uint32_t len, blk_opts_t *o
         assert_true(ackseq <= seq);
         o->resent += seq - ackseq;
         blksize = a.data[2];
-        assert_int_equal(blksize, BLKSIZE);
+        assert_int_equal(blksize, rig_blksize(r));
         off += ackseq * 7u;
         if (off >= len) {
             break; /* every byte acknowledged */

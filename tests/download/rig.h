@@ -38,6 +38,12 @@ typedef struct {
     fault_port_t fp;
     rb_can_port_t port;
     uint32_t now;
+    /* NULL: tick services the rig's own server. Else a whole controller
+     * (rb_app) on r->port, run for one ms by this call. */
+    void (*node)(void *r);
+    void *node_ctx;
+    uint32_t other_frames;  /* frames of the node that were not SDO answers */
+    uint8_t blksize;        /* the node's sub-block size, 0: BLKSIZE */
 } rig_t;
 
 typedef struct {
@@ -56,7 +62,7 @@ uint32_t get32(const uint8_t *p);
 void rig_fresh(rig_t *r, uint32_t prog_size);
 /* Store, objects and server on the flash as it is (a reboot). */
 void rig_boot(rig_t *r);
-/* One ms of the node: read the bus, service the server. */
+/* One ms of the node: read the bus, service the server (or r->node). */
 void tick(rig_t *r);
 void inject(rig_t *r, const uint8_t d[8]);
 /* Send a request, run a ms; 1 and the answer if the node sent one. */
