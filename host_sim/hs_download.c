@@ -78,7 +78,9 @@ rb_status_t hs_download_tap(hs_download_t *d, rb_can_port_t *port, const uint32_
 {
     d->bus = *port;
     d->now_ms = now_ms;
-    d->cfg = (rb_co_sdo_server_cfg_t){ &d->bus, &d->od, node_id, RB_SDO_BLKSIZE_MAX, 1000u };
+    /* as patient as robutt-gen upload (5 s): a host, or an emulated guest, may stall a client for
+     * longer than a board's bus would */
+    d->cfg = (rb_co_sdo_server_cfg_t){ &d->bus, &d->od, node_id, RB_SDO_BLKSIZE_MAX, HS_DL_SDO_TIMEOUT_MS };
     rb_status_t st = rb_co_sdo_server_init(&d->srv, &d->cfg);
     if (st != RB_OK)
         return st;

@@ -24,6 +24,7 @@
 #include "rb_robot.h"
 
 #define HS_DL_TAP_SCAN 512u /* frames the tap may take in one recv: a few sub-blocks */
+#define HS_DL_SDO_TIMEOUT_MS 5000u /* silence that aborts a transfer (0x05040000) */
 
 typedef struct {
     hs_flash_file_t file;

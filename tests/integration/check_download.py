@@ -10,6 +10,7 @@ import os
 import re
 import subprocess
 import sys
+import tarfile
 from pathlib import Path
 
 import pytest
@@ -44,8 +45,10 @@ def fingerprint(path):
 def steps():
     """(speed, wheels, master) of every step robutt-sim wrote, in order."""
     out = []
-    for p in sorted((RES / "out").glob("step-*.xml")):
-        t = p.read_text()
+    with tarfile.open(RES / "out.tar") as tar:
+        members = sorted((m for m in tar.getmembers() if m.name.endswith(".xml")), key=lambda m: m.name)
+        texts = [tar.extractfile(m).read().decode() for m in members]
+    for t in texts:
         speed = re.search(r"<speed>([^<]*)</speed>", t).group(1)
         wheels = tuple(re.findall(r'<wheel index="\d" node="\d">(-?\d+)</wheel>', t))
         master = re.search(r"<master>([^<]*)</master>", t).group(1)
@@ -103,7 +106,7 @@ def test_uploads_answered_as_they_should():
 
 def test_behaviour_changes_at_step_boundaries(steps, reference):
     d, s = reference["default"], reference["slow"]
-    assert len(steps) == 6000
+    assert len(steps) == 12000
     runs = []
     for speed, wheels, _ in steps:
         if not runs or runs[-1][0] != speed:
