@@ -45,7 +45,10 @@ FW_GEN_SRC := $(FW_GEN)/robutt_kb.c $(FW_GEN)/robutt_robot.c
 FW_OBJ := $(patsubst firmware/src/%.c,$(FW_DIR)/obj/core/%.o,$(FW_CORE_SRC)) \
   $(patsubst firmware/app/%.c,$(FW_DIR)/obj/app/%.o,$(FW_APP_SRC)) \
   $(patsubst firmware/port/stm32f4/%.c,$(FW_DIR)/obj/board/%.o,$(FW_BOARD_SRC)) \
-  $(FW_DIR)/obj/kb/robutt_kb.o $(FW_DIR)/obj/kb/robutt_robot.o
+  $(FW_DIR)/obj/kb/robutt_kb_image.o
+# The board binds the knowledge from its image (rb_kb_default_image, main.c):
+# the struct tables robutt_kb.c / robutt_robot.c are not linked into it, so
+# the runtime has one path. The tests below still link them (FW_GEN_SRC).
 FW_ELF := $(FW_DIR)/robutt.elf
 FW_LD := firmware/port/stm32f4/stm32f4.ld
 

@@ -262,6 +262,12 @@ typedef struct {
 
 typedef enum { RB_DEFUZZ_CENTROID = 0, RB_DEFUZZ_HEIGHT = 1 } rb_defuzz_t;
 
+/* Output domains lie within +-RB_KB_MAX_OUT_Q4 (Q4: +-65536 units), and
+ * every set within a span of its domain, so that the defuzzifier's 64-bit
+ * moments never overflow (rb_engine_check_kb refuses other tables; the
+ * generator refuses such a base, docs/knowledge-format.md). */
+#define RB_KB_MAX_OUT_Q4 (65536 * 16)
+
 typedef struct {
     int32_t min, max;     /* domain, Q4 */
     int32_t default_value;/* taken when no rule names this output */

@@ -126,6 +126,11 @@ typedef struct {
     const uint32_t *rule_lines;       /* rules.xml line of each rule */
 } rb_kb_image_t;
 
+/* The compiled-in default: the build's knowledge base packed into flash
+ * (generated build/gen/robutt_kb_image.c, 8-aligned). */
+extern const uint8_t rb_kb_default_image[];
+extern const uint32_t rb_kb_default_image_len;
+
 /*
  * Check image[0, length) and bind out to it. length may exceed the
  * image's own (a flash slot): the bytes past header->length are ignored.

@@ -250,20 +250,30 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             return RB_ERR_KB;
         }
     }
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        const rb_outset_t *os = &kb->outsets[s];
-        /* a <= b <= c <= d, and the precomputed lengths the set's own (in
-         * 64 bits: tables from a knowledge image may hold any value) */
-        const int64_t a = os->a, b = os->b, c = os->c, d = os->d;
-        if (a > b || b > c || c > d || (int64_t)os->len != d - a || (int64_t)os->rf != b - a + d - c ||
-            (int64_t)os->f != d - c || os->sym != (b - a == d - c && os->c3 == 0 ? 1u : 0u)) {
-            return RB_ERR_KB;
-        }
-    }
     for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
-        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
+        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min ||
+            ov->min < -RB_KB_MAX_OUT_Q4 || ov->max > RB_KB_MAX_OUT_Q4 || ov->default_value < ov->min ||
+            ov->default_value > ov->max) {
             return RB_ERR_KB;
+        }
+        /* Each set within a turn (the span) of the domain, a <= b <= c <=
+         * d, and what the generator precomputed the set's own: with the
+         * bound above, the defuzzifier's 64-bit moments cannot overflow,
+         * whatever a knowledge image holds. */
+        const int64_t span = (int64_t)ov->max - ov->min;
+        for (uint16_t j = 0; j < ov->n_sets; j++) {
+            const rb_outset_t *os = &kb->outsets[ov->first_set + j];
+            const int64_t a = os->a, b = os->b, c = os->c, d = os->d;
+            const int64_t r = b - a, f = d - c;
+            const int64_t c3 = f * f - r * r;
+            const int64_t c3q = (c3 >= 0 ? c3 + 3 : c3 - 3) / 6; /* rounded half away from 0 */
+            if (a < ov->min - span || d > ov->max + span || a > b || b > c || c > d ||
+                os->centre < a || os->centre > d || os->len != d - a || os->rf != r + f || os->f != f ||
+                os->c3 != c3q || os->sym != (r == f && c3q == 0 ? 1u : 0u) || os->cos_q15 < -32767 ||
+                os->sin_q15 < -32767) {
+                return RB_ERR_KB;
+            }
         }
     }
     return RB_OK;

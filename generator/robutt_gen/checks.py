@@ -11,6 +11,7 @@ from .model import ROLES, KnowledgeBase, Op, Pred
 
 MAX_RULES = 4095
 MAX_OUT_SETS = 64
+MAX_OUT_MAGNITUDE = 65536  # RB_KB_MAX_OUT_Q4 / 16 (firmware/include/rb_kb_format.h)
 MAX_KNOTS = 255  # rb_invar_t.n_knots is 8 bits
 
 
@@ -98,6 +99,9 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
             roles[v.role] = v.name
         if len(v.sets) > MAX_OUT_SETS:
             d.error(v.loc.file, v.loc.line, f"output '{v.name}' has {len(v.sets)} sets; the limit is {MAX_OUT_SETS}")
+        if not (-MAX_OUT_MAGNITUDE <= v.lo and v.hi <= MAX_OUT_MAGNITUDE):
+            d.error(v.loc.file, v.loc.line, f"output '{v.name}': domain [{v.lo:g}, {v.hi:g}] reaches past "
+                    f"+-{MAX_OUT_MAGNITUDE}; the runtime's fixed-point moments hold no more (RB_KB_MAX_OUT_Q4)")
         for s in v.sets:
             if s.kind == "untrapeze" and not v.circular:
                 d.error(s.loc.file, s.loc.line, f"output set '{s.name}': an untrapeze needs a circular output; '{v.name}' is linear")

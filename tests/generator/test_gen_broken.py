@@ -120,6 +120,10 @@ CASES = {
         "kb.xml:19: warning: variable 'speed': no set is above 0 in [100, 200]",
         "robot_output.xml:5: error: output set 'slow' is a singleton, which has no area: "
         "use defuzzifier=\"height\" for 'speed'"],
+    "output_domain_too_wide": [
+        "kb.xml:19: error: output 'speed': domain [-100, 70000] reaches past +-65536; "
+        "the runtime's fixed-point moments hold no more (RB_KB_MAX_OUT_Q4)",
+        "kb.xml:19: warning: variable 'speed': no set is above 0 in [400, 70000]"],
     "circular_half_turn": [
         "robot_output.xml:12: error: output set 'S' spans half a turn or more; "
         "a circular output's sets must be narrower than 180"],

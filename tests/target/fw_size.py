@@ -26,6 +26,7 @@ from pathlib import Path
 COMPONENTS = [
     ("runtime", re.compile(r"/obj/(core/rb_(engine|fuzzify|program|defuzz|envlink|envelope|kin|trig)\w*|app/\w+)\.o$")),
     ("knowledge tables", re.compile(r"/obj/kb/\w+\.o$")),
+    ("knowledge binding", re.compile(r"/obj/core/rb_kb_image\.o$")),  # rb_kb_bind (docs/knowledge-image.md)
     ("CANopen", re.compile(r"/obj/core/rb_co_\w+\.o$")),
     ("board code", re.compile(r"/obj/board/\w+\.o$")),
     ("libc/libgcc", re.compile(r"\.a\(|lib(gcc|c_nano|c)\.a")),

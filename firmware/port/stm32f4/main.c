@@ -3,16 +3,18 @@
  * loop. All decisions are in the portable firmware/app/rb_app.c; this file
  * only wires the board to it.
  */
+#include <stddef.h>
 #include <stdint.h>
 
 #include "bxcan.h"
 #include "board.h"
 #include "board_can.h"
 #include "rb_app.h"
-#include "robutt_kb.h"
+#include "rb_kb_image.h"
 #include "robutt_robot.h"
 
 static rb_bxcan_t can1;
+static rb_kb_image_t kb_image; /* the knowledge, bound from its image in flash */
 static rb_can_port_t can1_port;
 static rb_app_t app;
 
@@ -52,18 +54,27 @@ int main(void)
     (void)rb_board_clock_init(&clk);
     (void)rb_board_systick_start(clk.sysclk_hz);
     (void)rb_board_can_pins();
-    rb_status_t st = rb_bxcan_init(&can1, CAN1, clk.apb1_hz, rb_board_can_bitrate(),
-                                   RB_ENVLINK_FILTER_ID, RB_ENVLINK_FILTER_MASK);
+    /* The knowledge and the robot come from one image (docs/knowledge-image.md):
+     * an image that does not bind leaves the drives never enabled. */
+    rb_status_t st = rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &kb_image);
+    if (st == RB_OK && kb_image.robot == NULL) {
+        st = RB_ERR_IMG_ROBOT;
+    }
+    if (st == RB_OK) {
+        st = rb_bxcan_init(&can1, CAN1, clk.apb1_hz, rb_board_can_bitrate(),
+                           RB_ENVLINK_FILTER_ID, RB_ENVLINK_FILTER_MASK);
+    }
     if (st == RB_OK) {
         st = rb_bxcan_port(&can1, &can1_port);
     }
     if (st == RB_OK) {
         (void)rb_board_can_irq_enable();
-        st = rb_app_init(&app, &rb_kb, &rb_robot, &can1_port, after_wdg, rb_board_now_ms());
+        st = rb_app_init(&app, &kb_image.kb, kb_image.robot, &can1_port, after_wdg, rb_board_now_ms());
     }
     /* The watchdog starts even when init failed: then it is never fed and
      * resets the board, which retries (with the drives never enabled). */
-    (void)rb_iwdg_start(watchdog_ms(rb_robot.control_period_ms));
+    (void)rb_iwdg_start(watchdog_ms(kb_image.robot != NULL ? kb_image.robot->control_period_ms
+                                                           : RB_ROBOT_CONTROL_PERIOD_MS));
 
     /* The one unbounded loop of the firmware: the control loop itself. */
     for (;;) {
