@@ -147,8 +147,8 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
     cfg.envelope = o->envelope;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
-        g_node_ids[i] = rb_robot.wheel[i].node_id;
-    if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
+        g_node_ids[i] = hs_kb_robot()->wheel[i].node_id;
+    if (hs_motion_init(m, hs_kb_robot(), &cfg) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "cannot set up the motion chain (robot table or CAN port)");
         return -1;
     }
@@ -358,7 +358,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
-    if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
+    if (rb_engine_init(&r->eng, hs_kb_tables()) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
         return HS_EXIT_USAGE;
     }
@@ -395,7 +395,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
             rc = HS_EXIT_INPUT;
     }
     /* let the last command reach the bus */
-    motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
+    motion_until(&m, r->last_ms + 2u * hs_kb_robot()->control_period_ms, &r->tm);
     if (flush_step(r) != RB_OK)
         rc = HS_EXIT_USAGE;
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
@@ -498,7 +498,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                       (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(max_sim_ms(o) / 1000u));
         return HS_EXIT_INPUT;
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+    if (rb_engine_init(&eng, hs_kb_tables()) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
         return HS_EXIT_USAGE;
     }
@@ -659,7 +659,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,
-                RB_KB_NAME, RB_KB_FINGERPRINT, sc->time_slice);
+                hs_kb_image()->name, hs_kb_fingerprint(), sc->time_slice);
         fprintf(f, "  outcome            %s%s%s\n", k_outcome[outcome], hit ? " with " : "", hit ? hit : "");
         fprintf(f, "  loops              %u\n", (unsigned)loops);
         fprintf(f, "  simulated time     %.3f s\n", w->t);
@@ -685,8 +685,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, "{\n  \"scenario\": ");
             json_string(f, sc->name);
             fprintf(f, ",\n  \"kb\": ");
-            json_string(f, RB_KB_NAME);
-            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", RB_KB_FINGERPRINT);
+            json_string(f, hs_kb_image()->name);
+            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", hs_kb_fingerprint());
             fprintf(f, "  \"outcome\": \"%s\",\n", k_outcome[outcome]);
             fprintf(f, "  \"hit\": ");
             if (hit)

@@ -1,12 +1,10 @@
 /* hs_kb.c - see hs_kb.h. */
 #include "hs_kb.h"
 
+#include <stdio.h>
 #include <string.h>
 
-const char *const hs_kb_class_names[RB_KB_N_CLASSES] = RB_KB_CLASS_NAMES;
-const char *const hs_kb_out_names[RB_KB_N_OUTPUTS] = RB_KB_OUT_NAMES;
-const char *const hs_kb_behaviour_names[RB_KB_N_BEHAVIOURS] = RB_KB_BEHAVIOUR_NAMES;
-const hs_classes_t hs_kb_classes = { hs_kb_class_names, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
+#include "hs_diag.h"
 
 #if RB_KB_MAX_OBJECTS > HS_MAX_OBJECTS
 #error "this knowledge base takes more objects per snapshot than host_sim holds (HS_MAX_OBJECTS)"
@@ -15,15 +13,85 @@ const hs_classes_t hs_kb_classes = { hs_kb_class_names, RB_KB_N_CLASSES, RB_KB_M
 #error "this knowledge base has more object classes than host_sim holds (HS_MAX_CLASSES)"
 #endif
 
+static rb_kb_image_t g_img;
+static uint8_t g_bound;              /* g_img holds a bound image (default or --kb) */
+static char g_fp_hex[2u * RB_KB_IMAGE_HASH_LEN + 1u];
+
+static hs_classes_t g_classes = { g_img.names.cls, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
+
+static void after_bind(void)
+{
+    static const char hex[] = "0123456789abcdef";
+    for (uint32_t i = 0; i < RB_KB_IMAGE_HASH_LEN; i++) {
+        uint8_t b = g_img.header != NULL ? g_img.header->hash[i] : 0u;
+        g_fp_hex[2u * i] = hex[b >> 4];
+        g_fp_hex[2u * i + 1u] = hex[b & 15u];
+    }
+    g_fp_hex[2u * RB_KB_IMAGE_HASH_LEN] = '\0';
+    g_classes.n = g_img.kb.n_classes;
+    g_classes.max_objects = g_img.kb.max_objects;
+    g_bound = 1u;
+}
+
+const rb_kb_image_t *hs_kb_image(void)
+{
+    if (!g_bound) {
+        (void)rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &g_img); /* zeroed if refused */
+        after_bind();
+    }
+    return &g_img;
+}
+
+const hs_classes_t *hs_kb_class_set(void)
+{
+    (void)hs_kb_image();
+    return &g_classes;
+}
+
+const rb_kb_t *hs_kb_tables(void)
+{
+    return &hs_kb_image()->kb;
+}
+
+const rb_robot_t *hs_kb_robot(void)
+{
+    return hs_kb_image()->robot;
+}
+
+const char *hs_kb_fingerprint(void)
+{
+    (void)hs_kb_image();
+    return g_fp_hex;
+}
+
+rb_status_t hs_kb_use(const uint8_t *image, uint32_t len, const char *what)
+{
+    rb_kb_image_t img;
+    rb_status_t st = rb_kb_bind(image, len, &img);
+    if (st == RB_OK && img.robot == NULL)
+        st = RB_ERR_IMG_ROBOT;
+    if (st != RB_OK) {
+        if (st == RB_ERR_IMG_ROBOT && img.robot == NULL && img.header != NULL)
+            hs_diag_error(what, 0, "the knowledge image has no robot description: robutt-sim drives a robot");
+        else
+            hs_diag_error(what, 0, "not a usable knowledge image: %s", rb_kb_image_strerror(st));
+        return st;
+    }
+    g_img = img;
+    after_bind();
+    return RB_OK;
+}
+
 rb_status_t hs_kb_snapshot(const hs_env_t *env, uint32_t seq, rb_snapshot_t *snap)
 {
+    const rb_kb_t *kb = hs_kb_tables();
     memset(snap, 0, sizeof *snap);
     snap->seq = seq;
-    if (env->count > RB_KB_MAX_OBJECTS)
+    if (env->count > kb->max_objects)
         return RB_ERR_TOO_MANY_OBJECTS;
     for (uint16_t i = 0; i < env->count; i++) {
         const hs_obj_t *o = &env->obj[i];
-        if (o->cls >= RB_KB_N_CLASSES)
+        if (o->cls >= kb->n_classes)
             return RB_ERR_BAD_CLASS;
         snap->obj[i].cls = o->cls;
         snap->obj[i].distance = o->distance;
@@ -36,9 +104,10 @@ rb_status_t hs_kb_snapshot(const hs_env_t *env, uint32_t seq, rb_snapshot_t *sna
 
 void hs_kb_safe_output(rb_output_t *out)
 {
+    const rb_kb_t *kb = hs_kb_tables();
     memset(out, 0, sizeof *out);
     for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
-        out->value[i] = rb_kb.outvars[i].default_value;
+        out->value[i] = kb->outvars != NULL ? kb->outvars[i].default_value : 0;
         out->out_status[i] = RB_OUT_DEFAULT;
     }
 }

@@ -1,18 +1,48 @@
 /*
- * hs_kb.h - the generated knowledge base as the host sees it: names of the
- * classes, outputs and behaviours (from robutt_kb.h), the conversion of a
- * host snapshot into the engine's rb_snapshot_t, and the safe-stop output.
+ * hs_kb.h - the knowledge base robutt-sim runs, as the host sees it.
+ *
+ * One path: the knowledge always comes from a knowledge image bound with
+ * rb_kb_bind (docs/knowledge-image.md): the compiled-in default's image
+ * (rb_kb_default_image), or the one `--kb FILE.rbk|KB_DIR` names (a folder
+ * is packed first by robutt-gen, hs_kbload.c). The names of the classes,
+ * outputs and behaviours come from the image's names section, so that a
+ * base the simulator was not built with prints its own names.
+ *
+ * Also: the conversion of a host snapshot into the engine's rb_snapshot_t,
+ * and the safe-stop output.
  */
 #ifndef HS_KB_H
 #define HS_KB_H
 
 #include "hs_env.h"
 #include "rb_engine.h"
+#include "rb_kb_image.h"
 
-extern const char *const hs_kb_class_names[RB_KB_N_CLASSES];
-extern const char *const hs_kb_out_names[RB_KB_N_OUTPUTS];
-extern const char *const hs_kb_behaviour_names[RB_KB_N_BEHAVIOURS];
-extern const hs_classes_t hs_kb_classes;
+/* The bound knowledge: the default until hs_kb_use() binds another. The
+ * default is bound on first use; a default that does not bind (a broken
+ * build) gives a zeroed image, which rb_engine_init refuses. */
+const rb_kb_image_t *hs_kb_image(void);
+
+/* The tables (for rb_engine_init) and the robot of hs_kb_image(). */
+const rb_kb_t *hs_kb_tables(void);
+const rb_robot_t *hs_kb_robot(void);
+
+/* Bind image[0, len) (which must stay valid and unchanged, 8-aligned) in
+ * place of the default; what = the file name for messages. RB_OK, or the
+ * rb_kb_bind refusal with `what: error: ...` printed (also when the image
+ * has no robot description: RB_ERR_IMG_ROBOT). */
+rb_status_t hs_kb_use(const uint8_t *image, uint32_t len, const char *what);
+
+/* The fingerprint as 64 hex digits (the image header's hash). */
+const char *hs_kb_fingerprint(void);
+
+/* Names of the bound knowledge (from its image; binding the default
+ * first if nothing is bound yet). */
+#define hs_kb_class_names (hs_kb_image()->names.cls)
+#define hs_kb_out_names (hs_kb_image()->names.output)
+#define hs_kb_behaviour_names (hs_kb_image()->names.behaviour)
+#define hs_kb_classes (*hs_kb_class_set())
+const hs_classes_t *hs_kb_class_set(void);
 
 /* Copy a host snapshot into the engine's (the paper's "memory lists").
  * RB_ERR_TOO_MANY_OBJECTS, RB_ERR_BAD_CLASS. */

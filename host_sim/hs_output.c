@@ -49,11 +49,12 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
         bad |= fprintf(f, "  <envelope object=\"%s\" cut=\"%.4f\"/>\n", s->limit.object, s->limit.cut) < 0;
 #if RB_CFG_TRACE
     /* the explanation: every rule that fired, where it is written, how strongly */
-    static const unsigned lines[RB_KB_N_RULES] = RB_KB_RULE_LINES;
+    const rb_kb_image_t *img = hs_kb_image();
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++)
         if (s->out->rule_strength[r] != 0u)
             bad |= fprintf(f, "  <fired rule=\"%u\" at=\"%s:%u\" strength=\"%.6f\"/>\n", (unsigned)r,
-                           RB_KB_RULES_FILE, lines[r], (double)s->out->rule_strength[r] / 32768.0) < 0;
+                           img->names.rules_file, (unsigned)img->rule_lines[r],
+                           (double)s->out->rule_strength[r] / 32768.0) < 0;
 #endif
     bad |= fprintf(f, "</output>\n") < 0;
     return bad ? RB_ERR_IO : RB_OK;

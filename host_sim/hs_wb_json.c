@@ -73,8 +73,8 @@ void hs_wb_json_head(FILE *f, const char *mode, const hs_scenario_t *sc, const c
         fputs("null", f);
     fprintf(f, ",\"wheels\":[");
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
-        fprintf(f, "%s{\"node\":%u,\"angle_deg\":%d}", i ? "," : "", (unsigned)rb_robot.wheel[i].node_id,
-                (int)rb_robot.wheel[i].angle_deg);
+        fprintf(f, "%s{\"node\":%u,\"angle_deg\":%d}", i ? "," : "", (unsigned)hs_kb_robot()->wheel[i].node_id,
+                (int)hs_kb_robot()->wheel[i].angle_deg);
     fprintf(f, "]},\"scenario\":");
     if (sc == NULL) {
         fputs("null", f);
@@ -201,7 +201,7 @@ void hs_wb_json_step(FILE *f, const hs_wb_step_t *s)
     for (unsigned b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         if (b)
             fputc(',', f);
-        hs_wb_json_num(f, (double)rb_kb.behaviours[b].weight / 32768.0 * (double)out->activation[b] / 32768.0, 6);
+        hs_wb_json_num(f, (double)hs_kb_tables()->behaviours[b].weight / 32768.0 * (double)out->activation[b] / 32768.0, 6);
     }
     fprintf(f, "],\"rules_evaluated\":%u,\"fired\":[", (unsigned)out->rules_evaluated);
     int first = 1;

@@ -25,7 +25,7 @@ int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, con
         *answer = "the snapshot does not fit the knowledge base (too many objects or an unknown class)";
         return -1;
     }
-    if (rb_engine_init(&g_live_eng, &rb_kb) != RB_OK) {
+    if (rb_engine_init(&g_live_eng, hs_kb_tables()) != RB_OK) {
         *answer = "the knowledge tables fail their self-check";
         return -1;
     }
@@ -38,12 +38,12 @@ int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, con
      * bus reaches once the snapshot is held (docs/workbench.md) */
     int32_t wheel[RB_ROBOT_N_WHEELS];
     int32_t speed = out.value[RB_KB_ROLE_SPEED];
-    if (rb_kin_inverse(&rb_robot, speed < 0 ? 0 : speed, out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION],
+    if (rb_kin_inverse(hs_kb_robot(), speed < 0 ? 0 : speed, out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION],
                        wheel) != RB_OK)
         memset(wheel, 0, sizeof wheel);
     static uint8_t nodes[RB_ROBOT_N_WHEELS];
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
-        nodes[i] = rb_robot.wheel[i].node_id;
+        nodes[i] = hs_kb_robot()->wheel[i].node_id;
     hs_step_out_t so = { 0, req->t, valid ? est : RB_ERR_ARG, valid ? NULL : "snapshot rejected by the engine", &out,
                          wheel, nodes, NULL, { NULL, 0.0 } };
     hs_wb_step_t s = { &so, &g_live_eng, valid ? &g_live_snap : NULL, NULL, &req->pose, NULL, req->t };

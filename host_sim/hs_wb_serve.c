@@ -239,7 +239,7 @@ static void api_kb(int fd)
     hs_wb_json_str(f, g_sv.kb_errors[0] ? g_sv.kb_errors : NULL);
     fprintf(f, ",\"kb\":");
     hs_wb_json_str(f, g_sv.kb_dir);
-    fprintf(f, ",\"fingerprint\":\"%s\"}", RB_KB_FINGERPRINT);
+    fprintf(f, ",\"fingerprint\":\"%s\"}", hs_kb_fingerprint());
     fclose(f);
     answer_memstream(fd, buf, len, "application/json");
 }
@@ -489,7 +489,7 @@ int hs_wb_serve(int argc, char **argv)
     s->kb_sig0 = kb_signature(s->kb_dir);
     s->kb_sig = s->kb_sig0;
     printf("robutt-sim serve: http://127.0.0.1:%u/ (scenario %s, kb %s %.16s)\n", s->port, s->scenario_path,
-           s->kb_dir, RB_KB_FINGERPRINT);
+           s->kb_dir, hs_kb_fingerprint());
     fflush(stdout);
     int restart = 0;
     while (!g_stop && !restart) {

@@ -8,6 +8,7 @@
  *                    [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]
  *                    [--can IFACE] [--can-in FILE] [--via-xml] [--quiet] [--planner kb|vfh]
  *   both: [--envelope on|off] (the safety envelope, overriding robot.xml)
+ *         [--kb FILE.rbk|KB_DIR] (another knowledge base, bound from its image)
  *   robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]      (hs_wb_serve.h)
  *
  * docs/host-sim.md describes every option and exit code.
@@ -16,10 +17,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "hs_kb.h"
 #include "hs_app.h"
 #include "hs_diag.h"
 #include "hs_env.h"
 #include "hs_files.h"
+#include "hs_kb.h"
+#include "hs_kbload.h"
 #include "hs_wb_serve.h"
 #include "robutt_kb.h"
 
@@ -29,12 +33,12 @@ static void usage(FILE *f)
             "usage: robutt-sim --version\n"
             "       robutt-sim replay INPUT... [--out DIR|-] [--can-log FILE] [--can IFACE] [--can-in FILE]\n"
             "                  [--can-log-rx] [--period-ms N] [--strict] [--emit-env IFACE|FILE.log] [--quiet]\n"
-            "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE]\n"
+            "                  [--fault-reset-at MS] [--envelope on|off] [--html FILE] [--kb FILE.rbk|KB_DIR]\n"
             "       robutt-sim run SCENARIO.xml [--time-slice S] [--timeout-loops N] [--trace FILE.csv]\n"
             "                  [--result FILE.json] [--env-out DIR] [--out DIR|-] [--can-log FILE]\n"
             "                  [--can-log-rx] [--can IFACE] [--can-in FILE] [--via-xml] [--quiet]\n"
             "                  [--fault-reset-at MS] [--envelope on|off] [--planner kb|vfh]\n"
-            "                  [--html FILE]\n"
+            "                  [--html FILE] [--kb FILE.rbk|KB_DIR]\n"
             "       robutt-sim serve SCENARIO.xml [--port N] [--kb DIR]\n");
 }
 
@@ -54,7 +58,7 @@ static int parse_u32(const char *opt, const char *s, uint32_t lo, uint32_t hi, u
 int main(int argc, char **argv)
 {
     if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
-        printf("robutt-sim kb %s fingerprint %s (table format %d)\n", RB_KB_NAME, RB_KB_FINGERPRINT,
+        printf("robutt-sim kb %s fingerprint %s (table format %d)\n", hs_kb_image()->name, hs_kb_fingerprint(),
                RB_KB_GEN_FORMAT);
         return 0;
     }
@@ -74,6 +78,7 @@ int main(int argc, char **argv)
     o.period_ms = 100u;
     static const char *inputs[4096];
     int n_inputs = 0;
+    const char *kb = NULL;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -102,6 +107,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--html") == 0) {
             NEED_VALUE();
             o.html = v;
+        } else if (strcmp(a, "--kb") == 0) {
+            NEED_VALUE();
+            kb = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {
@@ -175,6 +183,16 @@ int main(int argc, char **argv)
     if (n_inputs == 0 || (is_run && n_inputs != 1)) {
         hs_diag_error("robutt-sim", 0, is_run ? "run takes one scenario file" : "replay needs an input");
         return HS_EXIT_USAGE;
+    }
+    /* another knowledge base: bound before anything starts, so a bad one
+     * exits 2 with the robot never moving (no CAN frame sent) */
+    if (kb != NULL) {
+        if (hs_kbload(kb) != 0)
+            return HS_EXIT_INPUT;
+        if (o.html != NULL && hs_kb_image()->fingerprint != RB_KB_FINGERPRINT32) {
+            hs_diag_error("robutt-sim", 0, "--html describes the compiled-in knowledge base only; drop --html or --kb");
+            return HS_EXIT_USAGE;
+        }
     }
     int rc = is_run ? hs_run(&o, inputs[0]) : hs_replay(&o, inputs, n_inputs);
     /* the result table (and --out -) on a full or closed stdout is a write

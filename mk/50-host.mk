@@ -36,10 +36,12 @@ HOST_LIBS := -lexpat -lm
 HOST_SIM := $(HOST_DIR)/robutt-sim
 HOST_CORE_SRC := $(sort $(wildcard firmware/src/*.c))
 HOST_SIM_SRC := $(sort $(wildcard host_sim/*.c))
-HOST_GEN_SRC := $(HOST_GEN)/robutt_kb.c $(HOST_GEN)/robutt_robot.c
+# The knowledge comes from its image only (host_sim/hs_kb.h): the struct
+# tables robutt_kb.c / robutt_robot.c are not linked into robutt-sim.
+HOST_GEN_SRC := $(HOST_GEN)/robutt_kb_image.c
 HOST_OBJ := $(patsubst firmware/src/%.c,$(HOST_DIR)/core/%.o,$(HOST_CORE_SRC)) \
   $(patsubst host_sim/%.c,$(HOST_DIR)/sim/%.o,$(HOST_SIM_SRC)) \
-  $(HOST_DIR)/gen/robutt_kb.o $(HOST_DIR)/gen/robutt_robot.o
+  $(HOST_DIR)/gen/robutt_kb_image.o
 HOST_INC := -Ihost_sim -I$(HOST_GEN) -Ifirmware/include
 
 # The default KB's tables come from `make generate` (mk/20-generate.mk:

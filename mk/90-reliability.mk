@@ -42,7 +42,7 @@ FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co
 # (scenario or recording + --can-in), time jumps and devices: all of host_sim
 # but main.c, the firmware core and the generated tables
 FZ_SRC_closedloop := $(filter-out host_sim/main.c,$(sort $(wildcard host_sim/*.c))) \
-  $(sort $(wildcard firmware/src/*.c)) $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
+  $(sort $(wildcard firmware/src/*.c)) $(GEN)/robutt_kb_image.c
 FZ_INC_closedloop := -Ihost_sim -I$(GEN) -I$(WB_GEN) -Ifirmware/include -Itests/fuzz -DRB_CFG_TRACE=1
 FZ_LIBS_closedloop := -lexpat -lm
 FZ_SRC_livebody := host_sim/hs_wb_body.c host_sim/hs_world.c host_sim/hs_scenario.c host_sim/hs_env.c \

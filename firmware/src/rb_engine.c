@@ -265,11 +265,13 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
         for (uint16_t j = 0; j < ov->n_sets; j++) {
             const rb_outset_t *os = &kb->outsets[ov->first_set + j];
             const int64_t a = os->a, b = os->b, c = os->c, d = os->d;
-            const int64_t r = b - a, f = d - c;
+            if (a < ov->min - span || d > ov->max + span || a > b || b > c || c > d) {
+                return RB_ERR_KB;
+            }
+            const int64_t r = b - a, f = d - c; /* each below 2^23 now */
             const int64_t c3 = f * f - r * r;
             const int64_t c3q = (c3 >= 0 ? c3 + 3 : c3 - 3) / 6; /* rounded half away from 0 */
-            if (a < ov->min - span || d > ov->max + span || a > b || b > c || c > d ||
-                os->centre < a || os->centre > d || os->len != d - a || os->rf != r + f || os->f != f ||
+            if (os->centre < a || os->centre > d || os->len != d - a || os->rf != r + f || os->f != f ||
                 os->c3 != c3q || os->sym != (r == f && c3q == 0 ? 1u : 0u) || os->cos_q15 < -32767 ||
                 os->sin_q15 < -32767) {
                 return RB_ERR_KB;
