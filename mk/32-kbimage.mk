@@ -3,7 +3,8 @@
 # compiled-in tables (plain, then under ASan + UBSan), and the pytest
 # suite: robutt-gen pack's determinism and errors, and outputs bit for bit
 # the same through a bound image as through the compiled-in tables on
-# several bases. The libFuzzer harness is fuzz_kbbind (mk/90-reliability.mk).
+# several bases; robutt-sim --kb. The libFuzzer harness is fuzz_kbbind
+# (mk/90-reliability.mk).
 
 DEB_PACKAGES += gcc libcmocka-dev
 TEST_TARGETS += test-kbimage
@@ -28,5 +29,8 @@ test-kbimage-c: deps $(KI_BUILD)/test_kb_image $(KI_BUILD)/test_kb_image_san
 	$(KI_BUILD)/test_kb_image
 	$(KI_BUILD)/test_kb_image_san
 
-test-kbimage: test-kbimage-c venv ## knowledge images: rb_kb_bind refusals (CMocka, + ASan/UBSan), pack determinism, bit-exact bound vs compiled-in on several bases
-	$(call quiet,PYTEST,tests/kbimage)$(PY) -m pytest -q -p no:cacheprovider tests/kbimage
+# robutt-sim --kb (tests/kbimage/test_sim_kb.py) runs the plain build; one
+# test also builds a robutt-sim for a retuned base (make host KB=...) to
+# compare with --kb.
+test-kbimage: test-kbimage-c venv host ## knowledge images: rb_kb_bind refusals (CMocka, + ASan/UBSan), pack determinism, bit-exact bound vs compiled-in on six bases, robutt-sim --kb
+	$(call quiet,PYTEST,tests/kbimage)ROBUTT_SIM=$(HOST_SIM) $(PY) -m pytest -q -p no:cacheprovider tests/kbimage
