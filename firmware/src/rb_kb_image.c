@@ -445,42 +445,60 @@ uint8_t rb_kb_image_same_robot(const rb_kb_image_t *a, const rb_kb_image_t *b)
 
 const char *rb_kb_image_strerror(rb_status_t st)
 {
+    /* the texts robutt-sim prints after "not a usable knowledge image: "
+     * (docs/errors.md) */
+    const char *msg = "refused";
     switch (st) {
-    case RB_OK:
-        return "ok";
     case RB_ERR_NULL:
-        return "no image";
+        msg = "no image";
+        break;
     case RB_ERR_IMG_ALIGN:
-        return "the image or one of its sections is not 8-byte aligned";
+        msg = "the image or one of its sections is not 8-byte aligned";
+        break;
     case RB_ERR_IMG_TRUNCATED:
-        return "truncated: fewer bytes than the image header says";
+        msg = "truncated: fewer bytes than the image header says";
+        break;
     case RB_ERR_IMG_MAGIC:
-        return "not a knowledge image (bad magic)";
+        msg = "not a knowledge image (bad magic)";
+        break;
     case RB_ERR_IMG_VERSION:
-        return "another image container version";
+        msg = "another image container version";
+        break;
     case RB_ERR_IMG_LENGTH:
-        return "the length field is inconsistent";
+        msg = "the length field is inconsistent";
+        break;
     case RB_ERR_IMG_CRC:
-        return "CRC-32 mismatch: the image is corrupted";
+        msg = "CRC-32 mismatch: the image is corrupted";
+        break;
     case RB_ERR_IMG_KB_FORMAT:
-        return "tables of another format version: pack it again with this robutt-gen";
+        msg = "tables of another format version: pack it again with this robutt-gen";
+        break;
     case RB_ERR_IMG_SECTIONS:
-        return "a section is missing, repeated, unknown or out of order";
+        msg = "a section is missing, repeated, unknown or out of order";
+        break;
     case RB_ERR_IMG_RECORD:
-        return "a section's record size is not this runtime's";
+        msg = "a section's record size is not this runtime's";
+        break;
     case RB_ERR_IMG_RANGE:
-        return "a section reaches outside the image or overlaps another";
+        msg = "a section reaches outside the image or overlaps another";
+        break;
     case RB_ERR_IMG_COUNT:
-        return "a section's record count is out of range or inconsistent";
+        msg = "a section's record count is out of range or inconsistent";
+        break;
     case RB_ERR_IMG_NAMES:
-        return "the knowledge base name or the names section is malformed";
+        msg = "the knowledge base name or the names section is malformed";
+        break;
     case RB_ERR_IMG_ROBOT:
-        return "the robot section is of another format or knowledge base";
+        msg = "the robot section is of another format or knowledge base";
+        break;
     case RB_ERR_IMG_SHAPE:
-        return "the knowledge base's counts differ from those this runtime was built for";
+        msg = "the knowledge base's counts differ from those this runtime was built for";
+        break;
     case RB_ERR_IMG_TABLES:
-        return "the tables fail the engine's checks";
+        msg = "the tables fail the engine's checks";
+        break;
     default:
-        return "refused";
+        break;
     }
+    return msg;
 }

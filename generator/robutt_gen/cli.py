@@ -71,25 +71,13 @@ def report(kb, tables, fp, elapsed, robot=None) -> str:
     return "\n".join(lines)
 
 
-def _image_errors(kb_dir, err) -> int:
-    """The knowledge does not fit the image format: every reason, exit 2."""
-    for m in err.messages:
-        print(f"{Path(kb_dir) / 'kb.xml'}: error: {m}", file=sys.stderr)
-    n = len(err.messages)
-    print(f"robutt-gen: {n} error{'s' if n != 1 else ''}; nothing written", file=sys.stderr)
-    return 2
-
-
 def cmd_build(args) -> int:
-    from .image import ImageError
     diags = Diagnostics()
     t0 = time.perf_counter()
     try:
         kb, tables, fp, files = pipeline.build(Path(args.kb), Path(args.output), diags)
     except KbError as e:
         return _fail(diags, e)
-    except ImageError as e:
-        return _image_errors(args.kb, e)
     elapsed = time.perf_counter() - t0
     diags.print_warnings()
     if args.report:
@@ -102,15 +90,14 @@ def cmd_build(args) -> int:
 def cmd_pack(args) -> int:
     """The knowledge image (docs/knowledge-image.md), written atomically."""
     from . import writer
-    from .image import ImageError
     loaded = _load(args.kb)
     if isinstance(loaded, int):
         return loaded
     kb, robot, fp, diags = loaded
     try:
-        data = pipeline.pack_image(kb, robot, fp)
-    except ImageError as e:
-        return _image_errors(args.kb, e)
+        data = pipeline.pack_image(kb, robot, fp, diags)
+    except KbError as e:
+        return _fail(diags, e)
     diags.print_warnings()
     out = Path(args.output)
     writer.write_all(out.parent if str(out.parent) else Path("."), {out.name: data})

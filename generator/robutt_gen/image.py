@@ -163,42 +163,35 @@ SECTIONS = (
 RECORD_SIZES = {s.name: struct.calcsize(s.fmt) for s in SECTIONS}
 
 
-class ImageError(ValueError):
-    """The knowledge does not fit the image format: .messages, every value
-    out of its field (all of them, not the first)."""
-
-    def __init__(self, messages):
-        super().__init__("; ".join(messages))
-        self.messages = list(messages)
-
-
 def _align(n: int) -> int:
     return (n + ALIGN - 1) // ALIGN * ALIGN
 
 
-def pack(tables, kb, robot_lowered, fingerprint: str) -> bytes:
+def pack(tables, kb, robot_lowered, fingerprint: str, diags) -> bytes:
     """The image of compiled tables. robot_lowered: robot.lower(robot) or
-    None. Raises ImageError when a value does not fit its C field."""
+    None. A value that does not fit its C field is an error in diags (all
+    of them), then KbError. kb.xsd keeps names and counts in range, so
+    these are a last guard, not something a valid base meets."""
+    where = (kb.loc.file, kb.loc.line)
     name = kb.name.encode("utf-8")
     if not name or len(name) > NAME_LEN:
-        raise ImageError([f"the knowledge base name '{kb.name}' takes {len(name)} bytes; an image holds 1 to {NAME_LEN}"])
+        diags.error(where[0], where[1], f"the knowledge base name '{kb.name}' takes {len(name)} bytes; an image holds 1 to {NAME_LEN}")
     fp32 = int(fingerprint[:8], 16)
     ctx = dict(kb=kb, robot=robot_lowered, fp32=fp32,
                robot_name="" if robot_lowered is None else robot_lowered["name"])
-    bodies, errors = [], []
+    bodies = []
     for s in SECTIONS:
         rec = struct.Struct(s.fmt)
         rows = s.rows(tables, ctx)
         if len(rows) > 0xFFFF:
-            errors.append(f"section {s.name}: {len(rows)} records; an image holds at most 65535")
+            diags.error(where[0], where[1], f"image section {s.name}: {len(rows)} records; an image holds at most 65535")
         try:
             body = b"".join(rec.pack(*(r if isinstance(r, tuple) else (r,))) for r in rows)
         except struct.error as exc:
-            errors.append(f"section {s.name}: a value does not fit its field ({exc})")
+            diags.error(where[0], where[1], f"image section {s.name}: a value does not fit its field ({exc})")
             body = b""
         bodies.append((s, len(rows), body))
-    if errors:
-        raise ImageError(errors)
+    diags.raise_if_errors()
     at = _align(HEADER.size + SECTION.size * len(SECTIONS))
     table, data = [], bytearray()
     for s, count, body in bodies:

@@ -40,8 +40,9 @@ def load(kb_dir: Path, diags: Diagnostics):
     return kb, robot, fp
 
 
-def render_all(kb, robot, fp):
-    """Stage 5: pure. Returns ({file name: text}, tables)."""
+def render_all(kb, robot, fp, diags=None):
+    """Stage 5: pure. Returns ({file name: text}, tables); KbError (with
+    the errors in diags) if the tables do not fit the image format."""
     tables = lower_mod.lower(kb, fp)
     common = dict(kb_name=kb.name, fingerprint=fp, format_version=FORMAT_VERSION)
     rnd = render.make_renderer(common)
@@ -49,22 +50,23 @@ def render_all(kb, robot, fp):
     rm = _robot_module()
     if robot is not None and rm is not None:
         files.update(rm.render_robot(robot, rnd))
-    files.update(image.c_array(pack_image(kb, robot, fp, tables), fp))
+    files.update(image.c_array(pack_image(kb, robot, fp, diags if diags is not None else Diagnostics(), tables), fp))
     return files, tables
 
 
-def pack_image(kb, robot, fp, tables=None) -> bytes:
-    """Stage 5c: the knowledge image (image.py). Raises image.ImageError."""
+def pack_image(kb, robot, fp, diags: Diagnostics, tables=None) -> bytes:
+    """Stage 5c: the knowledge image (image.py); KbError with the errors
+    in diags."""
     if tables is None:
         tables = lower_mod.lower(kb, fp)
     rm = _robot_module()
     lowered = rm.lower(robot) if robot is not None and rm is not None else None
-    return image.pack(tables, kb, lowered, fp)
+    return image.pack(tables, kb, lowered, fp, diags)
 
 
 def build(kb_dir: Path, out_dir: Path, diags: Diagnostics):
     kb, robot, fp = load(kb_dir, diags)
-    files, tables = render_all(kb, robot, fp)
+    files, tables = render_all(kb, robot, fp, diags)
     writer.write_all(Path(out_dir), files)
     return kb, tables, fp, files
 
