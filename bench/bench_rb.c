@@ -22,6 +22,7 @@
 
 #include "envgen.h"
 #include "rb_engine.h"
+#include "rb_kb_image.h"
 #ifdef BENCH_ENVELOPE
 #include "motion_chain.h"
 static motion_chain_t chain;
@@ -62,7 +63,19 @@ int main(int argc, char **argv)
                 RB_KB_MAX_OBJECTS);
         return 2;
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+#ifdef BENCH_IMAGE
+    /* the tables bound from the knowledge image, as the firmware and
+     * robutt-sim run them (bench/run.py builds this way) */
+    static rb_kb_image_t img;
+    if (rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &img) != RB_OK) {
+        fprintf(stderr, "bench/bench_rb.c:%d: error: rb_kb_bind failed\n", __LINE__);
+        return 1;
+    }
+    const rb_kb_t *kb = &img.kb;
+#else
+    const rb_kb_t *kb = &rb_kb; /* the compiled-in struct tables */
+#endif
+    if (rb_engine_init(&eng, kb) != RB_OK) {
         fprintf(stderr, "bench/bench_rb.c:%d: error: rb_engine_init failed\n", __LINE__);
         return 1;
     }

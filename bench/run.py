@@ -81,8 +81,10 @@ def gen(kb: Path, out: Path):
 
 def build_rb(gen_dir: Path, exe: Path):
     inc = [f"-I{ROOT / 'firmware' / 'include'}", f"-I{gen_dir}", f"-I{ROOT / 'tests' / 'crosscheck'}"]
-    srcs = [ROOT / "firmware" / "src" / s for s in ENGINE_SRC] + [gen_dir / "robutt_kb.c", ROOT / "bench" / "bench_rb.c"]
-    sh(["gcc", *CFLAGS, *inc, "-g", "-o", exe, *srcs])
+    srcs = [ROOT / "firmware" / "src" / s for s in ENGINE_SRC + ["rb_kb_image.c"]] + \
+        [gen_dir / "robutt_kb.c", gen_dir / "robutt_kb_image.c", ROOT / "bench" / "bench_rb.c"]
+    # the tables bound from the knowledge image (the runtime's one path)
+    sh(["gcc", *CFLAGS, "-DBENCH_IMAGE", *inc, "-g", "-o", exe, *srcs])
 
 
 def build_rb_envelope(gen_dir: Path, exe: Path):

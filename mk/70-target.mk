@@ -152,7 +152,8 @@ target-qemu-smoke: deps $(TG_DIR)/smoke.elf
 
 # Bit-exact: the same vectors through the same engine, host build vs M4 build.
 TG_ENGINE_SRC = $(filter firmware/src/rb_engine%.c firmware/src/rb_fuzzify.c \
-  firmware/src/rb_program.c firmware/src/rb_defuzz.c,$(FW_CORE_SRC)) $(FW_GEN)/robutt_kb.c
+  firmware/src/rb_program.c firmware/src/rb_defuzz.c firmware/src/rb_kb_image.c,$(FW_CORE_SRC)) \
+  $(FW_GEN)/robutt_kb.c $(FW_GEN)/robutt_kb_image.c
 # ... and the motion chain after it (kinematics, the safety envelope, the ramp)
 TG_MOTION_SRC = tests/target/motion_chain.c firmware/src/rb_envelope.c firmware/src/rb_kin.c \
   firmware/src/rb_trig.c $(FW_GEN)/robutt_robot.c
@@ -169,7 +170,8 @@ $(TG_DIR)/bitexact-host: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h te
 	  -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC)
 $(TG_DIR)/bitexact-m4.elf: $(TG_BX_SRC) $(TG_ENGINE_SRC) tests/target/vectors.h tests/target/motion_chain.h $(TG_MPS2)
 	@mkdir -p $(@D)
-	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ $(TG_BX_SRC) $(TG_ENGINE_SRC) $(TG_MPS2)
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -DBX_BOUND_IMAGE=1 -o $@ $(TG_BX_SRC) \
+	  $(TG_ENGINE_SRC) $(TG_MPS2)
 
 # Cortex-M0+: the portable core must not need float or 64-bit division helpers.
 TG_M0_SRC = $(FW_CORE_SRC) $(FW_APP_SRC) $(FW_GEN_SRC)
@@ -194,7 +196,19 @@ $(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_
 	@mkdir -p $(@D)
 	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
 	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) $(TG_MPS2)
-bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz
+# The same on the compiled-in struct tables (ICOUNT_COMPILED_IN): the step
+# before knowledge images, for the 2 % comparison of issue 18.
+$(TG_DIR)/icount-m4-compiled.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) \
+  tests/target/motion_chain.h $(TG_MPS2)
+	@mkdir -p $(@D)
+	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -DICOUNT_COMPILED_IN=1 -o $@ \
+	  tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) $(TG_MPS2)
+bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz, rb_kb_bind at boot
 	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf
 	@$(PY) tests/target/icount.py --qemu "$(QEMU_ARM) $(QEMU_FLAGS)" --elf $(TG_DIR)/icount-m4.elf \
 	  --log $(TG_DIR)/icount.log
+.PHONY: bench-target-compiled-in
+bench-target-compiled-in: deps venv $(FW_GEN_DEP) ## figures: bench-target on the compiled-in struct tables (the step before knowledge images)
+	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4-compiled.elf
+	@$(PY) tests/target/icount.py --qemu "$(QEMU_ARM) $(QEMU_FLAGS)" --elf $(TG_DIR)/icount-m4-compiled.elf \
+	  --log $(TG_DIR)/icount-compiled.log

@@ -168,15 +168,20 @@ static const sec_kind_t sec_kinds[SEC_COUNT] = {
 
 /* ---- CRC-32 ------------------------------------------------------------ */
 
-/* Bitwise, no table: 1 KB less flash, and bind runs once per image. */
+/* Four bits at a time from a 16-entry table (64 B of flash, not the 1 KiB
+ * of a byte table): about a quarter of the bitwise loop's instructions. */
+static const uint32_t crc_nibble[16] = {
+    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
+    0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu,
+};
+
 uint32_t rb_kb_image_crc32(uint32_t crc, const uint8_t *data, uint32_t n)
 {
     crc = ~crc;
     for (uint32_t i = 0; i < n; i++) {
         crc ^= data[i];
-        for (uint32_t b = 0; b < 8u; b++) {
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-        }
+        crc = (crc >> 4) ^ crc_nibble[crc & 15u];
+        crc = (crc >> 4) ^ crc_nibble[crc & 15u];
     }
     return ~crc;
 }

@@ -19,6 +19,7 @@
 
 #include "motion_chain.h"
 #include "rb_engine.h"
+#include "rb_kb_image.h"
 #include "vectors.h"
 
 #define DEFAULT_N 10000u
@@ -52,12 +53,25 @@ int main(int argc, char **argv)
     if (argc > 1 && argv[1] != NULL) {
         n = (uint32_t)strtoul(argv[1], NULL, 10);
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK || motion_chain_init(&chain) != RB_OK) {
+#if BX_BOUND_IMAGE
+    /* the Cortex-M4 side runs the tables bound from the knowledge image,
+     * the host side the compiled-in ones: equal outputs show the image
+     * path bit-exact on the target too (docs/knowledge-image.md) */
+    static rb_kb_image_t img;
+    if (rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &img) != RB_OK) {
+        printf("bitexact_main.c:%d: error: rb_kb_bind failed\n", __LINE__);
+        return 1;
+    }
+    const rb_kb_t *kb = &img.kb;
+#else
+    const rb_kb_t *kb = &rb_kb;
+#endif
+    if (rb_engine_init(&eng, kb) != RB_OK || motion_chain_init(&chain) != RB_OK) {
         printf("bitexact_main.c:%d: error: rb_engine_init or motion_chain_init failed\n", __LINE__);
         return 1;
     }
     printf("robutt bit-exact vectors kb=%s n=%" PRIu32 " edge=%" PRIu32 "\n", RB_KB_NAME, n,
-           vec_n_edge(&rb_kb));
+           vec_n_edge(kb));
     uint32_t h = 2166136261u;
     uint32_t errors = 0;
     char line[768];
@@ -65,7 +79,7 @@ int main(int argc, char **argv)
         if (i % RESET_EVERY == 0u) {
             (void)rb_engine_reset(&eng);
         }
-        vec_make(&rb_kb, i, &snap);
+        vec_make(kb, i, &snap);
         rb_status_t st = rb_engine_step(&eng, &snap, &out);
         if (st != RB_OK && st != RB_DEFAULTED) {
             errors++;

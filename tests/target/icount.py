@@ -61,7 +61,7 @@ def main(argv=None) -> int:
             if inside is not None:
                 inside = (inside[0] + 1, inside[1])
                 inside[1][fn] += 1
-    want = 1 + 3 * len(CASES)  # calibration, engine steps, motion chain envelope on / off
+    want = 2 + 3 * len(CASES)  # calibration, engine steps, motion chain envelope on / off, one bind
     if len(windows) != want:
         print(f"{a.log}:1: error: found {len(windows)} marker windows, want {want}", file=sys.stderr)
         return 1
@@ -88,6 +88,10 @@ def main(argv=None) -> int:
     for r in run.stdout.splitlines():
         if r.startswith("motion "):
             print(f"  chain: {r}")
+    bind = windows[1 + 3 * len(CASES)][0] - base
+    info = next((r for r in run.stdout.splitlines() if r.startswith("bind ")), "bind ?")
+    print(f"rb_kb_bind of the default knowledge image ({info}): {bind} instructions, "
+          f"{bind * CPI[1] / MHZ / 1000:.2f} ms at {MHZ} MHz for CPI {CPI[1]}")
     return 0
 
 

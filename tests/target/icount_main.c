@@ -10,12 +10,18 @@
  * with the envelope on and once off from the same state: the difference
  * is the envelope's cost. The chain first runs 100 periods on the case, so
  * the robot moves at the commanded speed, as in a real step.
+ *
+ * The engine runs on the tables bound from the knowledge image (the
+ * firmware's one path); -DICOUNT_COMPILED_IN=1 runs the struct tables
+ * instead (the figure before issue 18). Last, one rb_kb_bind of the
+ * default image: the bind time at boot.
  */
 #include <inttypes.h>
 #include <stdio.h>
 
 #include "motion_chain.h"
 #include "rb_engine.h"
+#include "rb_kb_image.h"
 #include "vectors.h"
 
 /* Markers: never inlined, never merged, found by name in QEMU's exec log. */
@@ -38,7 +44,18 @@ static rb_output_t outs[4];
 
 int main(void)
 {
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
+#if ICOUNT_COMPILED_IN
+    const rb_kb_t *kb = &rb_kb; /* the struct tables, as before issue 18 */
+#else
+    /* the tables bound from the knowledge image, as the firmware runs them */
+    static rb_kb_image_t img;
+    if (rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &img) != RB_OK) {
+        printf("icount_main.c:%d: error: rb_kb_bind failed\n", __LINE__);
+        return 1;
+    }
+    const rb_kb_t *kb = &img.kb;
+#endif
+    if (rb_engine_init(&eng, kb) != RB_OK) {
         printf("icount_main.c:%d: error: rb_engine_init failed\n", __LINE__);
         return 1;
     }
@@ -81,5 +98,11 @@ int main(void)
                    (unsigned)chain.env.limited);
         }
     }
+    /* last: one rb_kb_bind of the default image (its cost at boot) */
+    static rb_kb_image_t again;
+    bench_mark_begin(20u);
+    rb_status_t bst = rb_kb_bind(rb_kb_default_image, rb_kb_default_image_len, &again);
+    bench_mark_end(20u);
+    printf("bind status %d bytes %" PRIu32 "\n", (int)bst, rb_kb_default_image_len);
     return 0;
 }
