@@ -133,13 +133,14 @@ static hs_download_t g_dl;
 static uint8_t g_dl_open;
 
 /* The engine on the knowledge it boots with: with --flash the newest slot
- * of the file that binds, else (and without --flash) the compiled-in one. */
+ * of the file that binds, else (and without --flash) the default (the
+ * compiled-in image or --kb's, hs_kb.h). */
 static int start_engine(const hs_opts_t *o, rb_engine_t *eng)
 {
-    const rb_kb_t *kb = &rb_kb;
+    const rb_kb_t *kb = hs_kb_tables();
     g_dl_open = 0;
     if (o->flash != NULL) {
-        if (hs_download_open(&g_dl, o->flash, &rb_robot, &rb_kb) != RB_OK)
+        if (hs_download_open(&g_dl, o->flash, hs_kb_robot(), hs_kb_tables()) != RB_OK)
             return -1;
         g_dl_open = 1;
         kb = hs_download_boot_kb(&g_dl);
@@ -180,8 +181,8 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
     cfg.envelope = o->envelope;
     cfg.download = g_dl_open ? &g_dl : NULL;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
-        g_node_ids[i] = rb_robot.wheel[i].node_id;
-    if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
+        g_node_ids[i] = hs_kb_robot()->wheel[i].node_id;
+    if (hs_motion_init(m, hs_kb_robot(), &cfg) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "cannot set up the motion chain (robot table or CAN port)");
         return -1;
     }
@@ -427,7 +428,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
             rc = HS_EXIT_INPUT;
     }
     /* let the last command reach the bus */
-    motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
+    motion_until(&m, r->last_ms + 2u * hs_kb_robot()->control_period_ms, &r->tm);
     if (flush_step(r) != RB_OK)
         rc = HS_EXIT_USAGE;
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
@@ -692,7 +693,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,
-                RB_KB_NAME, RB_KB_FINGERPRINT, sc->time_slice);
+                hs_kb_image()->name, hs_kb_fingerprint(), sc->time_slice);
         fprintf(f, "  outcome            %s%s%s\n", k_outcome[outcome], hit ? " with " : "", hit ? hit : "");
         fprintf(f, "  loops              %u\n", (unsigned)loops);
         fprintf(f, "  simulated time     %.3f s\n", w->t);
@@ -718,8 +719,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, "{\n  \"scenario\": ");
             json_string(f, sc->name);
             fprintf(f, ",\n  \"kb\": ");
-            json_string(f, RB_KB_NAME);
-            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", RB_KB_FINGERPRINT);
+            json_string(f, hs_kb_image()->name);
+            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", hs_kb_fingerprint());
             fprintf(f, "  \"outcome\": \"%s\",\n", k_outcome[outcome]);
             fprintf(f, "  \"hit\": ");
             if (hit)

@@ -168,15 +168,20 @@ static const sec_kind_t sec_kinds[SEC_COUNT] = {
 
 /* ---- CRC-32 ------------------------------------------------------------ */
 
-/* Bitwise, no table: 1 KB less flash, and bind runs once per image. */
+/* Four bits at a time from a 16-entry table (64 B of flash, not the 1 KiB
+ * of a byte table): about a quarter of the bitwise loop's instructions. */
+static const uint32_t crc_nibble[16] = {
+    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
+    0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu,
+};
+
 uint32_t rb_kb_image_crc32(uint32_t crc, const uint8_t *data, uint32_t n)
 {
     crc = ~crc;
     for (uint32_t i = 0; i < n; i++) {
         crc ^= data[i];
-        for (uint32_t b = 0; b < 8u; b++) {
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-        }
+        crc = (crc >> 4) ^ crc_nibble[crc & 15u];
+        crc = (crc >> 4) ^ crc_nibble[crc & 15u];
     }
     return ~crc;
 }
@@ -445,42 +450,60 @@ uint8_t rb_kb_image_same_robot(const rb_kb_image_t *a, const rb_kb_image_t *b)
 
 const char *rb_kb_image_strerror(rb_status_t st)
 {
+    /* the texts robutt-sim prints after "not a usable knowledge image: "
+     * (docs/errors.md) */
+    const char *msg = "refused";
     switch (st) {
-    case RB_OK:
-        return "ok";
     case RB_ERR_NULL:
-        return "no image";
+        msg = "no image";
+        break;
     case RB_ERR_IMG_ALIGN:
-        return "the image or one of its sections is not 8-byte aligned";
+        msg = "the image or one of its sections is not 8-byte aligned";
+        break;
     case RB_ERR_IMG_TRUNCATED:
-        return "truncated: fewer bytes than the image header says";
+        msg = "truncated: fewer bytes than the image header says";
+        break;
     case RB_ERR_IMG_MAGIC:
-        return "not a knowledge image (bad magic)";
+        msg = "not a knowledge image (bad magic)";
+        break;
     case RB_ERR_IMG_VERSION:
-        return "another image container version";
+        msg = "another image container version";
+        break;
     case RB_ERR_IMG_LENGTH:
-        return "the length field is inconsistent";
+        msg = "the length field is inconsistent";
+        break;
     case RB_ERR_IMG_CRC:
-        return "CRC-32 mismatch: the image is corrupted";
+        msg = "CRC-32 mismatch: the image is corrupted";
+        break;
     case RB_ERR_IMG_KB_FORMAT:
-        return "tables of another format version: pack it again with this robutt-gen";
+        msg = "tables of another format version: pack it again with this robutt-gen";
+        break;
     case RB_ERR_IMG_SECTIONS:
-        return "a section is missing, repeated, unknown or out of order";
+        msg = "a section is missing, repeated, unknown or out of order";
+        break;
     case RB_ERR_IMG_RECORD:
-        return "a section's record size is not this runtime's";
+        msg = "a section's record size is not this runtime's";
+        break;
     case RB_ERR_IMG_RANGE:
-        return "a section reaches outside the image or overlaps another";
+        msg = "a section reaches outside the image or overlaps another";
+        break;
     case RB_ERR_IMG_COUNT:
-        return "a section's record count is out of range or inconsistent";
+        msg = "a section's record count is out of range or inconsistent";
+        break;
     case RB_ERR_IMG_NAMES:
-        return "the knowledge base name or the names section is malformed";
+        msg = "the knowledge base name or the names section is malformed";
+        break;
     case RB_ERR_IMG_ROBOT:
-        return "the robot section is of another format or knowledge base";
+        msg = "the robot section is of another format or knowledge base";
+        break;
     case RB_ERR_IMG_SHAPE:
-        return "the knowledge base's counts differ from those this runtime was built for";
+        msg = "the knowledge base's counts differ from those this runtime was built for";
+        break;
     case RB_ERR_IMG_TABLES:
-        return "the tables fail the engine's checks";
+        msg = "the tables fail the engine's checks";
+        break;
     default:
-        return "refused";
+        break;
     }
+    return msg;
 }
