@@ -156,7 +156,7 @@ static int start_engine(const hs_opts_t *o, rb_engine_t *eng)
 static void step_download(rb_engine_t *eng, const hs_motion_t *m, uint32_t step)
 {
     if (g_dl_open && hs_download_step(&g_dl, eng, m->master.phase == (uint8_t)RB_CO_PHASE_RUN, step) != RB_OK)
-        hs_diag_error("robutt-sim", 0, "step %u: the engine refused a downloaded knowledge base; the old one drives on",
+        hs_diag_error("robutt-sim", 0, "step %u: a downloaded knowledge base no longer binds or the engine refused it; the default drives on",
                       (unsigned)step);
 }
 

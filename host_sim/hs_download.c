@@ -36,9 +36,10 @@ void hs_download_close(hs_download_t *d)
     hs_flash_file_close(&d->file);
 }
 
-const rb_kb_t *hs_download_boot_kb(const hs_download_t *d)
+const rb_kb_t *hs_download_boot_kb(hs_download_t *d)
 {
-    return rb_kb_binder_kb(&d->binder, d->store.active, d->default_kb);
+    const rb_kb_t *kb = rb_kb_binder_activate(&d->binder, &d->store, d->store.active, d->default_kb);
+    return kb != NULL ? kb : d->default_kb; /* bound a moment ago: cannot fail */
 }
 
 static rb_status_t tap_recv(void *ctx, rb_can_frame_t *frame)
@@ -98,10 +99,9 @@ rb_status_t hs_download_step(hs_download_t *d, rb_engine_t *eng, uint8_t driving
     uint8_t slot = RB_KB_SLOT_DEFAULT;
     if (rb_kb_download_boundary(&d->dl, &slot) != RB_OK)
         return RB_OK;
-    const rb_kb_t *old = eng->kb;
-    const rb_kb_t *kb = rb_kb_binder_kb(&d->binder, slot, d->default_kb);
-    if (rb_engine_init(eng, kb) != RB_OK) {
-        (void)rb_engine_init(eng, old); /* bound and checked, yet refused: keep driving the old */
+    const rb_kb_t *kb = rb_kb_binder_activate(&d->binder, &d->store, slot, d->default_kb);
+    if (kb == NULL || rb_engine_init(eng, kb) != RB_OK) {
+        (void)rb_engine_init(eng, d->default_kb); /* bound and checked, yet refused: the default */
         return RB_ERR_KB;
     }
     d->activations++;

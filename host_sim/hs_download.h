@@ -50,7 +50,7 @@ rb_status_t hs_download_open(hs_download_t *d, const char *flash_path, const rb_
 void hs_download_close(hs_download_t *d);
 
 /* The knowledge to start with: the boot slot's, or the default. */
-const rb_kb_t *hs_download_boot_kb(const hs_download_t *d);
+const rb_kb_t *hs_download_boot_kb(hs_download_t *d);
 
 /* Put the tap in front of *port (which becomes the tap); the server
  * answers for node_id (the master's). */
@@ -59,7 +59,7 @@ rb_status_t hs_download_tap(hs_download_t *d, rb_can_port_t *port, const uint32_
 /* Between two control steps (before step `step`): re-init eng when an
  * image became active or a reset was asked for. driving: the drives are
  * enabled (the master is in RUN). RB_OK (nothing or done), RB_ERR_KB (the
- * engine refused the tables: it keeps the old ones). */
+ * image no longer binds or the engine refused it: the default drives). */
 rb_status_t hs_download_step(hs_download_t *d, rb_engine_t *eng, uint8_t driving, uint32_t step);
 
 #endif /* HS_DOWNLOAD_H */

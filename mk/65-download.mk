@@ -87,4 +87,4 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # simulated drives on vcan0. The guest harness of test-socketcan.
 test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
-	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=420 sh tests/integration/run-suite.sh
+	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=420 VM_MEM=1G sh tests/integration/run-suite.sh

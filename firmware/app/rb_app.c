@@ -123,15 +123,16 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
 
 /* ---- Knowledge download ------------------------------------------------------ */
 
-/* The engine on a slot's tables; the old ones stay if it refuses them. */
+/* The engine on a slot's tables (bound again from the slot); if they do
+ * not bind or the engine refuses them, the default. */
 static rb_status_t engine_to(rb_app_t *app, uint8_t slot)
 {
     rb_app_download_t *dl = app->dl;
-    const rb_kb_t *old = app->eng.kb;
-    rb_status_t st = rb_engine_init(&app->eng, rb_kb_binder_kb(dl->binder, slot, dl->default_kb));
+    const rb_kb_t *kb = rb_kb_binder_activate(dl->binder, dl->store, slot, dl->default_kb);
+    rb_status_t st = kb != NULL ? rb_engine_init(&app->eng, kb) : RB_ERR_KB;
     if (st != RB_OK) {
         dl->refused_tables++;
-        (void)rb_engine_init(&app->eng, old); /* bound and checked already: should not happen */
+        (void)rb_engine_init(&app->eng, dl->default_kb); /* checked at boot: the safe fallback */
         return st;
     }
     dl->activations++;
@@ -139,7 +140,7 @@ static rb_status_t engine_to(rb_app_t *app, uint8_t slot)
 }
 
 rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_store_t *store,
-                                   const rb_kb_binder_t *binder, const rb_kb_t *default_kb)
+                                   rb_kb_binder_t *binder, const rb_kb_t *default_kb)
 {
     if (app == NULL || dl == NULL || store == NULL || binder == NULL || default_kb == NULL) {
         return RB_ERR_NULL;

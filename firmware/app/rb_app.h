@@ -72,7 +72,7 @@ typedef struct {
  */
 typedef struct {
     rb_kb_store_t *store;       /* the board's slots (rb_kb_store_init done) */
-    const rb_kb_binder_t *binder; /* the store's bind ctx: the tables per slot */
+    rb_kb_binder_t *binder;     /* the store's bind ctx: the active slot's tables */
     const rb_kb_t *default_kb;  /* the compiled-in knowledge */
     rb_kb_download_t objects;
     rb_co_od_t od;
@@ -122,7 +122,7 @@ rb_status_t rb_app_init(rb_app_t *app, const rb_kb_t *kb, const rb_robot_t *robo
  * the boot slot's tables: the default runs).
  */
 rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_store_t *store,
-                                   const rb_kb_binder_t *binder, const rb_kb_t *default_kb);
+                                   rb_kb_binder_t *binder, const rb_kb_t *default_kb);
 
 /*
  * Service the CANopen master (and, through the tap, the perception link);

@@ -82,16 +82,17 @@ typedef enum {
     RB_SDO_SRV_BLOCK_END = 3   /* block download: the end request awaited */
 } rb_sdo_srv_state_t;
 
+/* wrapping 16-bit counters (RAM: the board has 8 KiB) */
 typedef struct {
-    uint32_t requests;   /* frames taken */
-    uint32_t downloads;  /* downloads completed */
-    uint32_t uploads;
-    uint32_t aborts_sent;
-    uint32_t aborts_rcvd;
-    uint32_t timeouts;
-    uint32_t resent_segments; /* block segments out of sequence (the client repeats them) */
-    uint32_t tx_busy;
-    uint32_t tx_dropped; /* an answer replaced before the port took it */
+    uint16_t requests;   /* frames taken */
+    uint16_t downloads;  /* downloads completed */
+    uint16_t uploads;
+    uint16_t aborts_sent;
+    uint16_t aborts_rcvd;
+    uint16_t timeouts;
+    uint16_t resent_segments; /* block segments out of sequence (the client repeats them) */
+    uint16_t tx_busy;
+    uint16_t tx_dropped; /* an answer replaced before the port took it */
 } rb_co_sdo_server_counters_t;
 
 typedef struct {

@@ -63,6 +63,7 @@ typedef struct {
     uint8_t valid[2];      /* 1: whole record and the image bound */
     uint32_t seq[2];       /* sequence number of each valid slot */
     uint32_t fingerprint[2];
+    uint32_t length[2];    /* image length of each valid slot */
     uint32_t active_seq;   /* 0 for the default */
     uint32_t expect;       /* announced image length, 0: not announced */
     uint32_t written;      /* image bytes accepted so far (programmed or in buf) */
@@ -110,6 +111,9 @@ void rb_kb_store_cancel(rb_kb_store_t *st);
 /* Between two control steps: RB_OK and *slot when a committed image is to
  * become active now (it is the active one from here on); RB_NO_DATA. */
 rb_status_t rb_kb_store_take(rb_kb_store_t *st, uint8_t *slot);
+
+/* The image of a valid slot, as mapped. RB_OK; RB_ERR_ARG (not valid). */
+rb_status_t rb_kb_store_image(const rb_kb_store_t *st, uint8_t slot, const uint8_t **image, uint32_t *length);
 
 /* Fingerprint of the active slot; the default's is the caller's. */
 uint32_t rb_kb_store_active_fingerprint(const rb_kb_store_t *st, uint32_t default_fp);

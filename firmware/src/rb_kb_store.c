@@ -93,6 +93,7 @@ rb_status_t rb_kb_store_init(rb_kb_store_t *st, const rb_kb_store_cfg_t *cfg)
         st->valid[s] = 0u;
         st->seq[s] = 0u;
         st->fingerprint[s] = 0u;
+        st->length[s] = 0u;
         if (!read_record(st, s, &seq, &length, &io)) {
             if (io != RB_OK) {
                 return io;
@@ -106,6 +107,7 @@ rb_status_t rb_kb_store_init(rb_kb_store_t *st, const rb_kb_store_cfg_t *cfg)
         st->valid[s] = 1u;
         st->seq[s] = seq;
         st->fingerprint[s] = fp;
+        st->length[s] = length;
     }
     for (uint8_t s = 0u; s < 2u; s++) {
         if (st->valid[s] &&
@@ -284,6 +286,7 @@ rb_status_t rb_kb_store_finish(rb_kb_store_t *st)
     st->valid[slot] = 1u;
     st->seq[slot] = seq;
     st->fingerprint[slot] = fp;
+    st->length[slot] = length;
     st->pending = slot;
     return RB_OK;
 }
@@ -300,6 +303,19 @@ rb_status_t rb_kb_store_take(rb_kb_store_t *st, uint8_t *slot)
     st->active_seq = st->seq[st->pending];
     st->pending = RB_KB_SLOT_DEFAULT;
     *slot = st->active;
+    return RB_OK;
+}
+
+rb_status_t rb_kb_store_image(const rb_kb_store_t *st, uint8_t slot, const uint8_t **image, uint32_t *length)
+{
+    if (st == NULL || st->cfg == NULL || image == NULL || length == NULL) {
+        return RB_ERR_NULL;
+    }
+    if (slot > RB_KB_SLOT_B || !st->valid[slot]) {
+        return RB_ERR_ARG;
+    }
+    *image = image_of(st, slot);
+    *length = st->length[slot];
     return RB_OK;
 }
 

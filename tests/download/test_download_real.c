@@ -98,7 +98,8 @@ static void test_other_knowledge_runs_after_boundary(void **state)
     uint8_t slot = boundary(r);
     assert_int_equal(slot, RB_KB_SLOT_A);
     assert_int_equal(read_u32(r, 0x1F56u), want);
-    const rb_kb_t *kb = rb_kb_binder_kb(&g_binder, slot, &rb_kb);
+    const rb_kb_t *kb = rb_kb_binder_activate(&g_binder, &r->store, slot, &rb_kb);
+    assert_non_null(kb);
     assert_int_equal(kb->fingerprint, want);
     /* the tables are read in place, in slot A of the flash */
     assert_true((const uint8_t *)kb->invars > r->ff.mem && (const uint8_t *)kb->invars < r->ff.mem + r->slot_size);
@@ -110,7 +111,7 @@ static void test_other_knowledge_runs_after_boundary(void **state)
     rig_boot(r);
     assert_int_equal(r->store.active, RB_KB_SLOT_A);
     assert_int_equal(read_u32(r, 0x1F56u), want);
-    assert_int_equal(speed_far_ahead(rb_kb_binder_kb(&g_binder, RB_KB_SLOT_A, &rb_kb)), v_slow);
+    assert_int_equal(speed_far_ahead(rb_kb_binder_activate(&g_binder, &r->store, RB_KB_SLOT_A, &rb_kb)), v_slow);
 }
 
 static void test_corrupted_image_refused(void **state)

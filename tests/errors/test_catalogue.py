@@ -86,8 +86,8 @@ NO_CASE = {
     "node {n} still runs fingerprint 0x{fp}, not the image's 0x{fp}": "a controller that accepts an image and never steps",
     "cannot read the flash file: {reason}": "a file that shrinks between fstat and read",
     "cannot read the knowledge slots: status {s}": "the host flash's geometry is fixed and fits",
-    "step {n}: the engine refused a downloaded knowledge base; the old one drives on":
-        "bind runs the engine's own table checks first",
+    "step {n}: a downloaded knowledge base no longer binds or the engine refused it; the default drives on":
+        "the image bound when committed, a control period before (its flash would have to change)",
 }
 
 

@@ -5,7 +5,8 @@
 # pytest (check_socketcan.py). Run from the repository root; `make
 # test-socketcan` calls it. Env: BUILD (build), PY (.venv/bin/python),
 # VM_TIMEOUT (seconds, default 170), VM_BOOT_TIMEOUT (default 60),
-# VM_NICE (qemu's nice value when run as root, default -10).
+# VM_NICE (qemu's nice value when run as root, default -10), VM_MEM
+# (guest memory, default 512M).
 # Another suite on the same guest: SUITE (results in $BUILD/$SUITE/,
 # default socketcan), GUEST_SCRIPT (default guest/suite.sh) and CHECKS
 # (the pytest files run on its results).
@@ -42,7 +43,8 @@ rc=0
 "$PY" tests/integration/run_vm.py --kernel "$kdir/boot/vmlinuz-$kver" --initrd "$initrd" \
     --kmods "$kdir/lib/modules/$kver" --results "$RES" \
     --script "$ROOT/$GUEST_SCRIPT" --quiet \
-    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" || rc=$?
+    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" \
+    --mem "${VM_MEM:-512M}" || rc=$?
 if [ "$rc" != 0 ]; then
     echo "$me:${LINENO:-0}: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
     tail -n 30 "$RES/console.log" >&2 || true

@@ -117,19 +117,14 @@ static rb_status_t f4_read(void *ctx, uint32_t addr, uint8_t *data, uint32_t len
     return RB_OK;
 }
 
-rb_status_t rb_f4_flash_port(rb_flash_port_t *port)
-{
-    if (port == NULL) {
-        return RB_ERR_NULL;
-    }
-    port->ctx = NULL;
-    port->erase = f4_erase;
-    port->program = f4_program;
-    port->read = f4_read;
-    port->mapped = (const uint8_t *)(uintptr_t)RB_F4_FLASH_AREA;
-    port->size = RB_F4_FLASH_SECTORS * RB_F4_FLASH_SECTOR_SIZE;
-    port->sector_size = RB_F4_FLASH_SECTOR_SIZE;
-    port->prog_size = 4u;
-    port->erase_stalls_cpu = 1u;
-    return RB_OK;
-}
+const rb_flash_port_t rb_f4_flash = {
+    .ctx = NULL,
+    .erase = f4_erase,
+    .program = f4_program,
+    .read = f4_read,
+    .mapped = (const uint8_t *)RB_F4_FLASH_AREA,
+    .size = RB_F4_FLASH_SECTORS * RB_F4_FLASH_SECTOR_SIZE,
+    .sector_size = RB_F4_FLASH_SECTOR_SIZE,
+    .prog_size = 4u,
+    .erase_stalls_cpu = 1u,
+};

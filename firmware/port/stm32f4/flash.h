@@ -24,7 +24,7 @@
 #define RB_F4_FLASH_SECTOR_SIZE (128u * 1024u)
 #define RB_F4_FLASH_SECTORS 2u
 
-/* Fill in the port for the two-sector area. RB_OK, RB_ERR_NULL. */
-rb_status_t rb_f4_flash_port(rb_flash_port_t *port);
+/* The port for the two-sector area (const: no RAM). */
+extern const rb_flash_port_t rb_f4_flash;
 
 #endif /* RB_STM32F4_FLASH_H */

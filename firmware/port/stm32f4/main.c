@@ -21,9 +21,8 @@ static rb_kb_image_t kb_image; /* the knowledge, bound from its image in flash *
 static rb_can_port_t can1_port;
 static rb_app_t app;
 /* knowledge download (issue 18): two slots in flash sectors 6 and 7 */
-static rb_flash_port_t flash_port;
 static rb_kb_binder_t binder;
-static rb_kb_store_cfg_t store_cfg;
+static const rb_kb_store_cfg_t store_cfg = { &rb_f4_flash, RB_F4_FLASH_SECTOR_SIZE, rb_kb_binder_bind, &binder };
 static rb_kb_store_t store;
 static rb_app_download_t download;
 
@@ -82,9 +81,7 @@ int main(void)
     }
     /* The slots: boot takes the newest that binds. Any failure here leaves
      * the compiled-in knowledge driving, without the download path. */
-    if (st == RB_OK && rb_f4_flash_port(&flash_port) == RB_OK &&
-        rb_kb_binder_init(&binder, kb_image.robot) == RB_OK) {
-        store_cfg = (rb_kb_store_cfg_t){ &flash_port, RB_F4_FLASH_SECTOR_SIZE, rb_kb_binder_bind, &binder };
+    if (st == RB_OK && rb_kb_binder_init(&binder, kb_image.robot) == RB_OK) {
         if (rb_kb_store_init(&store, &store_cfg) == RB_OK) {
             (void)rb_app_attach_download(&app, &download, &store, &binder, &kb_image.kb);
         }

@@ -1,7 +1,10 @@
 """The client side of guest/download.sh, in one Python process (under TCG
-each Python start costs seconds): robutt-gen upload's own command line
-(robutt_gen.cli.main, the code `robutt-gen upload` runs) for each upload,
-then 0x1F56 / 0x1F57 read back with the canopen package.
+each Python start costs seconds): robutt_gen.upload.upload(), the function
+`robutt-gen upload` runs (cli's cmd_upload calls it with the parsed
+options), for each upload, then 0x1F56 / 0x1F57 read back with the canopen
+package. Only what the upload needs is imported (not the compiler's
+lxml / jinja2): the guest's page cache keeps robutt-sim's and the drives'
+code.
 
 usage: download_client.py RESULTS READY GO-FIFO NAME=IMAGE[,--segmented] ...
 
@@ -19,7 +22,7 @@ import can
 import can.interfaces.socketcan  # noqa: F401 (loaded by connect otherwise)
 import canopen
 
-from robutt_gen import cli, image, upload  # noqa: F401 (upload runs from cli.main)
+from robutt_gen import upload as up
 
 
 def readback():
@@ -39,7 +42,6 @@ def readback():
 
 
 def main(results, ready, go, jobs):
-    cli._load_plugins()
     net = canopen.Network()
     net.connect(interface="socketcan", channel="vcan0")  # a first open, off the clock
     net.disconnect()
@@ -54,7 +56,7 @@ def main(results, ready, go, jobs):
         out, err = io.StringIO(), io.StringIO()
         t0 = time.monotonic()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            rc = cli.main(["upload", image, "--can", "vcan0", "--node", "127", *opts])
+            rc = up.upload(image, "vcan0", 127, "--segmented" in opts, 5.0)
         wall = time.monotonic() - t0
         with open(f"{results}/upload-{name}.out", "w") as f:
             f.write(out.getvalue() + err.getvalue())
