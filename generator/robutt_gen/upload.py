@@ -7,6 +7,10 @@ is the image's fingerprint (the controller activates a new image at its
 next control step) and the flash status 0x1F57.
 
 The controller's objects and abort codes: docs/knowledge-download.md.
+--no-clear skips the clear: a board whose erase stalls its CPU refuses one
+while the robot drives, so there the slot is cleared with the robot stopped
+(0x1F51 = 3, written by any SDO client) and the
+image sent later with --no-clear.
 Exit codes: 0 done, 1 bus or file trouble (nothing known to have changed),
 2 the controller refused the image (its old knowledge keeps driving).
 """
@@ -37,7 +41,8 @@ ABORTS = {
     0x06070012: "the image is larger than a flash slot",
     0x08000020: "not a valid knowledge image",
     0x08000021: "refused by the controller (local control)",
-    0x08000022: "an activation is still pending: try again",
+    0x08000022: "not now: an activation is pending (try again), or an erase would stall the driving "
+                "robot (clear with the robot stopped, then upload --no-clear)",
 }
 
 def image_fingerprint(data: bytes):
@@ -55,7 +60,7 @@ def _abort_text(code: int) -> str:
 
 
 def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
-           interface: str = "socketcan") -> int:
+           interface: str = "socketcan", clear: bool = True) -> int:
     import can
     import canopen
     from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
@@ -83,7 +88,8 @@ def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
         t0 = time.monotonic()
         mode = "segmented" if segmented else "block"
         try:
-            sdo.download(PROGRAM_CONTROL, 1, bytes([CTRL_CLEAR]))
+            if clear:
+                sdo.download(PROGRAM_CONTROL, 1, bytes([CTRL_CLEAR]))
             with sdo.open(PROGRAM_DATA, 1, "wb", size=len(data), block_transfer=not segmented,
                           force_segment=segmented) as f:
                 f.write(data)
@@ -117,7 +123,8 @@ def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
 
 
 def cmd_upload(args) -> int:
-    return upload(args.image, args.can, args.node, args.segmented, args.timeout, args.interface)
+    return upload(args.image, args.can, args.node, args.segmented, args.timeout, args.interface,
+                  clear=not args.no_clear)
 
 
 def _node(text: str) -> int:
@@ -141,6 +148,9 @@ def register_cli(register) -> None:
         p.add_argument("--timeout", type=float, default=5.0,
                        help="seconds to wait for each SDO answer (an erase on the board takes up to 2 s)")
         p.add_argument("--interface", default="socketcan", help="python-can interface (default socketcan)")
+        p.add_argument("--no-clear", action="store_true",
+                       help="skip 0x1F51 = 3 (clear): the free slot was cleared before, with the robot "
+                            "stopped (a single-bank STM32F4 refuses an erase while it drives)")
         p.set_defaults(fn=cmd_upload)
 
     register("upload", "send a knowledge image to the controller over CAN (CiA 302-3, canopen)", setup)
