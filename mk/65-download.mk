@@ -34,6 +34,13 @@ test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 # distance (another robot description).
 DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
 DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
+# MARMOT with CANopen supervision loose enough for an emulated guest (TCG
+# stalls it for tens of ms): what test-download-vcan's robutt-sim runs by
+# --kb, and its "slow" twin (the same robot) that it uploads.
+DL_TCG := $(DL_BUILD)/tcg.rbk $(DL_BUILD)/tcg-slow.rbk
+DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>600<\#' \
+  -e 's\#<pdo_timeout>30<\#<pdo_timeout>300<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
+  -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' 
 DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
   $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
 DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
@@ -46,6 +53,12 @@ $(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 $(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
+$(DL_BUILD)/tcg/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i $(DL_TCG_SED) $(@D)/robot.xml
+$(DL_BUILD)/tcg-slow/kb.xml: $(DL_BUILD)/tcg/kb.xml
+	@rm -rf $(@D) && mkdir -p $(@D) && cp $(<D)/*.xml $(@D)/
+	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
 $(DL_BUILD)/marmot.rbk: $(wildcard knowledge/marmot/*.xml generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack knowledge/marmot -o $@ > /dev/null
 $(DL_BUILD)/%.rbk: $(DL_BUILD)/%/kb.xml $(wildcard generator/robutt_gen/*.py)
@@ -85,6 +98,6 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # Real SocketCAN in the QEMU guest (tests/integration/guest/download.sh):
 # robutt-gen upload (the canopen package) while robutt-sim drives the
 # simulated drives on vcan0. The guest harness of test-socketcan.
-test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
 	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=420 VM_MEM=1G sh tests/integration/run-suite.sh

@@ -2,11 +2,13 @@
 # one guest boot (runs as PID 1; run-suite.sh with SUITE=download). While
 # robutt-sim replays a 120 s recording (the target 2 m ahead) with --flash
 # on vcan0 against the simulated drives (sim_drives.py, nodes 1, 2, 3),
+# running tcg.rbk by --kb (MARMOT with CANopen supervision timeouts loose
+# enough for TCG's stalls, mk/65-download.mk),
 # robutt-gen upload (the canopen package; download_client.py runs its
 # command line in one process) sends, in turn:
-#   1. kb-slow.rbk by block transfer (another knowledge base: slower),
+#   1. tcg-slow.rbk by block transfer (another knowledge base: slower),
 #   2. a corrupted copy of it by block transfer (must be refused),
-#   3. marmot.rbk (the default's image) by segmented transfer;
+#   3. tcg.rbk (the default's image) by segmented transfer;
 # 0x1F56 and 0x1F57 are read back with canopen after each. Everything is written to
 # the results share; check_download.py makes the assertions.
 GUEST=$(dirname "$0")
@@ -20,7 +22,7 @@ DL=$ROBUTT_BUILD/download
 T=$RBVM_TMP/dl
 mkdir -p $T
 
-if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/kb-slow.rbk" ] || [ ! -s "$DL/marmot.rbk" ]; then
+if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/tcg-slow.rbk" ] || [ ! -s "$DL/tcg.rbk" ]; then
     echo "missing robutt-sim or the images (make host test-download)" > "$RESULTS/missing"
     phase download 127
     rbvm_finish 0
@@ -31,18 +33,18 @@ row = '<object t=\"%.2f\"><target><name>T1</name><distance>2000</distance><headi
 print('<?xml version=\"1.0\"?>\n<recording>\n' + '\n'.join(row % (i / 100) for i in range(12000)) + '\n</recording>')
 " > $T/ahead.xml
 "$PY" -c "
-d = bytearray(open('$DL/kb-slow.rbk', 'rb').read()); d[len(d) // 2] ^= 0x40
+d = bytearray(open('$DL/tcg-slow.rbk', 'rb').read()); d[len(d) // 2] ^= 0x40
 open('$T/corrupt.rbk', 'wb').write(d)
 "
 echo 0 > /proc/sys/kernel/randomize_va_space
 # warm-up (TCG translations, as robutt.sh): the same binary and input, log mode
-"$ROBUTT_SIM" replay $T/ahead.xml --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
+"$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/tcg.rbk" --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
 rm -rf $T/warm
 # the client: imports and a first bus open now, the uploads on $T/go
 rm -f $T/client.ready $T/go
 mkfifo $T/go
-chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/kb-slow.rbk" \
-    "corrupt=$T/corrupt.rbk" "default=$DL/marmot.rbk,--segmented" > "$RESULTS/client.out" 2>&1 &
+chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/tcg-slow.rbk" \
+    "corrupt=$T/corrupt.rbk" "default=$DL/tcg.rbk,--segmented" > "$RESULTS/client.out" 2>&1 &
 CLIENT_PID=$!
 wait_file $T/client.ready 120
 echo "$(now) ready" >> "$EV"
@@ -72,7 +74,7 @@ while :; do
     done
     wait_file $T/a.ready 30 || ok=97
     wait_file $T/b.ready 30 || ok=97
-    chrt -f 50 "$ROBUTT_SIM" replay $T/ahead.xml --can vcan0 --flash $T/flash.bin --out $T/out \
+    chrt -f 50 "$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/tcg.rbk" --can vcan0 --flash $T/flash.bin --out $T/out \
         > $T/sim.out 2> $T/sim.err &
     SIM_PID=$!
     # the robot drives: 100 TPDO1 of node 1 in operation enabled (bounded, 40 s)
