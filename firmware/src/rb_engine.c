@@ -246,7 +246,24 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
 
-        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
+        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS ||
+            mf->below > RB_Q15_ONE || mf->above > RB_Q15_ONE) {
+            return RB_ERR_KB;
+        }
+    }
+    /* Every degree of truth in [0, 1]: the operators and the defuzzifier's
+     * moments are sized for it (a knowledge image may hold any value). */
+    for (uint16_t i = 0; i < RB_KB_N_MF_POINTS; i++) {
+        if (kb->mf_points[i] > RB_Q15_ONE) {
+            return RB_ERR_KB;
+        }
+    }
+    if (kb->min_activation > RB_Q15_ONE) {
+        return RB_ERR_KB;
+    }
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        const rb_behaviour_t *beh = &kb->behaviours[b];
+        if (beh->threshold > RB_Q15_ONE || beh->hysteresis > beh->threshold || beh->weight > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }

@@ -273,7 +273,7 @@ def test_warnings_do_not_fail(case, tmp_path):
     res = robutt_gen("build", case, "-o", tmp_path / "out", cwd=WARNINGS)
     assert res.returncode == 0, res.stderr
     assert res.stderr.splitlines() == [f"{case}/{x}" for x in WARN[case]]
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["robutt_kb.c", "robutt_kb.h"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["robutt_kb.c", "robutt_kb.h", "robutt_kb_image.c"]
 
 
 def test_small_base_is_clean():

@@ -79,13 +79,14 @@ def test_success_writes_all_and_keeps_unchanged_files_untouched(tmp_path):
 
 def test_build_that_fails_on_its_second_file_leaves_the_old_build(tmp_path, monkeypatch):
     """robutt-gen build (in-process, as a user runs it): the first build
-    writes robutt_kb.c and .h; a second build of a changed base fails when
-    renaming its second file and must leave both files of the first."""
+    writes robutt_kb.c, .h and robutt_kb_image.c; a second build of a
+    changed base fails when renaming its second file and must leave every
+    file of the first."""
     from robutt_gen import cli
     out = tmp_path / "gen"
     assert cli.main(["build", str(SMALL), "-o", str(out)]) == 0
     first = _contents(out)
-    assert sorted(first) == ["robutt_kb.c", "robutt_kb.h"]
+    assert sorted(first) == ["robutt_kb.c", "robutt_kb.h", "robutt_kb_image.c"]
     kb = variant(tmp_path, "changed", subs=[("rules.xml", "<speed>stop</speed>", "<speed>slow</speed>")])
     _fail_on_call(monkeypatch, "replace", 2)
     assert cli.main(["build", str(kb), "-o", str(out)]) == 1
