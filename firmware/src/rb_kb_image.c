@@ -293,7 +293,7 @@ static rb_status_t check_container(const uint8_t *image, uint32_t length, uint32
     }
     uint64_t prev_end = table_end;
     for (uint32_t i = 0; i < SEC_COUNT; i++) {
-        const uint8_t *e = image + hsize + i * (uint32_t)sizeof(rb_kb_image_section_t);
+        const uint8_t *e = image + (size_t)hsize + (size_t)i * sizeof(rb_kb_image_section_t);
         const sec_kind_t *k = &sec_kinds[i];
         if (le16(e) != k->id || le32(e + 12) != 0u) {
             return RB_ERR_IMG_SECTIONS;
