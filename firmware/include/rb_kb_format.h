@@ -61,6 +61,9 @@ typedef struct {
  */
 #define RB_KB_MAX_MFS 64
 
+/* Input domains lie within +-RB_KB_MAX_IN_Q4 (rb_engine_check_kb). */
+#define RB_KB_MAX_IN_Q4 (1 << 30)
+
 /*
  * One set above 0 in one region, and how to read its degree there without
  * degree()'s tests: the entries are p0 = mf_points[base + g * mul] and

@@ -197,7 +197,14 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
         if (iv->first_knot == 0u || (uint32_t)iv->first_knot + iv->n_knots >= kb->n_knots ||
             (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks ||
             (uint32_t)iv->first_bucket + iv->last_bucket >= kb->n_buckets || iv->bucket_shift > 30u ||
-            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u) {
+            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u ||
+            iv->source > (uint8_t)RB_SRC_RADIUS || iv->circular > 1u) {
+            return RB_ERR_KB;
+        }
+        /* a domain of at most +-2^30 (Q4: 67 km, 4 million turns): a value
+         * minus the domain's min then fits in 32 bits, as the fuzzifier
+         * computes it (a knowledge image may hold any value) */
+        if (iv->min >= iv->max || iv->min < -RB_KB_MAX_IN_Q4 || iv->max > RB_KB_MAX_IN_Q4) {
             return RB_ERR_KB;
         }
         if (check_regions(kb, iv) != RB_OK) {
