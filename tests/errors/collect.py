@@ -6,7 +6,8 @@ Corpora: tests/generator/broken/* (robutt-gen build), the bases that
 variants.py makes from good ones (robutt-gen check), tests/host_sim/corpus/env/*
 and tests/errors/cases/env/* (robutt-sim replay), tests/host_sim/corpus/scenario/*
 and tests/errors/cases/scenario/* (robutt-sim run), tests/errors/cases/canlog/*
-(robutt-sim replay --can-in) and the command lines of tests/errors/cases/cli.txt.
+(robutt-sim replay --can-in), the command lines of tests/errors/cases/cli.txt,
+and knowledge images broken one way each (robutt-sim --kb, made at run time).
 
 A message is the text after `file:line: error: ` (or `file: error: `).
 """
@@ -206,9 +207,98 @@ def workbench(tmp: Path) -> list[Produced]:
     return out
 
 
+def _put32(b: bytearray, at: int, v: int) -> None:
+    b[at:at + 4] = (v & 0xFFFFFFFF).to_bytes(4, "little")
+
+
+def _recrc(b: bytearray) -> bytes:
+    """The CRC made right again over [16, length), as a forger would, so
+    that the field's own check is the one that refuses."""
+    import zlib
+    n = min(int.from_bytes(b[8:12], "little"), len(b))
+    _put32(b, 12, zlib.crc32(bytes(b[16:max(n, 16)])))
+    return bytes(b)
+
+
+def _entry(img: bytes, sid: int) -> int:
+    """The offset of section sid's table entry (docs/knowledge-image.md)."""
+    for i in range(int.from_bytes(img[28:30], "little")):
+        at = 96 + 16 * i
+        if int.from_bytes(img[at:at + 2], "little") == sid:
+            return at
+    raise KeyError(sid)
+
+
+def kbimages(tmp: Path) -> list[Produced]:
+    """robutt-sim --kb on knowledge images broken one way each (one per
+    rb_kb_bind refusal, made from MARMOT's own image at run time, so they
+    follow the format), and on the ways --kb itself can fail."""
+    import shutil
+    marmot = ROOT / "knowledge" / "marmot"
+    good_path = tmp / "kb-good.rbk"
+    subprocess.run([PY, "-m", "robutt_gen", "pack", marmot, "-o", good_path], check=True, capture_output=True)
+    good = good_path.read_bytes()
+
+    def edit(fn):
+        b = bytearray(good)
+        fn(b)
+        return _recrc(b)
+
+    cells = int.from_bytes(good[_entry(good, 24) + 4:_entry(good, 24) + 8], "little")
+    images = {
+        "align": edit(lambda b: _put32(b, _entry(good, 17) + 4, int.from_bytes(b[_entry(good, 17) + 4:_entry(good, 17) + 8], "little") + 4)),
+        "truncated": good[:5000],
+        "magic": b"RBKJ" + good[4:],
+        "version": edit(lambda b: b.__setitem__(4, 2)),
+        "length": edit(lambda b: _put32(b, 8, len(good) - 4)),
+        "crc": good[:3000] + bytes([good[3000] ^ 0x55]) + good[3001:],
+        "kb_format": edit(lambda b: _put32(b, 16, 99)),
+        "sections": edit(lambda b: _put32(b, _entry(good, 17) + 12, 1)),
+        "record": edit(lambda b: b.__setitem__(_entry(good, 17) + 2, 5)),
+        "range": edit(lambda b: _put32(b, _entry(good, 34) + 4, len(good) + 8)),
+        "count": edit(lambda b: _put32(b, _entry(good, 1) + 8, 2)),
+        "names": edit(lambda b: b.__setitem__(64, 0)),
+        "robot": edit(lambda b: _put32(b, 24, 0x12345678)),
+        "tables": edit(lambda b: b.__setitem__(cells, 0xEE)),
+        "big": good + bytes(1 << 20),
+    }
+    out = []
+    for name, data in images.items():
+        f = tmp / f"kb-{name}.rbk"
+        f.write_bytes(data)
+        out += parse("kbimage", name, run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", f]))
+    shape = tmp / "kb-shape.rbk"
+    subprocess.run([PY, "-m", "robutt_gen", "pack", ROOT / "tests" / "engine" / "bases" / "stages", "-o", shape],
+                   check=True, capture_output=True)
+    out += parse("kbimage", "shape", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", shape]))
+    # a base of MARMOT's shape without a robot description
+    norobot = tmp / "kb-norobot"
+    shutil.copytree(marmot, norobot)
+    kbxml = norobot / "kb.xml"
+    kbxml.write_text(re.sub(r"\s*<robot [^>]*/>", "", kbxml.read_text()))
+    (norobot / "robot.xml").unlink()
+    out += parse("kbimage", "no robot", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", norobot]))
+    broken = ROOT / "tests" / "generator" / "broken" / "undefined_set"
+    out += parse("kbimage", "broken folder", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", broken]))
+    env = dict(os.environ, TMPDIR=str(tmp / "no-such-tmp"))
+    out += parse("kbimage", "no tmp", subprocess.run([str(sim_path()), "replay", str(TABLE1), "--out", "-", "--kb",
+                                                       str(marmot)], capture_output=True, text=True, cwd=ROOT, env=env))
+    env = dict(os.environ, ROBUTT_GEN=str(tmp / "no-such-robutt-gen"))
+    out += parse("kbimage", "no generator", subprocess.run([str(sim_path()), "replay", str(TABLE1), "--out", "-", "--kb",
+                                                             str(marmot)], capture_output=True, text=True, cwd=ROOT,
+                                                            env=env))
+    retuned = tmp / "kb-retuned"
+    shutil.copytree(marmot, retuned)
+    rules = retuned / "rules.xml"
+    rules.write_text(rules.read_text().replace('weight="0.6"', 'weight="0.3"', 1))
+    out += parse("kbimage", "html", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", retuned,
+                                         "--html", tmp / "page.html"]))
+    return out
+
+
 def collect(tmp: Path) -> list[Produced]:
     env, sc = generated(tmp)
-    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli() + workbench(tmp)
+    return knowledge(tmp) + environment(env) + scenario(sc) + canlog() + cli() + workbench(tmp) + kbimages(tmp)
 
 
 if __name__ == "__main__":

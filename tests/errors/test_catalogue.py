@@ -57,6 +57,8 @@ def test_no_crash_and_exit_codes(produced):
     for p in produced:
         if p.area in ("knowledge", "environment", "scenario"):
             assert p.exit == 2, p
+        if p.area == "kbimage":  # a bad --kb: exit 2, but --html's usage error 1
+            assert p.exit == (1 if p.source == "html" else 2), p
 
 
 def test_every_produced_message_is_catalogued(produced):
@@ -81,6 +83,11 @@ NO_CASE = {
     "loop {n}: snapshot does not fit the text buffer": "the scenario bounds keep a snapshot inside it",
     "field {key} came back twice": "a sweep's cluster that returns a field twice (a scheduler bug)",
     "rows do not match the fields: {n} missing, {m} unexpected": "a sweep's cluster that loses or adds rows (a scheduler bug)",
+    "the knowledge base name '{name}' takes {n} bytes; an image holds 1 to 32": "kb.xsd keeps names to 32 ASCII characters",
+    "image section {name}: {n} records; an image holds at most 65535": "kb.xsd's limits keep every table far below",
+    "image section {name}: a value does not fit its field ({detail})": "the lowered tables fit their C fields (a generator bug)",
+    "not a usable knowledge image: no image": "robutt-sim always hands bind its buffer",
+    "not a usable knowledge image: refused": "a status rb_kb_bind never returns",
 }
 
 
