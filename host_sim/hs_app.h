@@ -16,6 +16,7 @@ typedef struct {
     const char *can_log;      /* candump -L file */
     const char *can_iface;    /* SocketCAN interface */
     const char *can_in;       /* recorded drive frames */
+    const char *kb;           /* --kb FILE.rbk|KB_DIR: an input too (outputs may not name it) */
     const char *emit_env;     /* replay: perception frames to IFACE or a .log */
     uint8_t can_log_rx;       /* log received frames too */
     uint8_t strict;

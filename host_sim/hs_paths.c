@@ -46,6 +46,10 @@ int hs_paths_check(const hs_opts_t *o, const char *const *inputs, int n_inputs)
                           o->can_in);
             bad = 1;
         }
+        if (o->kb != NULL && hs_same_file(outs[i], o->kb)) {
+            hs_diag_error(outs[i], 0, "%s would overwrite the input %s; choose another file", out_names[i], o->kb);
+            bad = 1;
+        }
         for (int j = 0; j < i; j++)
             if (outs[j] != NULL && hs_same_file(outs[i], outs[j])) {
                 hs_diag_error(outs[i], 0, "%s and %s name the same file; choose two", out_names[j], out_names[i]);

@@ -110,6 +110,7 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--kb") == 0) {
             NEED_VALUE();
             kb = v;
+            o.kb = v;
         } else if (strcmp(a, "--quiet") == 0) {
             o.quiet = 1;
         } else if (strcmp(a, "--fault-reset-at") == 0) {

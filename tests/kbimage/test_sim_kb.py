@@ -166,3 +166,12 @@ def test_html_needs_the_compiled_in_base(sim, tmp_path):
     assert res.returncode == 1
     assert "--html describes the compiled-in knowledge base only" in res.stderr
     assert not (tmp_path / "page.html").exists()
+
+
+def test_an_output_may_not_overwrite_the_image(sim, tmp_path):
+    img = tmp_path / "marmot.rbk"
+    good = pack(MARMOT, img)
+    res = run([sim, "run", SCENARIO, "--quiet", "--kb", img, "--can-log", img])
+    assert res.returncode == 1
+    assert res.stderr.strip() == f"{img}: error: --can-log would overwrite the input {img}; choose another file"
+    assert img.read_bytes() == good
