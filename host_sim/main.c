@@ -112,6 +112,7 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--kb") == 0) {
             NEED_VALUE();
             kb = v;
+            o.kb = v;
         } else if (strcmp(a, "--flash") == 0) {
             NEED_VALUE();
             o.flash = v;

@@ -197,7 +197,14 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
         if (iv->first_knot == 0u || (uint32_t)iv->first_knot + iv->n_knots >= kb->n_knots ||
             (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks ||
             (uint32_t)iv->first_bucket + iv->last_bucket >= kb->n_buckets || iv->bucket_shift > 30u ||
-            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u) {
+            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u ||
+            iv->source > (uint8_t)RB_SRC_RADIUS || iv->circular > 1u) {
+            return RB_ERR_KB;
+        }
+        /* a domain of at most +-2^30 (Q4: 67 km, 4 million turns): a value
+         * minus the domain's min then fits in 32 bits, as the fuzzifier
+         * computes it (a knowledge image may hold any value) */
+        if (iv->min >= iv->max || iv->min < -RB_KB_MAX_IN_Q4 || iv->max > RB_KB_MAX_IN_Q4) {
             return RB_ERR_KB;
         }
         if (check_regions(kb, iv) != RB_OK) {
@@ -246,7 +253,24 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
 
-        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
+        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS ||
+            mf->below > RB_Q15_ONE || mf->above > RB_Q15_ONE) {
+            return RB_ERR_KB;
+        }
+    }
+    /* Every degree of truth in [0, 1]: the operators and the defuzzifier's
+     * moments are sized for it (a knowledge image may hold any value). */
+    for (uint16_t i = 0; i < RB_KB_N_MF_POINTS; i++) {
+        if (kb->mf_points[i] > RB_Q15_ONE) {
+            return RB_ERR_KB;
+        }
+    }
+    if (kb->min_activation > RB_Q15_ONE) {
+        return RB_ERR_KB;
+    }
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        const rb_behaviour_t *beh = &kb->behaviours[b];
+        if (beh->threshold > RB_Q15_ONE || beh->hysteresis > beh->threshold || beh->weight > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }

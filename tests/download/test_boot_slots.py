@@ -88,3 +88,18 @@ def test_bad_flash_file(tmp_path):
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 1
     assert r.stderr.strip() == f"{f}: error: not a flash file: 100 bytes, a flash file has {flashfile.SIZE}"
+
+
+def test_flash_never_over_an_input_or_output(tmp_path):
+    # the flash file is written (erases, programs): an input or an output named
+    # as --flash is refused before anything is opened
+    r = subprocess.run([str(SIM), "replay", str(ENV), "--quiet", "--flash", str(ENV)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1
+    assert r.stderr.strip() == f"{ENV}: error: --flash would overwrite the input {ENV}; choose another file"
+    log = tmp_path / "bus.log"
+    r = subprocess.run([str(SIM), "replay", str(ENV), "--quiet", "--can-log", str(log), "--flash", str(log)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1
+    assert r.stderr.strip() == f"{log}: error: --can-log and --flash name the same file; choose two"
+    assert not log.exists()

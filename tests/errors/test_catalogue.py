@@ -57,6 +57,8 @@ def test_no_crash_and_exit_codes(produced):
     for p in produced:
         if p.area in ("knowledge", "environment", "scenario"):
             assert p.exit == 2, p
+        if p.area == "kbimage":  # a bad --kb: exit 2, but --html's usage error 1
+            assert p.exit == (1 if p.source == "html" else 2), p
 
 
 def test_every_produced_message_is_catalogued(produced):
@@ -88,6 +90,11 @@ NO_CASE = {
     "cannot read the knowledge slots: status {s}": "the host flash's geometry is fixed and fits",
     "step {n}: a downloaded knowledge base no longer binds or the engine refused it; the default drives on":
         "the image bound when committed, a control period before (its flash would have to change)",
+    "the knowledge base name '{name}' takes {n} bytes; an image holds 1 to 32": "kb.xsd keeps names to 32 ASCII characters",
+    "image section {name}: {n} records; an image holds at most 65535": "kb.xsd's limits keep every table far below",
+    "image section {name}: a value does not fit its field ({detail})": "the lowered tables fit their C fields (a generator bug)",
+    "not a usable knowledge image: no image": "robutt-sim always hands bind its buffer",
+    "not a usable knowledge image: refused": "a status rb_kb_bind never returns",
 }
 
 
