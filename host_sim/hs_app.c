@@ -9,6 +9,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "hs_app.h"
+#include "hs_download.h"
 
 #include <errno.h>
 #include <math.h>
@@ -122,6 +123,38 @@ static rb_status_t write_step(const hs_opts_t *o, const hs_step_out_t *s)
     return hs_stepout_write(&g_steps, s);
 }
 
+/* --flash: the knowledge slots and the controller's SDO server (hs_download.h) */
+static hs_download_t g_dl;
+static uint8_t g_dl_open;
+
+/* The engine on the knowledge it boots with: with --flash the newest slot
+ * of the file that binds, else (and without --flash) the default (the
+ * compiled-in image or --kb's, hs_kb.h). */
+static int start_engine(const hs_opts_t *o, rb_engine_t *eng)
+{
+    const rb_kb_t *kb = hs_kb_tables();
+    g_dl_open = 0;
+    if (o->flash != NULL) {
+        if (hs_download_open(&g_dl, o->flash, hs_kb_robot(), hs_kb_tables()) != RB_OK)
+            return -1;
+        g_dl_open = 1;
+        kb = hs_download_boot_kb(&g_dl);
+    }
+    if (rb_engine_init(eng, kb) != RB_OK) {
+        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+        return -1;
+    }
+    return 0;
+}
+
+/* Between two control steps: a downloaded image becomes the engine's. */
+static void step_download(rb_engine_t *eng, const hs_motion_t *m, uint32_t step)
+{
+    if (g_dl_open && hs_download_step(&g_dl, eng, m->master.phase == (uint8_t)RB_CO_PHASE_RUN, step) != RB_OK)
+        hs_diag_error("robutt-sim", 0, "step %u: a downloaded knowledge base no longer binds or the engine refused it; the default drives on",
+                      (unsigned)step);
+}
+
 static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
 {
     hs_motion_cfg_t cfg;
@@ -141,9 +174,10 @@ static int setup_motion(const hs_opts_t *o, hs_motion_t *m, hs_out_t *can_log)
     cfg.log_rx = o->can_log_rx;
     cfg.fault_reset_at_ms = o->fault_reset_at_ms;
     cfg.envelope = o->envelope;
+    cfg.download = g_dl_open ? &g_dl : NULL;
     for (unsigned i = 0; i < RB_ROBOT_N_WHEELS; i++)
-        g_node_ids[i] = rb_robot.wheel[i].node_id;
-    if (hs_motion_init(m, &rb_robot, &cfg) != RB_OK) {
+        g_node_ids[i] = hs_kb_robot()->wheel[i].node_id;
+    if (hs_motion_init(m, hs_kb_robot(), &cfg) != RB_OK) {
         hs_diag_error("robutt-sim", 0, "cannot set up the motion chain (robot table or CAN port)");
         return -1;
     }
@@ -283,6 +317,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     if (st == RB_OK)
         est = hs_kb_snapshot(env, r->step, &g_snap);
     double t3 = now_ns();
+    step_download(&r->eng, m, r->step);
     if (est == RB_OK) {
         est = rb_engine_step(&r->eng, &g_snap, &out);
         if (est != RB_OK && est != RB_DEFAULTED)
@@ -361,10 +396,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
         return HS_EXIT_USAGE;
     hs_stepout_init(&g_steps, o->out, o->format);
-    if (rb_engine_init(&r->eng, &rb_kb) != RB_OK) {
-        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+    if (start_engine(o, &r->eng) != 0)
         return HS_EXIT_USAGE;
-    }
     if (o->emit_env != NULL && open_emit(r, o->emit_env) != 0) {
         rc = HS_EXIT_USAGE;
         goto done;
@@ -398,7 +431,7 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
             rc = HS_EXIT_INPUT;
     }
     /* let the last command reach the bus */
-    motion_until(&m, r->last_ms + 2u * rb_robot.control_period_ms, &r->tm);
+    motion_until(&m, r->last_ms + 2u * hs_kb_robot()->control_period_ms, &r->tm);
     if (flush_step(r) != RB_OK || hs_stepout_close(&g_steps) != RB_OK)
         rc = HS_EXIT_USAGE;
     if (r->n_bad > 0u && rc == HS_EXIT_OK)
@@ -424,6 +457,8 @@ int hs_replay(const hs_opts_t *o, const char *const *inputs, int n_inputs)
         rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
+    if (g_dl_open)
+        hs_download_close(&g_dl);
     /* a failed start-up (or anything above that jumped here) leaves no file */
     hs_out_abort(&can_log);
     hs_out_abort(&r->env_file);
@@ -478,7 +513,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (hs_paths_check(o, inputs, 1) != 0)
         return HS_EXIT_USAGE;
     /* obstacles are the classes the robot description lists (robot.xml <envelope>) */
-    if (hs_scenario_load(scenario, &hs_kb_classes, rb_robot.envelope.classes, sc) != RB_OK)
+    if (hs_scenario_load(scenario, &hs_kb_classes, hs_kb_robot()->envelope.classes, sc) != RB_OK)
         return HS_EXIT_INPUT;
     if (o->time_slice > 0.0) {
         if (!(o->time_slice >= 0.001 && o->time_slice <= 1.0) ||
@@ -501,10 +536,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
                       (double)sc->timeout_loops * (double)slice_ms / 1000.0, (unsigned)(max_sim_ms(o) / 1000u));
         return HS_EXIT_INPUT;
     }
-    if (rb_engine_init(&eng, &rb_kb) != RB_OK) {
-        hs_diag_error("robutt-sim", 0, "the knowledge tables fail their self-check");
+    if (start_engine(o, &eng) != 0)
         return HS_EXIT_USAGE;
-    }
     if (o->env_out != NULL && ensure_dir(o->env_out) != 0)
         return HS_EXIT_USAGE;
     if (o->out != NULL && strcmp(o->out, "-") != 0 && ensure_dir(o->out) != 0)
@@ -585,6 +618,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         /* 2. the engine's list, 3. inference */
         rb_status_t est = env_ok ? hs_kb_snapshot(&env, loop, &g_snap) : RB_ERR_ARG;
         double t2 = now_ns();
+        step_download(&eng, &m, loop);
         if (est == RB_OK) {
             /* --planner vfh: the sweep's comparison planner instead of the KB (hs_vfh.h) */
             est = o->planner_vfh ? hs_vfh_step(&env, sc, &out) : rb_engine_step(&eng, &g_snap, &out);
@@ -680,7 +714,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     if (!o->quiet) {
         FILE *f = (o->out != NULL && strcmp(o->out, "-") == 0) ? stderr : stdout;
         fprintf(f, "scenario %s (%u objects; kb %s %.16s; time slice %.3f s)\n", sc->name, (unsigned)sc->n_obj,
-                RB_KB_NAME, RB_KB_FINGERPRINT, sc->time_slice);
+                hs_kb_image()->name, hs_kb_fingerprint(), sc->time_slice);
         fprintf(f, "  outcome            %s%s%s\n", hs_outcome_name(outcome), hit ? " with " : "", hit ? hit : "");
         hs_judge_print(f, &g_judge);
         fprintf(f, "  loops              %u\n", (unsigned)loops);
@@ -707,8 +741,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
             fprintf(f, "{\n  \"scenario\": ");
             json_string(f, sc->name);
             fprintf(f, ",\n  \"kb\": ");
-            json_string(f, RB_KB_NAME);
-            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", RB_KB_FINGERPRINT);
+            json_string(f, hs_kb_image()->name);
+            fprintf(f, ",\n  \"kb_fingerprint\": \"%s\",\n", hs_kb_fingerprint());
             fprintf(f, "  \"outcome\": \"%s\",\n", hs_outcome_name(outcome));
             fprintf(f, "  \"hit\": ");
             if (hit)
@@ -756,6 +790,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         rc = HS_EXIT_USAGE;
 done:
     hs_motion_close(&m);
+    if (g_dl_open)
+        hs_download_close(&g_dl);
     hs_out_abort(&trace_out); /* only after a failure: the commits above cleared them */
     hs_out_abort(&can_log);
     return rc;

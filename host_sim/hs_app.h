@@ -18,6 +18,7 @@ typedef struct {
     const char *can_log;      /* candump -L file */
     const char *can_iface;    /* SocketCAN interface */
     const char *can_in;       /* recorded drive frames */
+    const char *kb;           /* --kb FILE.rbk|KB_DIR: an input too (outputs may not name it) */
     const char *emit_env;     /* replay: perception frames to IFACE or a .log */
     uint8_t can_log_rx;       /* log received frames too */
     uint8_t strict;
@@ -37,6 +38,7 @@ typedef struct {
     uint8_t planner_vfh;      /* --planner vfh: the sweep's baseline drives, not the KB */
     /* replay and run */
     const char *html;         /* the workbench page (hs_wb_rec.h), NULL = none */
+    const char *flash;        /* --flash FILE: knowledge slots + SDO server (hs_download.h) */
 } hs_opts_t;
 
 /* Exit codes. */

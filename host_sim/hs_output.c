@@ -8,7 +8,6 @@
 #error "the output shows the fired rules: build robutt-sim with RB_CFG_TRACE=1"
 #endif
 
-static const unsigned k_rule_lines[RB_KB_N_RULES] = RB_KB_RULE_LINES;
 
 const char *hs_output_status(rb_status_t engine)
 {
@@ -52,7 +51,7 @@ static int write_cells_xml(FILE *f, const hs_explain_t *x)
     int bad = fputs("  <cells>\n", f) < 0;
     for (uint16_t i = 0; i < x->n; i++) {
         const hs_explain_cell_t *e = &x->cell[i];
-        const rb_cell_t *c = &rb_kb.cells[e->cell];
+        const rb_cell_t *c = &hs_kb_tables()->cells[e->cell];
         bad |= fprintf(f, "    <cell class=\"%s\" sets=\"", hs_kb_class_names[c->cls]) < 0;
         cell_sets(f, c, 0);
         bad |= fprintf(f, "\" degree=\"%.6f\" object=\"%u\"", (double)e->degree / 32768.0, (unsigned)e->object + 1u) < 0;
@@ -114,11 +113,12 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
         bad |= write_cells_xml(f, s->explain);
     /* the explanation: every rule that fired, where it is written, how
      * strongly; rule N is the N-th <rule> of the rules file, from 1 */
+    const rb_kb_image_t *img = hs_kb_image();
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
         if (s->out->rule_strength[r] == 0u)
             continue;
-        bad |= fprintf(f, "  <fired rule=\"%u\" at=\"%s:%u\" strength=\"%.6f\"", (unsigned)r + 1u, RB_KB_RULES_FILE,
-                       k_rule_lines[r], (double)s->out->rule_strength[r] / 32768.0) < 0;
+        bad |= fprintf(f, "  <fired rule=\"%u\" at=\"%s:%u\" strength=\"%.6f\"", (unsigned)r + 1u,
+                       img->names.rules_file, (unsigned)img->rule_lines[r], (double)s->out->rule_strength[r] / 32768.0) < 0;
         if (s->explain != NULL)
             bad |= fprintf(f, " alpha=\"%.6f\"", (double)s->out->rule_alpha[r] / 32768.0) < 0;
         bad |= fputs("/>\n", f) < 0;
@@ -192,7 +192,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         fputs(",\"cells\":[", f);
         for (uint16_t i = 0; i < s->explain->n; i++) {
             const hs_explain_cell_t *e = &s->explain->cell[i];
-            const rb_cell_t *c = &rb_kb.cells[e->cell];
+            const rb_cell_t *c = &hs_kb_tables()->cells[e->cell];
             fprintf(f, "%s{\"class\":\"%s\",\"sets\":[", i ? "," : "", hs_kb_class_names[c->cls]);
             cell_sets(f, c, 1);
             fputs("],\"degree\":", f);
@@ -209,7 +209,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         if (out->rule_strength[r] == 0u)
             continue;
         fprintf(f, "%s{\"rule\":%u,\"at\":\"%s:%u\",\"strength\":", first ? "" : ",", (unsigned)r + 1u,
-                RB_KB_RULES_FILE, k_rule_lines[r]);
+                hs_kb_image()->names.rules_file, (unsigned)hs_kb_image()->rule_lines[r]);
         json_num(f, (double)out->rule_strength[r] / 32768.0, 6);
         if (s->explain != NULL) {
             fputs(",\"alpha\":", f);

@@ -46,9 +46,29 @@ int hs_paths_check(const hs_opts_t *o, const char *const *inputs, int n_inputs)
                           o->can_in);
             bad = 1;
         }
+        if (o->kb != NULL && hs_same_file(outs[i], o->kb)) {
+            hs_diag_error(outs[i], 0, "%s would overwrite the input %s; choose another file", out_names[i], o->kb);
+            bad = 1;
+        }
         for (int j = 0; j < i; j++)
             if (outs[j] != NULL && hs_same_file(outs[i], outs[j])) {
                 hs_diag_error(outs[i], 0, "%s and %s name the same file; choose two", out_names[j], out_names[i]);
+                bad = 1;
+            }
+    }
+    /* --flash is written too (the knowledge slots): never over an input or an output */
+    if (o->flash != NULL) {
+        const char *ins[] = { o->can_in, o->kb };
+        for (int k = 0; k < n_inputs + 2; k++) {
+            const char *in = k < n_inputs ? inputs[k] : ins[k - n_inputs];
+            if (in != NULL && hs_same_file(o->flash, in)) {
+                hs_diag_error(o->flash, 0, "%s would overwrite the input %s; choose another file", "--flash", in);
+                bad = 1;
+            }
+        }
+        for (int i = 0; i < N_OUT; i++)
+            if (outs[i] != NULL && hs_same_file(o->flash, outs[i])) {
+                hs_diag_error(o->flash, 0, "%s and %s name the same file; choose two", out_names[i], "--flash");
                 bad = 1;
             }
     }

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "hs_files.h"
+#include "hs_kb.h"
 #include "robutt_kb.h"
 
 void hs_stepout_init(hs_stepout_t *so, const char *out, uint8_t format)
@@ -21,7 +22,7 @@ static void root_open(hs_stepout_t *so)
         return;
     so->started = 1u;
     /* the KB's name is an identifier ([A-Za-z_][A-Za-z0-9_]*), the fingerprint hex */
-    printf("<?xml version=\"1.0\"?>\n<outputs kb=\"%s\" fingerprint=\"%s\">\n", RB_KB_NAME, RB_KB_FINGERPRINT);
+    printf("<?xml version=\"1.0\"?>\n<outputs kb=\"%s\" fingerprint=\"%s\">\n", hs_kb_image()->name, hs_kb_fingerprint());
 }
 
 static rb_status_t write_to(FILE *f, uint8_t format, const hs_step_out_t *s)

@@ -240,7 +240,7 @@ static void api_kb(int fd)
     hs_wb_json_str(f, g_sv.kb_errors[0] ? g_sv.kb_errors : NULL);
     fprintf(f, ",\"kb\":");
     hs_wb_json_str(f, g_sv.kb_dir);
-    fprintf(f, ",\"fingerprint\":\"%s\"}", RB_KB_FINGERPRINT);
+    fprintf(f, ",\"fingerprint\":\"%s\"}", hs_kb_fingerprint());
     fclose(f);
     answer_memstream(fd, buf, len, "application/json");
 }
@@ -460,7 +460,7 @@ int hs_wb_serve(int argc, char **argv)
         hs_diag_error("robutt-sim", 0, "serve takes one scenario file");
         return 1;
     }
-    if (hs_scenario_load(s->scenario_path, &hs_kb_classes, rb_robot.envelope.classes, &s->sc) != RB_OK)
+    if (hs_scenario_load(s->scenario_path, &hs_kb_classes, hs_kb_robot()->envelope.classes, &s->sc) != RB_OK)
         return 2;
     ssize_t n = readlink("/proc/self/exe", s->exe, sizeof s->exe - 1);
     if (n > 0)
@@ -490,7 +490,7 @@ int hs_wb_serve(int argc, char **argv)
     s->kb_sig0 = kb_signature(s->kb_dir);
     s->kb_sig = s->kb_sig0;
     printf("robutt-sim serve: http://127.0.0.1:%u/ (scenario %s, kb %s %.16s)\n", s->port, s->scenario_path,
-           s->kb_dir, RB_KB_FINGERPRINT);
+           s->kb_dir, hs_kb_fingerprint());
     fflush(stdout);
     int restart = 0;
     while (!g_stop && !restart) {

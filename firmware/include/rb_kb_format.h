@@ -61,6 +61,9 @@ typedef struct {
  */
 #define RB_KB_MAX_MFS 64
 
+/* Input domains lie within +-RB_KB_MAX_IN_Q4 (rb_engine_check_kb). */
+#define RB_KB_MAX_IN_Q4 (1 << 30)
+
 /*
  * One set above 0 in one region, and how to read its degree there without
  * degree()'s tests: the entries are p0 = mf_points[base + g * mul] and
@@ -261,6 +264,12 @@ typedef struct {
 } rb_outset_t;
 
 typedef enum { RB_DEFUZZ_CENTROID = 0, RB_DEFUZZ_HEIGHT = 1 } rb_defuzz_t;
+
+/* Output domains lie within +-RB_KB_MAX_OUT_Q4 (Q4: +-65536 units), and
+ * every set within a span of its domain, so that the defuzzifier's 64-bit
+ * moments never overflow (rb_engine_check_kb refuses other tables; the
+ * generator refuses such a base, docs/knowledge-format.md). */
+#define RB_KB_MAX_OUT_Q4 (65536 * 16)
 
 typedef struct {
     int32_t min, max;     /* domain, Q4 */

@@ -96,12 +96,11 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
     return RB_OK;
 }
 
-rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
+rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
 {
-    if (eng == NULL || kb == NULL) {
+    if (kb == NULL) {
         return RB_ERR_NULL;
     }
-    eng->kb = NULL; /* set only once every check below has passed */
     /* The tables must be the ones this runtime was compiled against. */
 #if RB_KB_N_MFS > RB_KB_MAX_MFS
 #error "more input sets than the runtime's 64-bit region masks hold"
@@ -115,7 +114,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= RB_KB_N_OUTPUTS)) {
         return RB_ERR_KB;
     }
-    uint8_t direct = 1u;
     for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         if (rb_program_verify(kb, &beh->trigger) != RB_OK ||
@@ -126,12 +124,6 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             if (kb->rules[beh->first_rule + r].beh != b) {
                 return RB_ERR_KB;
             }
-        }
-        /* max or bounded sum inside the behaviour and across behaviours are
-         * order-free: each rule may then go straight into alpha, in any
-         * order, with the same bits as aggregating behaviour by behaviour */
-        if (beh->tconorm != kb->tconorm || kb->tconorm == (uint8_t)RB_TCONORM_PROBSUM) {
-            direct = 0u;
         }
     }
     for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
@@ -205,7 +197,14 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         if (iv->first_knot == 0u || (uint32_t)iv->first_knot + iv->n_knots >= kb->n_knots ||
             (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks ||
             (uint32_t)iv->first_bucket + iv->last_bucket >= kb->n_buckets || iv->bucket_shift > 30u ||
-            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u) {
+            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u ||
+            iv->source > (uint8_t)RB_SRC_RADIUS || iv->circular > 1u) {
+            return RB_ERR_KB;
+        }
+        /* a domain of at most +-2^30 (Q4: 67 km, 4 million turns): a value
+         * minus the domain's min then fits in 32 bits, as the fuzzifier
+         * computes it (a knowledge image may hold any value) */
+        if (iv->min >= iv->max || iv->min < -RB_KB_MAX_IN_Q4 || iv->max > RB_KB_MAX_IN_Q4) {
             return RB_ERR_KB;
         }
         if (check_regions(kb, iv) != RB_OK) {
@@ -254,23 +253,86 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
 
-        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS) {
+        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS ||
+            mf->below > RB_Q15_ONE || mf->above > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        const rb_outset_t *os = &kb->outsets[s];
-        /* the precomputed lengths must be the set's own */
-        if (os->len != os->d - os->a || os->rf != os->b - os->a + os->d - os->c || os->f != os->d - os->c ||
-            os->sym != (os->b - os->a == os->f && os->c3 == 0 ? 1u : 0u)) {
+    /* Every degree of truth in [0, 1]: the operators and the defuzzifier's
+     * moments are sized for it (a knowledge image may hold any value). */
+    for (uint16_t i = 0; i < RB_KB_N_MF_POINTS; i++) {
+        if (kb->mf_points[i] > RB_Q15_ONE) {
+            return RB_ERR_KB;
+        }
+    }
+    if (kb->min_activation > RB_Q15_ONE) {
+        return RB_ERR_KB;
+    }
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        const rb_behaviour_t *beh = &kb->behaviours[b];
+        if (beh->threshold > RB_Q15_ONE || beh->hysteresis > beh->threshold || beh->weight > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }
     for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
-        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min) {
+        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min ||
+            ov->min < -RB_KB_MAX_OUT_Q4 || ov->max > RB_KB_MAX_OUT_Q4 || ov->default_value < ov->min ||
+            ov->default_value > ov->max) {
             return RB_ERR_KB;
         }
+        /* Each set within a turn (the span) of the domain, a <= b <= c <=
+         * d, and what the generator precomputed the set's own: with the
+         * bound above, the defuzzifier's 64-bit moments cannot overflow,
+         * whatever a knowledge image holds. */
+        const int64_t span = (int64_t)ov->max - ov->min;
+        for (uint16_t j = 0; j < ov->n_sets; j++) {
+            const rb_outset_t *os = &kb->outsets[ov->first_set + j];
+            const int64_t a = os->a, b = os->b, c = os->c, d = os->d;
+            if (a < ov->min - span || d > ov->max + span || a > b || b > c || c > d) {
+                return RB_ERR_KB;
+            }
+            const int64_t r = b - a, f = d - c; /* each below 2^23 now */
+            /* c3 = (f^2 - r^2) / 6 rounded half away from 0: q = |c3| with
+             * 6q - 3 <= |f^2 - r^2| < 6q + 3 and the same sign; checked by
+             * multiplying, as the M0+ has no 64-bit divide (no helper) */
+            const int64_t x = f * f - r * r;
+            const int64_t ax = x < 0 ? -x : x;
+            const int64_t q = os->c3 < 0 ? -os->c3 : os->c3;
+            if (os->c3 <= -((int64_t)1 << 47) || os->c3 >= ((int64_t)1 << 47) || 6 * q - 3 > ax ||
+                ax >= 6 * q + 3 || (q != 0 && (x < 0) != (os->c3 < 0))) {
+                return RB_ERR_KB;
+            }
+            if (os->centre < a || os->centre > d || os->len != d - a || os->rf != r + f || os->f != f ||
+                os->sym != (r == f && os->c3 == 0 ? 1u : 0u) || os->cos_q15 < -32767 || os->sin_q15 < -32767) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    return RB_OK;
+}
+
+rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
+{
+    if (eng == NULL || kb == NULL) {
+        return RB_ERR_NULL;
+    }
+    eng->kb = NULL; /* set only once every check has passed */
+    rb_status_t st = rb_engine_check_kb(kb);
+    if (st != RB_OK) {
+        return st;
+    }
+    uint8_t direct = 1u;
+    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        /* max or bounded sum inside the behaviour and across behaviours are
+         * order-free: each rule may then go straight into alpha, in any
+         * order, with the same bits as aggregating behaviour by behaviour */
+        if (kb->behaviours[b].tconorm != kb->tconorm || kb->tconorm == (uint8_t)RB_TCONORM_PROBSUM) {
+            direct = 0u;
+        }
+    }
+    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        const rb_outvar_t *ov = &kb->outvars[o];
         /* largest quotient: the span, or two turns for a circular output */
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
         eng->div_bits[o] = (uint8_t)(31u - bits_of(qmax + 1u));

@@ -87,6 +87,24 @@ def cmd_build(args) -> int:
     return 0
 
 
+def cmd_pack(args) -> int:
+    """The knowledge image (docs/knowledge-image.md), written atomically."""
+    from . import writer
+    loaded = _load(args.kb)
+    if isinstance(loaded, int):
+        return loaded
+    kb, robot, fp, diags = loaded
+    try:
+        data = pipeline.pack_image(kb, robot, fp, diags)
+    except KbError as e:
+        return _fail(diags, e)
+    diags.print_warnings()
+    out = Path(args.output)
+    writer.write_all(out.parent if str(out.parent) else Path("."), {out.name: data})
+    print(f"robutt-gen: wrote {out}: {len(data)} bytes, knowledge base '{kb.name}', fingerprint {fp[:16]}")
+    return 0
+
+
 def cmd_eval(args) -> int:
     from . import envfile, outxml, reference
     loaded = _load(args.kb)
@@ -140,7 +158,7 @@ COMMANDS = {}
 
 # Modules that add subcommands through register(); each is optional so the
 # compiler keeps working while one of them is being written.
-PLUGINS = ("fll", "workbench")
+PLUGINS = ("fll", "upload", "workbench")
 
 
 def _load_plugins():
@@ -167,6 +185,10 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--report", action="store_true", help="table bytes and error bounds")
     p.set_defaults(fn=cmd_build)
+    p = sub.add_parser("pack", help="compile a knowledge base to a binary image (.rbk)")
+    p.add_argument("kb")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(fn=cmd_pack)
     p = sub.add_parser("eval", help="float reference evaluation of one environment file")
     p.add_argument("kb")
     p.add_argument("env")

@@ -57,6 +57,8 @@ def test_no_crash_and_exit_codes(produced):
     for p in produced:
         if p.area in ("knowledge", "environment", "scenario"):
             assert p.exit == 2, p
+        if p.area == "kbimage":  # a bad --kb: exit 2, but --html's usage error 1
+            assert p.exit == (1 if p.source == "html" else 2), p
 
 
 def test_every_produced_message_is_catalogued(produced):
@@ -83,6 +85,18 @@ NO_CASE = {
     "loop {n}: snapshot does not fit the text buffer": "the scenario bounds keep a snapshot inside it",
     "field {key} came back twice": "a sweep's cluster that returns a field twice (a scheduler bug)",
     "rows do not match the fields: {n} missing, {m} unexpected": "a sweep's cluster that loses or adds rows (a scheduler bug)",
+    "no answer from node {n} on {iface}: {reason}": "needs a CAN bus (AF_CAN): the QEMU suite meets it",
+    "node {n} refused the image: {abort}": "needs a CAN bus (AF_CAN): test-download-vcan produces it",
+    "node {n} still runs fingerprint 0x{fp}, not the image's 0x{fp}": "a controller that accepts an image and never steps",
+    "cannot read the flash file: {reason}": "a file that shrinks between fstat and read",
+    "cannot read the knowledge slots: status {s}": "the host flash's geometry is fixed and fits",
+    "step {n}: a downloaded knowledge base no longer binds or the engine refused it; the default drives on":
+        "the image bound when committed, a control period before (its flash would have to change)",
+    "the knowledge base name '{name}' takes {n} bytes; an image holds 1 to 32": "kb.xsd keeps names to 32 ASCII characters",
+    "image section {name}: {n} records; an image holds at most 65535": "kb.xsd's limits keep every table far below",
+    "image section {name}: a value does not fit its field ({detail})": "the lowered tables fit their C fields (a generator bug)",
+    "not a usable knowledge image: no image": "robutt-sim always hands bind its buffer",
+    "not a usable knowledge image: refused": "a status rb_kb_bind never returns",
 }
 
 

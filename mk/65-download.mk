@@ -1,0 +1,103 @@
+# Knowledge download over CAN (issue 18 part 3): the controller's SDO
+# server, the CiA 302-3 objects and the two flash slots, frame by frame
+# through the CAN port abstraction on a fake flash that loses power at any
+# byte (CMocka, also under ASan + UBSan).
+#
+# Links the CANopen sources of 40-motion.mk (the frame helpers and
+# rb_co_elapsed) and its MARMOT robot table.
+
+TEST_TARGETS += test-download test-download-vcan
+
+DL_BUILD := $(BUILD)/download
+DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c
+DL_TEST_SRC := tests/download/test_download.c tests/download/rig.c tests/download/fake_flash.c tests/canopen/fault_port.c
+DL_INC := $(MO_INC) -Itests/download
+DL_HDRS := $(MO_HDRS) $(wildcard tests/download/*.h)
+
+.PHONY: test-download test-download-fake test-download-real test-download-boot
+
+$(DL_BUILD)/test_download: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL_HDRS)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(DL_INC) -o $@ $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
+$(DL_BUILD)/test_download_san: $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) $(DL_HDRS)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_INC) -o $@ $(DL_TEST_SRC) $(DL_FW) $(CO_FW) $(MO_ROBOT) -lcmocka -lm
+
+test-download: test-download-fake test-download-real test-download-boot ## knowledge download: SDO server (segmented, block, aborts, timeout), CiA 302-3 objects, two flash slots, a power cut at every KiB (CMocka, + ASan/UBSan); robutt-sim --flash boot slots (pytest)
+test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
+	$(DL_BUILD)/test_download
+	$(DL_BUILD)/test_download_san
+
+# The same path with real images and the real bind (rb_kb_binder.c): two
+# variants of MARMOT packed by robutt-gen, one with every "fast" rule made
+# "slow" (another knowledge base, same robot), one with another centre
+# distance (another robot description).
+DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
+DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
+# MARMOT with CANopen supervision loose enough for an emulated guest (TCG
+# stalls it for tens of ms): what test-download-vcan's robutt-sim runs by
+# --kb, and its "slow" twin (the same robot) that it uploads.
+DL_TCG := $(DL_BUILD)/tcg.rbk $(DL_BUILD)/tcg-slow.rbk
+DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>600<\#' \
+  -e 's\#<pdo_timeout>30<\#<pdo_timeout>300<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
+  -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' 
+DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
+  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
+DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
+  tests/canopen/fault_port.c
+DL_REAL_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/canopen -Itests/download
+
+$(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
+$(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
+$(DL_BUILD)/tcg/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i $(DL_TCG_SED) $(@D)/robot.xml
+$(DL_BUILD)/tcg-slow/kb.xml: $(DL_BUILD)/tcg/kb.xml
+	@rm -rf $(@D) && mkdir -p $(@D) && cp $(<D)/*.xml $(@D)/
+	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
+$(DL_BUILD)/marmot.rbk: $(wildcard knowledge/marmot/*.xml generator/robutt_gen/*.py) | venv
+	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack knowledge/marmot -o $@ > /dev/null
+$(DL_BUILD)/%.rbk: $(DL_BUILD)/%/kb.xml $(wildcard generator/robutt_gen/*.py)
+	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(<D) -o $@ > /dev/null
+
+$(DL_BUILD)/test_download_real: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(DL_REAL_INC) -o $@ $(DL_REAL_SRC) $(DL_REAL_FW) -lcmocka -lm
+$(DL_BUILD)/test_download_real_san: $(DL_REAL_SRC) $(DL_REAL_FW) $(DL_HDRS) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_REAL_INC) -o $@ $(DL_REAL_SRC) $(DL_REAL_FW) -lcmocka -lm
+
+# The board's main loop with the download attached (rb_app.c).
+DL_APP_SRC := tests/download/test_download_app.c tests/download/rig.c tests/download/fake_flash.c \
+  tests/canopen/fault_port.c firmware/app/rb_app.c $(sort $(wildcard firmware/src/*.c)) \
+  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c
+$(DL_BUILD)/test_download_app: $(DL_APP_SRC) $(DL_HDRS) $(GEN_FILES) firmware/app/rb_app.h
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(DL_REAL_INC) -Ifirmware/app -o $@ $(DL_APP_SRC) -lcmocka -lm
+$(DL_BUILD)/test_download_app_san: $(DL_APP_SRC) $(DL_HDRS) $(GEN_FILES) firmware/app/rb_app.h
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(MO_CC) $(MO_CFLAGS) $(MO_SAN) $(DL_REAL_INC) -Ifirmware/app -o $@ $(DL_APP_SRC) -lcmocka -lm
+
+test-download-real: $(DL_BUILD)/test_download_real $(DL_BUILD)/test_download_real_san $(DL_VARIANTS) \
+  $(DL_BUILD)/test_download_app $(DL_BUILD)/test_download_app_san
+	$(DL_BUILD)/test_download_real $(DL_VARIANTS)
+	$(DL_BUILD)/test_download_real_san $(DL_VARIANTS)
+	$(DL_BUILD)/test_download_app $(DL_BUILD)/kb-slow.rbk
+	$(DL_BUILD)/test_download_app_san $(DL_BUILD)/kb-slow.rbk
+
+# robutt-sim --flash: which slot boots (pytest on flash files written by
+# tests/download/flashfile.py).
+DL_HOST_DEP := $(if $(HAVE_HOST),host)
+test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
+	$(call quiet,PYTEST,tests/download)ROBUTT_BUILD=$(BUILD) $(PY) -m pytest -q -p no:cacheprovider tests/download
+
+# Real SocketCAN in the QEMU guest (tests/integration/guest/download.sh):
+# robutt-gen upload (the canopen package) while robutt-sim drives the
+# simulated drives on vcan0. The guest harness of test-socketcan.
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
+	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
+	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=420 VM_MEM=1G sh tests/integration/run-suite.sh
