@@ -4,7 +4,7 @@
 # the figures and the catalogue.
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
-#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody kbbind)
+#   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody kbbind sdoserver)
 #   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
@@ -22,7 +22,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
 FUZZ_SECONDS ?= 60
 FUZZ_CI_SECONDS ?= 30
 FUZZ_JOBS ?= 1
-FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody kbbind
+FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody kbbind sdoserver
 
 FZ_HOST_INC := -Ihost_sim -Ifirmware/include -Itests/fuzz
 FZ_CORE_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/fuzz -Itests/canopen
@@ -35,6 +35,11 @@ FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src
 # kbbind (issue 18): rb_kb_bind on any bytes, then the engine on what bound
 FZ_SRC_kbbind := firmware/src/rb_kb_image.c $(FZ_SRC_engine)
 FZ_INC_kbbind := $(FZ_CORE_INC)
+# sdoserver (issue 18 part 3): the SDO server, the 302-3 objects and the slots on a fake flash
+FZ_SRC_sdoserver := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c \
+  firmware/src/rb_co_frames.c firmware/src/rb_co_master.c firmware/src/rb_co_sdo.c tests/download/fake_flash.c \
+  $(GEN)/robutt_robot.c
+FZ_INC_sdoserver := $(FZ_CORE_INC) -Itests/download
 FZ_SRC_master := firmware/src/rb_trig.c firmware/src/rb_kin.c firmware/src/rb_co_master.c \
   firmware/src/rb_co_sdo.c firmware/src/rb_co_frames.c firmware/src/rb_drive_sim.c \
   tests/canopen/bench.c tests/canopen/fault_port.c $(GEN)/robutt_robot.c
