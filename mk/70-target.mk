@@ -28,10 +28,8 @@ FW_M0 := -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft
 FW_OPT := -Os -g -ffunction-sections -fdata-sections -fno-common
 FW_INC := -Ifirmware/include -Ifirmware/app -I$(FW_GEN)
 # The image's runtime configuration (firmware/include/rb_config.h): no rule
-# trace, and no speed copies (1.2 KB of flash and 96 B of RAM per object
-# class for up to 9 % fewer instructions). Every target build uses it, so that
-# the tests run what is flashed.
-FW_CONFIG := -DRB_CFG_TRACE=0 -DRB_CFG_SPEED_COPIES=0
+# trace. Every target build uses it, so that the tests run what is flashed.
+FW_CONFIG := -DRB_CFG_TRACE=0
 FW_BOARD_FLAGS ?=
 FW_CFLAGS = $(FW_M4) $(FW_OPT) $(FW_WARN) $(FW_INC) -Ifirmware/port/stm32f4 $(FW_CONFIG) \
   $(FW_BOARD_FLAGS) -MMD -MP -fstack-usage -fcallgraph-info=su

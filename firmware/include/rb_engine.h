@@ -67,50 +67,6 @@ typedef struct {
     int32_t rmask;  /* -1: clearance, 0: distance */
 } rb_gate_t;
 
-#if RB_CFG_SPEED_COPIES
-/* The two region sets of one variable over one open table step, as one
- * multiply gives both degrees (rb_fuzzify.c: axis_pair): lane i (bits
- * 32i..32i+31) of k + d * f holds in its top 16 bits set i's degree at
- * fraction f of the step, bit for bit interp()'s. Set at init from the
- * tables. */
-typedef struct {
-    uint64_t k;
-    uint64_t d;
-} rb_map_step_t;
-
-/* One variable of a grid class, resolved from the tables at init for the
- * object maps' straight-line copy (rb_fuzzify.c). Only 32-bit fields and
- * pointers: the maps' stores into rb_engine_t.cell cannot alias them. */
-typedef struct {
-    const int32_t *knots;       /* the variable's knots, framed by sentinels */
-    const uint8_t *buckets;     /* its region buckets */
-    const rb_rset_t *rsets;     /* the class's region sets of the variable */
-    int32_t min, max;
-    uint32_t last_bucket;
-    uint32_t shift;             /* table step */
-    uint32_t bucket_shift;
-    uint32_t bucket_knots;
-    uint32_t source;            /* rb_insrc_t */
-    /* The variable's table steps inside the class's range, when
-     * RB_CFG_MAP_STEPS had room for them (rb_map_step_t): x in the open
-     * step g, step_lo + g * 2^shift < x < step_lo + (g + 1) * 2^shift,
-     * reads steps[g] and step_at[g]. n_steps is 0 otherwise. */
-    const rb_map_step_t *steps;
-    const uint32_t *step_at;    /* the two sets' grid offsets, first | second << 16 */
-    int32_t step_lo;
-    uint32_t n_steps;
-    uint32_t step_mask;         /* 2^shift - 1 */
-} rb_grid_axis_t;
-
-/* A grid class as the maps' straight-line copy reads it (set at init). */
-typedef struct {
-    rb_grid_axis_t a, b;
-    const uint16_t *grid;       /* the class's grid */
-    uint32_t stride;            /* var_b's sets + 2 */
-    uint32_t kinds;             /* RB_CELLS_* */
-    uint32_t shape;             /* RB_PLAN_*: which copy maps the class */
-} rb_grid_plan_t;
-#endif
 
 typedef struct {
     const rb_kb_t *kb;
@@ -124,13 +80,6 @@ typedef struct {
     rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
     uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
     rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
-#if RB_CFG_SPEED_COPIES
-    rb_grid_plan_t plan[RB_KB_N_CLASSES];    /* set at init */
-#if RB_CFG_MAP_STEPS > 0
-    rb_map_step_t step[RB_CFG_MAP_STEPS];    /* the plans' table steps, set at init */
-    uint32_t step_at[RB_CFG_MAP_STEPS];
-#endif
-#endif
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the

@@ -15,7 +15,7 @@
 #include <stdint.h>
 #include "rb_fixed.h"
 
-#define RB_KB_FORMAT_VERSION 2
+#define RB_KB_FORMAT_VERSION 3
 
 /* ---- Operators ------------------------------------------------------- */
 typedef enum { RB_TNORM_MIN = 0, RB_TNORM_PRODUCT = 1, RB_TNORM_LUKASIEWICZ = 2 } rb_tnorm_t;
@@ -134,6 +134,29 @@ typedef struct {
  * mapped by the generic walk over its cell runs.
  */
 typedef enum { RB_MAP_GENERIC = 0, RB_MAP_GRID = 1 } rb_map_t;
+
+/*
+ * One table step of one variable of a grid class, resolved by the
+ * generator (rb_class_t.first_step_a / _b): inside the open step
+ * step_lo + g * 2^shift < x < step_lo + (g + 1) * 2^shift no knot lies,
+ * so the variable's two region sets there, and their table entries, are
+ * the same for every x, and the degrees are two multiply-adds: set i's
+ * degree at fraction f of the step is (k[i] + d[i] * f) >> 16 in 32-bit
+ * unsigned arithmetic, bit for bit what interpolating its table gives
+ * (d[i] is negative, as two's complement, on a falling edge; k[i] holds
+ * the rounding that makes it round down like the table's interpolation).
+ * `at` holds both sets' grid offsets, the first in bits 0-14, the second
+ * in bits 16-31; bit 15 (RB_STEP_START) says that the entry also holds at
+ * the step's first value (f = 0), where a knot may list other sets.
+ * Outside the steps, and at a step's start without that bit, the runtime
+ * finds the region sets by its region search instead.
+ */
+#define RB_STEP_START 0x8000u
+typedef struct {
+    uint32_t k[2];
+    uint32_t d[2];
+    uint32_t at;
+} rb_map_step_t;
 #define RB_CELLS_B 1u  /* cells of one var_b set alone (grid row 0) */
 #define RB_CELLS_A 2u  /* cells of one var_a set alone (grid column 0) */
 #define RB_CELLS_AB 4u /* cells of one of each */
@@ -158,6 +181,13 @@ typedef struct {
     uint8_t fast;
     uint8_t kinds;         /* grid: RB_CELLS_* bits, the kinds of cell it has */
     uint8_t reserved;
+    /* fast grid with two region sets per region of each variable: the
+     * variables' table steps inside the values the class can see
+     * (rb_map_step_t), steps[first_step_a ...] from step_lo_a (likewise
+     * var_b); n_steps_a = n_steps_b = 0 when the generator gave it none */
+    int32_t step_lo_a, step_lo_b;
+    uint16_t first_step_a, n_steps_a;
+    uint16_t first_step_b, n_steps_b;
 } rb_class_t;
 
 /*
@@ -311,6 +341,8 @@ typedef struct {
     const rb_behaviour_t *behaviours;
     const rb_outvar_t *outvars;
     const rb_outset_t *outsets;
+    const rb_map_step_t *steps;  /* the grid classes' table steps (rb_class_t) */
+    uint16_t n_steps;
 } rb_kb_t;
 
 #endif /* RB_KB_FORMAT_H */

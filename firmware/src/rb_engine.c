@@ -96,6 +96,39 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
     return RB_OK;
 }
 
+/* One axis's table steps (rb_map_step_t), n of them from first: in the
+ * step pool, on a variable whose step leaves both lanes a fraction (1 <=
+ * shift <= 16), each lane in [0, 2^32) and at most 1.0 at both ends of the
+ * step, and so at every fraction between (k + d * f is linear in f), and
+ * both grid offsets a row or column of the class's grid: a multiple of
+ * unit (the stride on var_a, 1 on var_b) below unit * slots. */
+static rb_status_t check_steps(const rb_kb_t *kb, const rb_invar_t *iv, uint16_t first, uint16_t n, uint32_t unit,
+                               uint32_t slots)
+{
+    if ((uint32_t)first + n > kb->n_steps || (n != 0u && (iv->shift < 1u || iv->shift > 16u))) {
+        return RB_ERR_KB;
+    }
+    const int64_t top = (int64_t)(RB_Q15_ONE + 1u) << 16;
+    const int64_t f_max = ((int64_t)1 << iv->shift) - 1;
+    for (uint32_t g = first; g < (uint32_t)first + n; g++) {
+        const rb_map_step_t *st = &kb->steps[g];
+        for (uint32_t i = 0; i < 2u; i++) {
+            const int64_t lo = (int64_t)st->k[i];
+            const int64_t hi = lo + (int64_t)(int32_t)st->d[i] * f_max;
+            if (hi < 0 || hi >= top || lo >= top) {
+                return RB_ERR_KB;
+            }
+        }
+        const uint32_t at[2] = {st->at & (RB_STEP_START - 1u), st->at >> 16};
+        for (uint32_t i = 0; i < 2u; i++) {
+            if (at[i] % unit != 0u || at[i] / unit >= slots) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    return RB_OK;
+}
+
 rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
 {
     if (eng == NULL || kb == NULL) {
@@ -249,6 +282,17 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             if (cell > RB_KB_N_CELLS) { /* RB_KB_N_CELLS itself is the sink */
                 return RB_ERR_KB;
             }
+        }
+        /* table steps only for a fast class of two sets per region on
+         * each axis, which is what they give */
+        if ((cls->n_steps_a != 0u || cls->n_steps_b != 0u) &&
+            (cls->fast == 0u || cls->var_b == RB_NO_VAR || cls->k_a != 2u || cls->k_b != 2u)) {
+            return RB_ERR_KB;
+        }
+        if (check_steps(kb, &kb->invars[cls->var_a], cls->first_step_a, cls->n_steps_a, cols, rows) != RB_OK ||
+            (cls->var_b != RB_NO_VAR &&
+             check_steps(kb, &kb->invars[cls->var_b], cls->first_step_b, cls->n_steps_b, 1u, cols) != RB_OK)) {
+            return RB_ERR_KB;
         }
     }
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
@@ -437,7 +481,7 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
 static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
-    if (RB_CFG_SPEED_COPIES != 0 && kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
+    if (kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
         if (kb->desirability == (uint8_t)RB_DES_SCALE) {
             run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
         } else {

@@ -9,14 +9,13 @@
 #include "rb_engine.h"
 
 /* The step's hot helpers are called from two or three places each, which
- * is enough for gcc -O2 to keep them out of line; the call costs more than
- * the work (the engine is built with gcc or clang: __builtin_ctz too). A
- * build for size (-Os, the firmware's) leaves the choice to the compiler:
- * there flash counts more than cycles. */
-#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+ * is enough for gcc to keep them out of line, at -O2 as at -Os (the
+ * board's): the call costs more than the work, so they are always inlined
+ * (the engine is built with gcc or clang: __builtin_ctz too). */
+#if defined(__GNUC__)
 #define RB_HOT_INLINE static inline __attribute__((always_inline))
-/* ... and the object loop keeps its one rare heavy path out of line, so
- * that the loop itself keeps its values in registers */
+/* ... and the object loops keep their one rare heavy path out of line, so
+ * that the loops themselves keep their values in registers */
 #define RB_COLD_PATH static __attribute__((noinline))
 #else
 #define RB_HOT_INLINE static inline
@@ -30,8 +29,7 @@ rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
  * distance, heading normalised to [0, 360), radius), clamped to the domain. */
 int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj);
 
-/* Set eng->gate (and, with RB_CFG_SPEED_COPIES, eng->plan and the maps'
- * table steps, eng->step) from the verified tables (at init). */
+/* Set eng->gate from the verified tables (at init). */
 void rb_fuzzify_plan(rb_engine_t *eng);
 
 /* Check the snapshot and fill eng->cell from it. Any status

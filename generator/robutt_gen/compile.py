@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from lxml import etree
 
-from . import FORMAT_VERSION
+from . import FORMAT_VERSION, mapsteps
 from .fixed import Q15_ONE, interp, q4, q15
 from .model import KnowledgeBase, Op, Pred, operands
 
@@ -61,6 +61,7 @@ class Tables:
     grid: list = field(default_factory=list)
     region_sets: list = field(default_factory=list)   # per variable: its regions' sets, or None
     rsets: list = field(default_factory=list)         # rb_rset_t
+    steps: list = field(default_factory=list)         # rb_map_step_t (mapsteps.py)
     consts: dict = field(default_factory=dict)        # constant degree -> its place in points
     guard_first: list = field(default_factory=list)  # per cell, then one past the end
     guarded: list = field(default_factory=list)      # rb_guarded_t, by guard cell
@@ -513,6 +514,8 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     for r in t.rsets:
         if isinstance(r["base"], tuple):
             r["base"] = t.consts[r["base"][1]]
+    # ---- the maps' table steps, from the finished region sets --------------
+    mapsteps.lower_steps(t)
     # ---- the rules each cell guards, and the rules nothing guards ---------
     by_guard = {}
     for i, r in enumerate(t.rules):
@@ -542,10 +545,10 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     return t
 
 
-SIZES = {"invars": 24, "knots": 4, "masks": 8, "buckets": 1, "rsets": 8, "mfs": 16, "points": 2, "grid": 2, "classes": 24,
+SIZES = {"invars": 24, "knots": 4, "masks": 8, "buckets": 1, "rsets": 8, "mfs": 16, "points": 2, "grid": 2, "classes": 56,
          "cells": 12,
          "code": 2, "rules": 12, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 56,
-         "guard_first": 2, "guarded": 8, "unguarded": 4}
+         "guard_first": 2, "guarded": 8, "unguarded": 4, "steps": 20}
 
 
 def table_bytes(t: Tables) -> dict:

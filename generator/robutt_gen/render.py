@@ -81,6 +81,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
         ("N_CLASSES", len(t.classes)), ("N_INVARS", len(t.invars)), ("N_MFS", len(t.mfs)),
         ("N_KNOTS", len(t.knots)), ("N_MASKS", len(t.masks)),
         ("N_BUCKETS", len(t.buckets)), ("N_RSETS", max(1, len(t.rsets))), ("N_MF_POINTS", len(t.points)), ("N_GRID", max(1, len(t.grid))),
+        ("N_STEPS", max(1, len(t.steps))),
         ("N_CELLS", len(t.cells)), ("N_CODE", len(t.code)), ("N_RULES", len(t.rules)),
         ("N_RULE_WORDS", len(t.unguarded)), ("MAX_REGION_SETS", max([bin(m).count("1") for m in t.masks] + [1])), ("N_GUARDED", max(1, len(t.guarded))),
         ("N_CONS", len(t.cons)), ("N_BEHAVIOURS", len(t.behaviours)),
@@ -97,6 +98,7 @@ def render_kb(t: Tables, kb, render) -> dict[str, str]:
         buckets=_rows(t.buckets, 24), knots=[c_int32(k) for k in t.knots],
         # a C array needs an entry: the empty tables get a harmless one
         rsets=t.rsets or [dict(base=0, mf=0, mul=0, slot=0)], grid=_rows(t.grid or [0], 16),
+        steps=t.steps or [dict(k=[0, 0], d=[0, 0], at=0)],
         guard_first=_rows(t.guard_first, 16), guarded=t.guarded or [dict(rule=0, other=0, first_cons=0, n_cons=0, beh=0)],
         unguarded=[f"0x{w:08x}u" for w in t.unguarded],
         tnorm={"min": 0, "product": 1, "lukasiewicz": 2}[kb.tnorm],
