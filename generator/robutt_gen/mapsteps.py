@@ -125,9 +125,11 @@ def _axis_steps(t, cls, v, first_rset, is_a, scale):
     return step_lo, steps
 
 
-def lower_steps(t, budget: int = MAP_STEPS) -> None:
+def lower_steps(t, budget: int | None = None) -> None:
     """Give each fast 2x2 grid class of t its table steps (t.steps, and
-    the class's step fields) while both of its variables fit in budget."""
+    the class's step fields) while both of its variables fit in budget
+    (MAP_STEPS; the tests set it to 0 for tables without steps)."""
+    budget = MAP_STEPS if budget is None else budget
     for cls in t.classes:
         cls.update(step_lo_a=0, step_lo_b=0, first_step_a=0, n_steps_a=0, first_step_b=0, n_steps_b=0)
         if cls["map"] != 1 or cls["var_b"] == 0xFF or not cls["fast"] or cls["k_a"] != 2 or cls["k_b"] != 2:

@@ -524,7 +524,6 @@ static void test_headings_normalise_over_two_turns(void **state)
     }
 }
 
-#if RB_CFG_SPEED_COPIES && RB_CFG_MAP_STEPS > 0
 /* One object alone through the maps of e; its cells into cell[]. */
 static void map_alone(rb_engine_t *e, const rb_object_t *obj, rb_q15_t *cell)
 {
@@ -553,33 +552,37 @@ static void same_cells(rb_engine_t *fast, rb_engine_t *plain, const rb_object_t 
     }
 }
 
-/* For every class with table steps: every raw clearance from 0 to past
- * the last step (radius 0, and 3 so that some fall below 0), at headings
- * on and off the knots; and every raw heading over two turns either way
- * at each knot of var_a and between. Returns how many classes had steps. */
-static uint32_t check_steps(const rb_kb_t *kb)
+/* The maps' table steps (generated: rb_class_t.first_step_a ...) give the
+ * cells the region search gives, bit for bit, for every value: every raw
+ * clearance from 0 to past the last step (radius 0, and 3 so that some
+ * fall below 0), at headings on and off the knots; and every raw heading
+ * over two turns either way at each knot of var_a and between. The
+ * region search runs on a copy of the tables whose classes have no steps. */
+static void test_map_steps_are_exact(void **state)
 {
+    (void)state;
+    static rb_class_t classes[RB_KB_N_CLASSES];
     static rb_engine_t fast;
     static rb_engine_t plain;
-    memset(&fast, 0, sizeof fast);
-    fast.kb = kb;
-    rb_fuzzify_plan(&fast);
-    plain = fast;
+    memcpy(classes, rb_kb.classes, sizeof classes);
+    static rb_kb_t copy;
+    copy = rb_kb;
+    copy.classes = classes;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        classes[c].n_steps_a = 0u;
+        classes[c].n_steps_b = 0u;
+    }
+    assert_int_equal(rb_engine_init(&fast, &rb_kb), RB_OK);
+    assert_int_equal(rb_engine_init(&plain, &copy), RB_OK);
     uint32_t tabled = 0u;
     for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
-        plain.plan[c].a.n_steps = 0u;
-        plain.plan[c].b.n_steps = 0u;
-        /* copied plans point into fast's pool: point plain's at its own */
-        plain.plan[c].a.steps = plain.step;
-        plain.plan[c].b.steps = plain.step;
-    }
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
-        const rb_grid_plan_t *p = &fast.plan[c];
-        if (p->a.n_steps == 0u && p->b.n_steps == 0u) {
+        const rb_class_t *cl = &rb_kb.classes[c];
+        if (cl->n_steps_a == 0u) {
             continue;
         }
         tabled++;
-        const int32_t a_end = p->a.step_lo + (int32_t)(p->a.n_steps << p->a.shift) + 64;
+        const rb_invar_t *va = &rb_kb.invars[cl->var_a];
+        const int32_t a_end = cl->step_lo_a + (int32_t)((uint32_t)cl->n_steps_a << va->shift) + 64;
         const int32_t headings[] = {0, 1, MM(45), MM(100) + 7, MM(359) + 15, -MM(90) - 3};
         for (size_t i = 0; i < sizeof headings / sizeof headings[0]; i++) {
             for (int32_t d = 0; d <= a_end; d++) {
@@ -589,10 +592,9 @@ static uint32_t check_steps(const rb_kb_t *kb)
                 same_cells(&fast, &plain, &o);
             }
         }
-        const rb_invar_t *va = &kb->invars[kb->classes[c].var_a];
         for (uint32_t k = 0; k <= 2u * va->n_knots; k++) {
             /* 1 mm, then each knot of var_a and 5 raw units past it */
-            const int32_t d = k == 0u ? MM(1) : kb->knots[va->first_knot + (k - 1u) / 2u] + ((k % 2u) == 0u ? 5 : 0);
+            const int32_t d = k == 0u ? MM(1) : rb_kb.knots[va->first_knot + (k - 1u) / 2u] + ((k % 2u) == 0u ? 5 : 0);
             if (d < 0 || d > MM(RB_CFG_MAX_DISTANCE_MM)) {
                 continue;
             }
@@ -602,59 +604,36 @@ static uint32_t check_steps(const rb_kb_t *kb)
             }
         }
     }
-    return tabled;
+    assert_true(tabled > 0u); /* the obstacle class has them */
 }
-#endif
 
-/* The maps' table steps (RB_CFG_MAP_STEPS) give the cells the region
- * search gives, bit for bit, for every value, on the stages base and on
- * copies whose gates move where the steps start and end. */
-static void test_map_steps_are_exact(void **state)
+/* Table steps that would read outside the grid or give a degree above 1
+ * are refused at init. */
+static void test_init_rejects_bad_map_steps(void **state)
 {
     (void)state;
-#if RB_CFG_SPEED_COPIES && RB_CFG_MAP_STEPS > 0
-    static rb_class_t classes[RB_KB_N_CLASSES];
-    memcpy(classes, rb_kb.classes, sizeof classes);
+    static rb_map_step_t steps[RB_KB_N_STEPS];
+    static rb_engine_t e;
+    uint16_t c = RB_KB_N_CLASSES;
+    for (uint16_t i = 0; i < RB_KB_N_CLASSES; i++) {
+        if (rb_kb.classes[i].n_steps_a != 0u) {
+            c = i;
+        }
+    }
+    assert_true(c < RB_KB_N_CLASSES);
+    const rb_class_t *cl = &rb_kb.classes[c];
     rb_kb_t copy = rb_kb;
-    copy.classes = classes;
-    assert_true(check_steps(&copy) > 0u); /* the obstacle class has them */
-    uint16_t grid = RB_KB_N_CLASSES;
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
-        if (classes[c].map == RB_MAP_GRID && classes[c].gate_hi < INT32_MAX) {
-            grid = c;
-        }
-    }
-    assert_true(grid < RB_KB_N_CLASSES);
-    const rb_class_t cl0 = classes[grid];
-    classes[grid].gate_lo = MM(300) + 5; /* steps from the one holding 300 mm and 5/16 */
-    assert_true(check_steps(&copy) > 0u);
-    classes[grid].gate_hi = MM(310); /* a few steps only */
-    assert_true(check_steps(&copy) > 0u);
-    classes[grid] = cl0;
-    /* A knot whose degree is not the one the step above it starts with
-     * (as a singleton's would be): point one knot region's first set at
-     * another degree in the tables, so that the maps must take the region
-     * search there. */
-    static rb_rset_t rsets[RB_KB_N_RSETS];
-    memcpy(rsets, rb_kb.rsets, sizeof rsets);
-    copy.rsets = rsets;
-    const rb_invar_t *va = &rb_kb.invars[cl0.var_a];
-    uint32_t moved = 0u;
-    for (uint32_t k = 0; k < va->n_knots && moved == 0u; k++) {
-        rb_rset_t *e = &rsets[cl0.first_rset_a + (2u * k + 1u) * cl0.k_a]; /* knot k's region */
-        const rb_q15_t v = rb_kb.mf_points[e->base];
-        for (uint32_t j = 0; j < RB_KB_N_MF_POINTS && e->mul == 0u && v != 0u && moved == 0u; j++) {
-            if (rb_kb.mf_points[j] != v && rb_kb.mf_points[j] != 0u) {
-                e->base = (int32_t)j;
-                moved = 1u;
-            }
-        }
-    }
-    assert_true(moved);
-    assert_true(check_steps(&copy) > 0u);
-#else
-    skip();
-#endif
+    copy.steps = steps;
+    memcpy(steps, rb_kb.steps, sizeof steps);
+    assert_int_equal(rb_engine_init(&e, &copy), RB_OK);
+    steps[cl->first_step_b].at = 0xFFFFu << 16; /* a column far past the grid */
+    assert_int_equal(rb_engine_init(&e, &copy), RB_ERR_KB);
+    memcpy(steps, rb_kb.steps, sizeof steps);
+    steps[cl->first_step_a].k[0] = (uint32_t)(RB_Q15_ONE + 1u) << 16; /* a degree above 1 */
+    assert_int_equal(rb_engine_init(&e, &copy), RB_ERR_KB);
+    memcpy(steps, rb_kb.steps, sizeof steps);
+    copy.n_steps = (uint16_t)(cl->first_step_b + cl->n_steps_b - 1u); /* the pool ends before the class's last */
+    assert_int_equal(rb_engine_init(&e, &copy), RB_ERR_KB);
 }
 
 int main(void)
@@ -678,6 +657,7 @@ int main(void)
         cmocka_unit_test_setup(test_gates_are_exact, setup),
         cmocka_unit_test_setup(test_headings_normalise_over_two_turns, setup),
         cmocka_unit_test_setup(test_map_steps_are_exact, setup),
+        cmocka_unit_test_setup(test_init_rejects_bad_map_steps, setup),
     };
     return cmocka_run_group_tests_name("engine stages", tests, NULL, NULL);
 }
