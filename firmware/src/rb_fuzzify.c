@@ -313,12 +313,10 @@ static void axis_init(axis_t *ax, const rb_kb_t *kb, const rb_class_t *cls, uint
  * their gates, in snapshot order, so that a cell's OR sees its objects in
  * that order: probsum rounds by it), with the class's shape as given. */
 RB_HOT_INLINE void map_objects(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo, uint32_t n,
-                               const axis_t *a, const axis_t *b, uint32_t k_a, uint32_t k_b, uint8_t src_a,
-                               uint8_t src_b, uint8_t tnorm, uint8_t tconorm)
+                               const axis_t *a, const axis_t *b, uint32_t kinds, uint32_t k_a, uint32_t k_b,
+                               uint8_t src_a, uint8_t src_b, uint8_t tnorm, uint8_t tconorm)
 {
-    const rb_class_t *cls = &eng->kb->classes[c];
-    const uint16_t *grid = &eng->kb->grid[cls->first_grid];
-    const uint32_t kinds = cls->kinds;
+    const uint16_t *grid = &eng->kb->grid[eng->kb->classes[c].first_grid];
     for (uint32_t i = 0; i < n; i++) {
         const rb_object_t *obj = &snap->obj[todo[i]];
         if (obj->cls == c) {
@@ -344,12 +342,20 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
               has_b != 0u ? (uint32_t)kb->invars[cls->var_b].n_mfs + 2u : 1u);
     axis_init(&b, kb, cls, has_b != 0u ? cls->var_b : cls->var_a, cls->first_rset_b, cls->step_lo_b,
               cls->first_step_b, cls->n_steps_b, 1u);
+    const uint32_t kinds = cls->kinds;
     if (has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u &&
         a.var->source == (uint8_t)RB_SRC_CLEARANCE && b.var->source == (uint8_t)RB_SRC_HEADING) {
-        map_objects(eng, c, snap, todo, n_todo, &a, &b, 2u, 2u, (uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING,
-                    tnorm, tconorm);
+        /* the paper's obstacles have the sets of distance alone and with a
+         * heading (RB_CELLS_A | RB_CELLS_AB): that too as a constant */
+        if (kinds == (RB_CELLS_A | RB_CELLS_AB)) {
+            map_objects(eng, c, snap, todo, n_todo, &a, &b, RB_CELLS_A | RB_CELLS_AB, 2u, 2u,
+                        (uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
+        } else {
+            map_objects(eng, c, snap, todo, n_todo, &a, &b, kinds, 2u, 2u, (uint8_t)RB_SRC_CLEARANCE,
+                        (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
+        }
     } else {
-        map_objects(eng, c, snap, todo, n_todo, &a, has_b != 0u ? &b : NULL, cls->fast != 0u ? cls->k_a : 0u,
+        map_objects(eng, c, snap, todo, n_todo, &a, has_b != 0u ? &b : NULL, kinds, cls->fast != 0u ? cls->k_a : 0u,
                     cls->fast != 0u ? cls->k_b : 0u, a.var->source, b.var->source, tnorm, tconorm);
     }
 }
