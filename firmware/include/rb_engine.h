@@ -72,7 +72,10 @@ typedef struct {
     const rb_kb_t *kb;
     uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
     rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
-    rb_q15_t cell[RB_KB_N_CELLS + 2];        /* object-map cells, the grid's sink, a 1 */
+    union {                                  /* object-map cells, the grid's sink, a 1 */
+        rb_q15_t cell[RB_KB_N_CELLS + 2];
+        uint64_t cell_clear[(RB_KB_N_CELLS + 5) / 4]; /* the same, to clear 4 at a time */
+    };
     uint32_t live_rules[RB_KB_N_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
     uint8_t direct;                          /* every behaviour aggregates by the KB's own
                                                 order-free T-conorm (set at init) */

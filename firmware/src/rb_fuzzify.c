@@ -489,16 +489,30 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 #error "the object list (rb_fuzzify_cells: todo) holds snapshot indices in 8 bits"
 #endif
 
+/* The cells before any object: 0 (OR over no object), the sink, and the
+ * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). Cleared four
+ * at a time: gcc would turn a loop of zeros into a call of memset, whose
+ * newlib-nano version takes 150 instructions for MARMOT's 106 bytes on the
+ * Cortex-M4, where this takes about 40. */
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-loop-distribute-patterns")))
+#endif
+static void cells_clear(rb_engine_t *eng)
+{
+#pragma GCC unroll 4
+    for (uint32_t w = 0; w < sizeof eng->cell_clear / sizeof eng->cell_clear[0]; w++) {
+        eng->cell_clear[w] = 0u;
+    }
+    eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE;
+}
+
 rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
 {
     const rb_kb_t *kb = eng->kb;
     if (snap->count > RB_KB_MAX_OBJECTS) {
         return RB_ERR_TOO_MANY_OBJECTS;
     }
-    for (uint16_t c = 0; c <= RB_KB_N_CELLS; c++) {
-        eng->cell[c] = 0u; /* OR over no object is 0 */
-    }
-    eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE; /* x AND 1 == x: one-cell rules (rb_guarded_t) */
+    cells_clear(eng);
 
     /* One pass checks every object before any is mapped (a bad object
      * anywhere makes the step fail: the caller then outputs the defaults)
