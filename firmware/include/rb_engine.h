@@ -74,7 +74,8 @@ typedef struct {
     rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
     union {                                  /* object-map cells, the grid's sink, a 1 */
         rb_q15_t cell[RB_KB_N_CELLS + 2];
-        uint64_t cell_clear[(RB_KB_N_CELLS + 5) / 4]; /* the same, to clear 4 at a time */
+        uint64_t cell4[(RB_KB_N_CELLS + 5) / 4]; /* the same, four at a time: cleared and
+                                                         scanned with one access per four */
     };
     uint32_t live_rules[RB_KB_N_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
     uint8_t direct;                          /* every behaviour aggregates by the KB's own

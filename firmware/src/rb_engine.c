@@ -411,7 +411,7 @@ RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
     uint16_t n = 0u;
     uint16_t c = 0u;
     for (; c + 4u <= RB_KB_N_CELLS; c = (uint16_t)(c + 4u)) {
-        if ((cell[c] | cell[c + 1u] | cell[c + 2u] | cell[c + 3u]) == 0u) {
+        if (eng->cell4[c / 4u] == 0u) { /* cells c .. c + 3, one load */
             continue;
         }
         for (uint16_t i = c; i < c + 4u; i++) {

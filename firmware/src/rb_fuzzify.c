@@ -500,8 +500,8 @@ __attribute__((optimize("no-tree-loop-distribute-patterns")))
 static void cells_clear(rb_engine_t *eng)
 {
 #pragma GCC unroll 4
-    for (uint32_t w = 0; w < sizeof eng->cell_clear / sizeof eng->cell_clear[0]; w++) {
-        eng->cell_clear[w] = 0u;
+    for (uint32_t w = 0; w < sizeof eng->cell4 / sizeof eng->cell4[0]; w++) {
+        eng->cell4[w] = 0u;
     }
     eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE;
 }
