@@ -556,6 +556,9 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         (uint8_t)(kb->tnorm == (uint8_t)RB_TNORM_MIN && kb->tconorm == (uint8_t)RB_TCONORM_MAX);
     for (uint8_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
+        if (end[c] == 0u) {
+            continue; /* nothing listed: not even the class's set-up */
+        }
         if (cls->map == (uint8_t)RB_MAP_GRID) {
             if (min_max != 0u) {
                 map_class_min_max(eng, c, snap, todo, end[c]);
