@@ -189,7 +189,7 @@ $(TG_DIR)/icount-m4.elf: tests/target/icount_main.c tests/target/vectors.c $(TG_
 	@mkdir -p $(@D)
 	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -o $@ tests/target/icount_main.c \
 	  tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) $(TG_MPS2)
-bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz
-	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf
+bench-target: deps venv $(FW_GEN_DEP) ## figures (the headline): instructions per inference step on the Cortex-M4 (QEMU), time at 168 MHz, the image's flash and RAM
+	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf firmware-image
 	@$(PY) tests/target/icount.py --qemu "$(QEMU_ARM) $(QEMU_FLAGS)" --elf $(TG_DIR)/icount-m4.elf \
-	  --log $(TG_DIR)/icount.log
+	  --log $(TG_DIR)/icount.log --map $(FW_DIR)/robutt.map

@@ -325,13 +325,14 @@ RB_HOT_INLINE void map_objects(rb_engine_t *eng, uint8_t c, const rb_snapshot_t 
     }
 }
 
-/* Every listed object of grid class c. The paper's shape, two sets per
- * region of a clearance and a heading (MARMOT's classes, and most bases'),
- * runs with that shape as constants: straight-line code, without the
- * loops' counters or the sources' switch (make bench-target: 40 % fewer
- * instructions per obstacle on the Cortex-M4). */
+/* Every listed object of grid class c. With the usual operators (paper:
+ * 1), the paper's shape, two sets per region of a clearance and a heading
+ * (MARMOT's classes, and most bases'), runs with that shape as constants:
+ * straight-line code, without the loops' counters or the sources' switch
+ * (make bench-target: 40 % fewer instructions per obstacle on the
+ * Cortex-M4). */
 RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo,
-                             uint32_t n_todo, uint8_t tnorm, uint8_t tconorm)
+                             uint32_t n_todo, uint8_t tnorm, uint8_t tconorm, uint8_t paper)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_class_t *cls = &kb->classes[c];
@@ -343,7 +344,7 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
     axis_init(&b, kb, cls, has_b != 0u ? cls->var_b : cls->var_a, cls->first_rset_b, cls->step_lo_b,
               cls->first_step_b, cls->n_steps_b, 1u);
     const uint32_t kinds = cls->kinds;
-    if (has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u &&
+    if (paper != 0u && has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u &&
         a.var->source == (uint8_t)RB_SRC_CLEARANCE && b.var->source == (uint8_t)RB_SRC_HEADING) {
         /* the paper's obstacles have the sets of distance alone and with a
          * heading (RB_CELLS_A | RB_CELLS_AB): that too as a constant */
@@ -362,17 +363,18 @@ RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *s
 
 /* min and max, most bases' operators, get a copy of their own in which
  * the operators are constants (a compare and a select per cell, where the
- * general T-norm is a switch); any other pair shares one. */
+ * general T-norm is a switch), with the paper's shape; any other pair
+ * shares one, with the loops. */
 RB_COLD_PATH void map_class_min_max(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo,
                                     uint32_t n_todo)
 {
-    map_class(eng, c, snap, todo, n_todo, (uint8_t)RB_TNORM_MIN, (uint8_t)RB_TCONORM_MAX);
+    map_class(eng, c, snap, todo, n_todo, (uint8_t)RB_TNORM_MIN, (uint8_t)RB_TCONORM_MAX, 1u);
 }
 
 RB_COLD_PATH void map_class_any(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo,
                                 uint32_t n_todo)
 {
-    map_class(eng, c, snap, todo, n_todo, eng->kb->tnorm, eng->kb->tconorm);
+    map_class(eng, c, snap, todo, n_todo, eng->kb->tnorm, eng->kb->tconorm, 0u);
 }
 
 /* ---- Any other class ---------------------------------------------------- */

@@ -7,7 +7,9 @@ executed instruction with the name of its function. The count of one step
 is the number of log lines between the bench_mark_begin and bench_mark_end
 lines of a case, minus the same count for an empty marker pair (the call
 set-up). Deterministic: instructions, not cycles. The time estimate turns
-instructions into cycles with stated CPI assumptions.
+instructions into cycles with stated CPI assumptions. With --map (the board
+image's linker map, make firmware), the image's flash and RAM (stack
+included) are printed beside: the headline is the figure of the product.
 """
 from __future__ import annotations
 
@@ -17,6 +19,10 @@ import re
 import shlex
 import subprocess
 import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fw_size import parse_map  # noqa: E402
 
 CASES = ["target alone", "target + 5 obstacles", "target + 9 obstacles", "target + 50 obstacles"]
 MHZ = 168
@@ -34,6 +40,7 @@ def main(argv=None) -> int:
     ap.add_argument("--elf", required=True)
     ap.add_argument("--log", required=True)
     ap.add_argument("--top", type=int, default=4, help="functions listed per case")
+    ap.add_argument("--map", type=Path, help="the board image's linker map: its flash and RAM beside")
     a = ap.parse_args(argv)
     cmd = shlex.split(a.qemu) + ["-kernel", a.elf, "-singlestep", "-d", "exec,nochain", "-D", a.log]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
@@ -66,15 +73,29 @@ def main(argv=None) -> int:
         print(f"{a.log}:1: error: found {len(windows)} marker windows, want {want}", file=sys.stderr)
         return 1
     base = windows[0][0]
-    print(f"Instructions per rb_engine_step on Cortex-M4 (QEMU mps2-an386, -Os, "
-          f"exec-log count minus {base} for the marker call)")
-    print(f"  {'case':<24}{'insns':>8}   time at {MHZ} MHz for CPI {CPI[0]} / {CPI[1]} / {CPI[2]}")
-    for i, name in enumerate(CASES):
-        n = windows[i + 1][0] - base
+    steps = [windows[i + 1][0] - base for i in range(len(CASES))]
+    print(f"Robutt on the Cortex-M4: instructions per rb_engine_step (QEMU mps2-an386, -Os as the board "
+          f"image, exec-log count minus {base} for the marker call)")
+    print(f"  {'case':<24}{'instructions':>13}   time at {MHZ} MHz, CPI {CPI[1]} ({CPI[0]} - {CPI[2]})")
+    for name, n in zip(CASES, steps):
         t = [n * c / MHZ for c in CPI]
-        print(f"  {name:<24}{n:>8}   {t[0]:7.1f} / {t[1]:7.1f} / {t[2]:7.1f} us")
+        print(f"  {name:<24}{n:>13,}   {t[1]:6.1f} us ({t[0]:.1f} - {t[2]:.1f})")
+    print(f"  cycle model: cycles = instructions x CPI, from flash with 5 wait states behind ST's ART "
+          f"accelerator; CPI {CPI[1]} typical for this loop-heavy integer code, {CPI[0]} the floor, {CPI[2]} "
+          f"with cache misses and divisions")
+    if a.map is not None:
+        if not a.map.is_file():
+            print(f"{a.map}:1: error: no map file: run `make firmware` first", file=sys.stderr)
+            return 1
+        flash, ram = parse_map(a.map)
+        tf, tr = sum(flash.values()), sum(ram.values())
+        print(f"  image {a.map.with_suffix('.elf')}: flash {tf:,} of 65,536 B ({100 * tf / 65536:.1f} %), "
+              f"RAM {tr:,} of 8,192 B ({100 * tr / 8192:.1f} %) with the {ram.get('stack (reserved)', 0):,} B "
+              f"stack, no heap (make size: by component)")
+    print("Where the instructions go (the most-run functions of each case):")
+    for i, name in enumerate(CASES):
         top = windows[i + 1][1].most_common(a.top)
-        print("      " + ", ".join(f"{fn} {c}" for fn, c in top))
+        print(f"  {name:<24}" + ", ".join(f"{fn} {c}" for fn, c in top))
     for r in results:
         print(f"  output: {r}")
     print("The safety envelope (rb_envelope_command + rb_envelope_output): the motion chain of the step "
