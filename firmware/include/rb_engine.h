@@ -83,6 +83,8 @@ typedef struct {
     rb_q15_t alpha[RB_KB_N_OUTSETS];         /* aggregated output-set activation */
     rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
     uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
+    uint8_t own_window[RB_KB_N_OUTSETS];     /* circular output set alone: its own unwrap window
+                                                (rb_defuzz.c, set at init) */
     rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
 } rb_engine_t;
 

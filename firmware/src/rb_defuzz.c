@@ -39,6 +39,22 @@ static uint32_t div_norm(uint64_t num, uint64_t den, uint8_t bits)
     return ((uint32_t)num + d / 2u) / d;
 }
 
+/* The set of the n whose centre is closest to the direction (vc, vs):
+ * the largest dot product, the first of equals. */
+static uint8_t closest_set(const rb_outset_t *set, uint8_t n, int64_t vc, int64_t vs)
+{
+    uint8_t best = 0;
+    int64_t best_dot = INT64_MIN;
+    for (uint8_t j = 0; j < n; j++) {
+        int64_t dot = vc * set[j].cos_q15 + vs * set[j].sin_q15;
+        if (dot > best_dot) {
+            best_dot = dot;
+            best = j;
+        }
+    }
+    return best;
+}
+
 /* The set whose centre is closest to the weighted mean direction. The
  * mean only needs the sets with weight; the closest centre is sought over
  * every set. */
@@ -57,16 +73,25 @@ static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *wei
         vc += w * set[j].cos_q15;
         vs += w * set[j].sin_q15;
     }
-    uint8_t best = 0;
-    int64_t best_dot = INT64_MIN;
-    for (uint8_t j = 0; j < n; j++) {
-        int64_t dot = vc * set[j].cos_q15 + vs * set[j].sin_q15;
-        if (dot > best_dot) {
-            best_dot = dot;
-            best = j;
+    return closest_set(set, n, vc, vs);
+}
+
+void rb_defuzz_plan(rb_engine_t *eng)
+{
+    const rb_kb_t *kb = eng->kb;
+    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+        eng->own_window[s] = 0u;
+    }
+    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        const rb_outvar_t *ov = &kb->outvars[o];
+        const rb_outset_t *set = &kb->outsets[ov->first_set];
+        for (uint8_t j = 0; j < ov->n_sets && ov->circular != 0u; j++) {
+            /* alone with weight w >= 1 (heaviest >> sh is), the mean
+             * direction is w (cos_j, sin_j): a positive factor changes no
+             * dot product's order, so window_set would answer this */
+            eng->own_window[ov->first_set + j] = closest_set(set, ov->n_sets, set[j].cos_q15, set[j].sin_q15) == j;
         }
     }
-    return best;
 }
 
 /* The weight of set j at activation h > 0: its clipped area (twice it,
@@ -190,7 +215,13 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
         return RB_OUT_DEFAULT;
     }
 
-    const int32_t ref = set[window_set(set, ov->n_sets, weight, act, n_act, heaviest)].centre;
+    /* one set with weight: the window is its own when its centre is the
+     * closest to its own direction (eng->own_window, set at init), which
+     * saves the mean's dot products over every set */
+    const uint8_t win = n_act == 1u && eng->own_window[ov->first_set + act[0]] != 0u
+                            ? act[0]
+                            : window_set(set, ov->n_sets, weight, act, n_act, heaviest);
+    const int32_t ref = set[win].centre;
 
     /* pass 2: moments about `base`, a point left of every contribution */
     const int64_t base = (int64_t)ref - turn;

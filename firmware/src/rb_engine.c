@@ -322,6 +322,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     eng->direct = direct;
     eng->kb = kb;
     rb_fuzzify_plan(eng);
+    rb_defuzz_plan(eng);
     return rb_engine_reset(eng);
 }
 

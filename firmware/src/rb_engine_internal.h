@@ -44,6 +44,9 @@ rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_
  * over- or underflows the RB_KB_MAX_STACK stack. */
 rb_status_t rb_program_verify(const rb_kb_t *kb, const rb_program_t *prog);
 
+/* Set eng->own_window from the verified tables (at init). */
+void rb_defuzz_plan(rb_engine_t *eng);
+
 /* Defuzzify output o from eng->alpha. Returns RB_OUT_FIRED or RB_OUT_DEFAULT. */
 uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value);
 
