@@ -206,6 +206,7 @@ RB_HOT_INLINE uint32_t terms_by_region(const rb_kb_t *kb, const axis_t *ax, uint
     const uint32_t g = off >> ax->shift;
     const uint32_t f = off & ((1u << ax->shift) - 1u);
     const rb_rset_t *e = &kb->rsets[ax->first_rset + region_of(kb, var, x) * k];
+#pragma GCC unroll 4
     for (uint32_t i = 0; i < k; i++) {
         const rb_q15_t *p = &kb->mf_points[e[i].base + (int32_t)(g * e[i].mul)];
         out[i].d = interp(p[0], p[e[i].mul], f, ax->shift);
