@@ -406,23 +406,25 @@ RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t
  * of the cells, four at a time (most are 0), costs less than marking each
  * cell as the objects are mapped; a cell at 0 has nothing for its rules
  * (they would be 0). */
-RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
+RB_HOT_INLINE uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
 {
+    /* 32-bit counters: 16-bit ones cost a zero-extension per use on the
+     * Cortex-M4 */
     const rb_q15_t *cell = eng->cell;
-    uint16_t n = 0u;
-    uint16_t c = 0u;
-    for (; c + 4u <= RB_KB_N_CELLS; c = (uint16_t)(c + 4u)) {
+    uint32_t n = 0u;
+    uint32_t c = 0u;
+    for (; c + 4u <= RB_KB_N_CELLS; c += 4u) {
         if (eng->cell4[c / 4u] == 0u) { /* cells c .. c + 3, one load */
             continue;
         }
-        for (uint16_t i = c; i < c + 4u; i++) {
-            out[n] = i;
-            n = (uint16_t)(n + (cell[i] != 0u ? 1u : 0u));
+        for (uint32_t i = c; i < c + 4u; i++) {
+            out[n] = (uint16_t)i;
+            n += cell[i] != 0u ? 1u : 0u;
         }
     }
     for (; c < RB_KB_N_CELLS; c++) {
-        out[n] = c;
-        n = (uint16_t)(n + (cell[c] != 0u ? 1u : 0u));
+        out[n] = (uint16_t)c;
+        n += cell[c] != 0u ? 1u : 0u;
     }
     return n;
 }
@@ -452,11 +454,12 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
         }
     }
     uint16_t live[RB_KB_N_CELLS];
-    const uint16_t n_live = live_cells(eng, live);
-    for (uint16_t i = 0; i < n_live; i++) {
-        const uint16_t c = live[i];
+    const uint32_t n_live = live_cells(eng, live);
+    for (uint32_t i = 0; i < n_live; i++) {
+        const uint32_t c = live[i];
         const rb_q15_t vc = eng->cell[c];
-        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+        const uint32_t g_end = kb->guard_first[c + 1u];
+        for (uint32_t g = kb->guard_first[c]; g < g_end; g++) {
             const rb_guarded_t *e = &kb->guarded[g];
             uint8_t b = e->beh;
             if (running[b] == 0u) {
@@ -502,10 +505,10 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
         eng->live_rules[w] = kb->unguarded[w];
     }
     uint16_t live[RB_KB_N_CELLS];
-    const uint16_t n_live = live_cells(eng, live);
-    for (uint16_t i = 0; i < n_live; i++) {
-        const uint16_t c = live[i];
-        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+    const uint32_t n_live = live_cells(eng, live);
+    for (uint32_t i = 0; i < n_live; i++) {
+        const uint32_t c = live[i];
+        for (uint32_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
             uint16_t r = kb->guarded[g].rule;
             eng->live_rules[r / 32u] |= (uint32_t)1 << (r % 32u);
         }
