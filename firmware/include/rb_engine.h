@@ -80,7 +80,10 @@ typedef struct {
     uint32_t live_rules[RB_KB_N_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
     uint8_t direct;                          /* every behaviour aggregates by the KB's own
                                                 order-free T-conorm (set at init) */
-    rb_q15_t alpha[RB_KB_N_OUTSETS];         /* aggregated output-set activation */
+    union {                                  /* aggregated output-set activation */
+        rb_q15_t alpha[RB_KB_N_OUTSETS];
+        uint64_t alpha4[(RB_KB_N_OUTSETS + 3) / 4]; /* the same, four at a time, to clear */
+    };
     rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
     uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
     uint8_t own_window[RB_KB_N_OUTSETS];     /* circular output set alone: its own unwrap window

@@ -45,11 +45,11 @@ static uint8_t closest_set(const rb_outset_t *set, uint8_t n, int64_t vc, int64_
 {
     uint8_t best = 0;
     int64_t best_dot = INT64_MIN;
-    for (uint8_t j = 0; j < n; j++) {
+    for (uint32_t j = 0; j < n; j++) {
         int64_t dot = vc * set[j].cos_q15 + vs * set[j].sin_q15;
         if (dot > best_dot) {
             best_dot = dot;
-            best = j;
+            best = (uint8_t)j;
         }
     }
     return best;
@@ -67,7 +67,7 @@ static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *wei
     }
     int64_t vc = 0;
     int64_t vs = 0;
-    for (uint8_t k = 0; k < n_act; k++) {
+    for (uint32_t k = 0; k < n_act; k++) {
         uint8_t j = act[k];
         int64_t w = (int64_t)(weight[k] >> sh);
         vc += w * set[j].cos_q15;
@@ -147,7 +147,7 @@ static uint8_t defuzz_linear(const rb_engine_t *eng, uint16_t o, int32_t *value)
     rb_q15_t top = 0u;
     uint64_t sum_w = 0u;
     uint64_t sum_m = 0u;
-    for (uint8_t j = 0; j < ov->n_sets; j++) {
+    for (uint32_t j = 0; j < ov->n_sets; j++) {
         const uint64_t h = alpha[j];
         if (h == 0u) {
             continue;
@@ -193,7 +193,7 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
     uint64_t heaviest = 0u;
 
     /* pass 1: the weight of every set above 0, and the heaviest one */
-    for (uint8_t j = 0; j < ov->n_sets; j++) {
+    for (uint32_t j = 0; j < ov->n_sets; j++) {
         uint64_t h = alpha[j];
         if (h == 0u) {
             continue;
@@ -207,7 +207,7 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
         }
         heaviest = w > heaviest ? w : heaviest;
         weight[n_act] = w;
-        act[n_act] = j;
+        act[n_act] = (uint8_t)j;
         n_act++;
     }
     if (top < kb->min_activation || heaviest == 0u) {
@@ -227,7 +227,7 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
     const int64_t base = (int64_t)ref - turn;
     uint64_t sum_w = 0u;
     uint64_t sum_m = 0u;
-    for (uint8_t k = 0; k < n_act; k++) {
+    for (uint32_t k = 0; k < n_act; k++) {
         uint8_t j = act[k];
         int64_t shift = 0;
         const int32_t delta = set[j].centre - ref;

@@ -9,6 +9,16 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-loop-distribute-patterns")))
+#endif
+void rb_clear64(uint64_t *w, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        w[i] = 0u;
+    }
+}
+
 static uint8_t bits_of(uint32_t v)
 {
     uint8_t n = 0;
@@ -364,7 +374,7 @@ RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *ru
     }
     const uint16_t *code = &eng->kb->code[rule->ante.code];
     rb_q15_t w = eng->cell[RB_OP_ARG(code[0])];
-    for (uint16_t j = 1; j < rule->flat && w != 0u; j++) {
+    for (uint32_t j = 1; j < rule->flat && w != 0u; j++) {
         w = rb_q15_tnorm(tnorm, w, eng->cell[RB_OP_ARG(code[j])]);
     }
     return w;
@@ -386,7 +396,7 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
      * them: there the test measured cheaper than the fold.) */
     w = des_form == (uint8_t)RB_DES_SCALE ? rb_q15_mul(w, des) : rb_q15_min(w, des);
     const uint16_t *cons = &kb->cons[first_cons];
-    for (uint16_t c = 0; c < n_cons; c++) {
+    for (uint32_t c = 0; c < n_cons; c++) {
         agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
     }
 }
@@ -439,12 +449,12 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
 {
     const rb_kb_t *kb = eng->kb;
     uint8_t tnorm[RB_KB_N_BEHAVIOURS];
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         tnorm[b] = kb->behaviours[b].tnorm;
     }
-    for (uint16_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+    for (uint32_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
         uint32_t bits = kb->unguarded[w];
-        for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
+        for (uint32_t n = 0; n < 32u && bits != 0u; n++) {
             uint16_t ri = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
             bits &= bits - 1u;
             uint8_t b = kb->rules[ri].beh;
@@ -560,8 +570,8 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
 
     /* Triggering first (V.A): a behaviour below threshold is skipped whole. */
     rb_q15_t des[RB_KB_N_BEHAVIOURS];
-    uint16_t winner = RB_KB_N_BEHAVIOURS;
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    uint32_t winner = RB_KB_N_BEHAVIOURS;
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         rb_q15_t mu = rb_program_run(eng, &beh->trigger, beh->tnorm, beh->tconorm);
         rb_q15_t th = beh->threshold;
@@ -575,18 +585,16 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
             winner = b;
         }
     }
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        eng->alpha[s] = 0u;
-    }
-    uint16_t evaluated = 0u;
+    rb_clear64(eng->alpha4, sizeof eng->alpha4 / sizeof eng->alpha4[0]);
+    uint32_t evaluated = 0u;
     uint8_t running[RB_KB_N_BEHAVIOURS];
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         /* winner takes all: the losers' rules are not evaluated */
         running[b] = (uint8_t)(eng->active[b] != 0u &&
                                (kb->arbitration != (uint8_t)RB_ARB_COMPETITIVE || b == winner));
         out->active[b] = running[b];
         if (running[b] != 0u) {
-            evaluated = (uint16_t)(evaluated + kb->behaviours[b].n_rules);
+            evaluated += kb->behaviours[b].n_rules;
         }
     }
     if (eng->direct != 0u) {
@@ -594,11 +602,11 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
     } else {
         run_ordered(eng, running, des, out);
     }
-    out->rules_evaluated = evaluated;
+    out->rules_evaluated = (uint16_t)evaluated;
 
     st = RB_OK;
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
-        out->out_status[o] = rb_defuzz_output(eng, o, &out->value[o]);
+    for (uint32_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        out->out_status[o] = rb_defuzz_output(eng, (uint16_t)o, &out->value[o]);
         if (out->out_status[o] != RB_OUT_FIRED) {
             st = RB_DEFAULTED;
         }

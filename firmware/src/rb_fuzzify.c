@@ -493,19 +493,10 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 #endif
 
 /* The cells before any object: 0 (OR over no object), the sink, and the
- * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). Cleared four
- * at a time: gcc would turn a loop of zeros into a call of memset, whose
- * newlib-nano version takes 150 instructions for MARMOT's 106 bytes on the
- * Cortex-M4, where this takes about 40. */
-#if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-tree-loop-distribute-patterns")))
-#endif
+ * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). */
 static void cells_clear(rb_engine_t *eng)
 {
-#pragma GCC unroll 4
-    for (uint32_t w = 0; w < sizeof eng->cell4 / sizeof eng->cell4[0]; w++) {
-        eng->cell4[w] = 0u;
-    }
+    rb_clear64(eng->cell4, sizeof eng->cell4 / sizeof eng->cell4[0]);
     eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE;
 }
 

@@ -24,7 +24,7 @@ rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_
     }
     rb_q15_t st[RB_KB_MAX_STACK] = { 0u };
     uint16_t sp = 0;
-    for (uint16_t pc = 0; pc < prog->len; pc++) {
+    for (uint32_t pc = 0; pc < prog->len; pc++) {
         uint16_t insn = code[pc];
         uint16_t arg = RB_OP_ARG(insn);
         switch (RB_OP_CODE(insn)) {
@@ -39,7 +39,7 @@ rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_
         case RB_OP_OR: {
             uint16_t base = (uint16_t)(sp - arg);
             rb_q15_t v = st[base];
-            for (uint16_t j = 1; j < arg; j++) {
+            for (uint32_t j = 1; j < arg; j++) {
                 v = RB_OP_CODE(insn) == RB_OP_AND ? rb_q15_tnorm(tnorm, v, st[base + j])
                                                   : rb_q15_tconorm(tconorm, v, st[base + j]);
             }
