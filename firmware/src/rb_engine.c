@@ -9,16 +9,6 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
-#if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-tree-loop-distribute-patterns")))
-#endif
-void rb_clear64(uint64_t *w, uint32_t n)
-{
-    for (uint32_t i = 0; i < n; i++) {
-        w[i] = 0u;
-    }
-}
-
 static uint8_t bits_of(uint32_t v)
 {
     uint8_t n = 0;

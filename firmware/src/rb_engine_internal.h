@@ -23,10 +23,20 @@
 #endif
 
 /* Set n 64-bit words to 0: the cells and the activations, four at a time
- * (rb_engine_t). gcc would turn the loop into a call of memset, whose
+ * (rb_engine_t). The zero is hidden from the optimiser (an empty asm),
+ * which would turn a loop of known zeros into a call of memset, whose
  * newlib-nano version takes 150 instructions for MARMOT's 106 bytes of
  * cells on the Cortex-M4, where this takes about 40. */
-void rb_clear64(uint64_t *w, uint32_t n);
+RB_HOT_INLINE void rb_clear64(uint64_t *w, uint32_t n)
+{
+    uint64_t zero = 0u;
+#if defined(__GNUC__)
+    __asm__("" : "+r"(zero));
+#endif
+    for (uint32_t i = 0; i < n; i++) {
+        w[i] = zero;
+    }
+}
 
 /* Degree of one membership function at crisp x (Q4, already normalised). */
 rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
