@@ -68,6 +68,28 @@ typedef struct {
 } rb_gate_t;
 
 
+/* One variable of a grid class as the object maps read it (rb_fuzzify.c),
+ * set at init from the tables: 32-bit fields and pointers, which the maps'
+ * stores into the cells cannot alias, so a class's loop keeps them in
+ * registers. */
+typedef struct {
+    const rb_invar_t *var;
+    const rb_map_step_t *steps; /* the class's table steps of the variable (n_steps) */
+    uint32_t step_lo;
+    uint32_t n_steps;
+    uint32_t shift;             /* the variable's table step */
+    uint32_t scale;             /* grid offset of one set: the stride on var_a, 1 on var_b */
+    uint32_t first_rset;        /* fast: the class's region sets of the variable */
+    uint64_t uses;              /* not fast: the class's sets, to mask the regions with */
+} rb_map_axis_t;
+
+/* A grid class as the object maps read it (set at init). */
+typedef struct {
+    rb_map_axis_t a, b;
+    const uint16_t *grid;       /* the class's grid */
+    uint32_t shape;             /* rb_fuzzify.c: SHAPE_* */
+} rb_map_class_t;
+
 typedef struct {
     const rb_kb_t *kb;
     uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
@@ -89,6 +111,7 @@ typedef struct {
     uint8_t own_window[RB_KB_N_OUTSETS];     /* circular output set alone: its own unwrap window
                                                 (rb_defuzz.c, set at init) */
     rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
+    rb_map_class_t map[RB_KB_N_CLASSES];     /* grid classes, set at init */
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the

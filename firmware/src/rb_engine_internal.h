@@ -45,7 +45,7 @@ rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x);
  * distance, heading normalised to [0, 360), radius), clamped to the domain. */
 int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj);
 
-/* Set eng->gate from the verified tables (at init). */
+/* Set eng->gate and eng->map from the verified tables (at init). */
 void rb_fuzzify_plan(rb_engine_t *eng);
 
 /* Check the snapshot and fill eng->cell from it. Any status

@@ -16,7 +16,9 @@
  *     that have them), the class's region sets (a region search, then the
  *     tables), or the region masks; any other class walks its cell runs
  *     (map_generic).
- * The Cortex-M4 image is the performance target: what is here is what
+ * At init (rb_fuzzify_plan) each class gets its gate and, if a grid, its
+ * axes and shape (eng->map). The Cortex-M4 image is the performance
+ * target: what is here is what
  * measured fastest there (make bench-target), and the host runs the same.
  */
 #include <stddef.h>
@@ -182,19 +184,8 @@ typedef struct {
     uint16_t at;
 } grid_term_t;
 
-/* One axis of a grid class, copied out of the tables before the class's
- * object loop: locals that the stores into eng->cell cannot alias, so they
- * stay in registers instead of being read again for every object. */
-typedef struct {
-    const rb_invar_t *var;
-    const rb_map_step_t *steps; /* the axis's table steps (n_steps of them) */
-    uint32_t step_lo;
-    uint32_t n_steps;
-    uint32_t shift;
-    uint32_t scale;      /* grid offset of one set: the stride on var_a, 1 on var_b */
-    uint32_t first_rset; /* fast: the class's region sets of the variable, k per region */
-    uint64_t uses;       /* not fast: the class's sets, to mask the regions with */
-} axis_t;
+/* One axis of a grid class (rb_map_axis_t, set at init). */
+typedef rb_map_axis_t axis_t;
 
 /* The class's region sets of the axis at x, exactly k of them (rb_class_t:
  * padded with 0s), without degree()'s tests: a fixed-count loop. Set i's
@@ -297,27 +288,20 @@ RB_HOT_INLINE void map_grid(rb_engine_t *eng, const uint16_t *grid, uint32_t kin
     }
 }
 
-static void axis_init(axis_t *ax, const rb_kb_t *kb, const rb_class_t *cls, uint8_t v, uint16_t first_rset,
-                      int32_t step_lo, uint16_t first_step, uint16_t n_steps, uint32_t scale)
-{
-    ax->var = &kb->invars[v];
-    ax->steps = &kb->steps[first_step];
-    ax->step_lo = (uint32_t)step_lo;
-    ax->n_steps = n_steps;
-    ax->shift = ax->var->shift;
-    ax->scale = scale;
-    ax->first_rset = first_rset;
-    ax->uses = cls->uses;
-}
-
 /* The objects of grid class c in todo[0, n) (the snapshot's objects inside
  * their gates, in snapshot order, so that a cell's OR sees its objects in
  * that order: probsum rounds by it), with the class's shape as given. */
 RB_HOT_INLINE void map_objects(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo, uint32_t n,
-                               const axis_t *a, const axis_t *b, uint32_t kinds, uint32_t k_a, uint32_t k_b,
+                               const rb_map_class_t *m, const axis_t *b, uint32_t kinds, uint32_t k_a, uint32_t k_b,
                                uint8_t src_a, uint8_t src_b, uint8_t tnorm, uint8_t tconorm)
 {
-    const uint16_t *grid = &eng->kb->grid[eng->kb->classes[c].first_grid];
+    const uint16_t *grid = m->grid;
+    /* the axes as locals: they then stay in registers (or the stack) for
+     * the whole loop, where from eng->map they are read for every object */
+    const axis_t la = m->a;
+    const axis_t lb = *(b != NULL ? b : &m->a);
+    const axis_t *a = &la;
+    b = b != NULL ? &lb : NULL;
     for (uint32_t i = 0; i < n; i++) {
         const rb_object_t *obj = &snap->obj[todo[i]];
         if (obj->cls == c) {
@@ -326,39 +310,36 @@ RB_HOT_INLINE void map_objects(rb_engine_t *eng, uint8_t c, const rb_snapshot_t 
     }
 }
 
-/* Every listed object of grid class c. With the usual operators (paper:
- * 1), the paper's shape, two sets per region of a clearance and a heading
- * (MARMOT's classes, and most bases'), runs with that shape as constants:
- * straight-line code, without the loops' counters or the sources' switch
- * (make bench-target: 40 % fewer instructions per obstacle on the
- * Cortex-M4). */
+/* How a grid class's objects are mapped (rb_map_class_t.shape, set at
+ * init): with the usual operators, the paper's shape, two sets per region
+ * of a clearance and a heading (MARMOT's classes, and most bases'), runs
+ * with that shape as constants: straight-line code, without the loops'
+ * counters or the sources' switch (make bench-target: 40 % fewer
+ * instructions per obstacle on the Cortex-M4); the paper's obstacles,
+ * with the sets of distance alone and with a heading, have their kinds of
+ * cell as constants too. */
+#define SHAPE_ANY 0u
+#define SHAPE_PAPER 1u
+#define SHAPE_PAPER_A_AB 2u
+
+/* Every listed object of grid class c; paper: the operators are min and
+ * max (the paper's shapes get their constants only there). */
 RB_HOT_INLINE void map_class(rb_engine_t *eng, uint8_t c, const rb_snapshot_t *snap, const uint8_t *todo,
                              uint32_t n_todo, uint8_t tnorm, uint8_t tconorm, uint8_t paper)
 {
-    const rb_kb_t *kb = eng->kb;
-    const rb_class_t *cls = &kb->classes[c];
-    const uint8_t has_b = cls->var_b != RB_NO_VAR ? 1u : 0u;
-    axis_t a;
-    axis_t b;
-    axis_init(&a, kb, cls, cls->var_a, cls->first_rset_a, cls->step_lo_a, cls->first_step_a, cls->n_steps_a,
-              has_b != 0u ? (uint32_t)kb->invars[cls->var_b].n_mfs + 2u : 1u);
-    axis_init(&b, kb, cls, has_b != 0u ? cls->var_b : cls->var_a, cls->first_rset_b, cls->step_lo_b,
-              cls->first_step_b, cls->n_steps_b, 1u);
+    const rb_class_t *cls = &eng->kb->classes[c];
+    const rb_map_class_t *m = &eng->map[c];
     const uint32_t kinds = cls->kinds;
-    if (paper != 0u && has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u &&
-        a.var->source == (uint8_t)RB_SRC_CLEARANCE && b.var->source == (uint8_t)RB_SRC_HEADING) {
-        /* the paper's obstacles have the sets of distance alone and with a
-         * heading (RB_CELLS_A | RB_CELLS_AB): that too as a constant */
-        if (kinds == (RB_CELLS_A | RB_CELLS_AB)) {
-            map_objects(eng, c, snap, todo, n_todo, &a, &b, RB_CELLS_A | RB_CELLS_AB, 2u, 2u,
-                        (uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
-        } else {
-            map_objects(eng, c, snap, todo, n_todo, &a, &b, kinds, 2u, 2u, (uint8_t)RB_SRC_CLEARANCE,
-                        (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
-        }
+    if (paper != 0u && m->shape == SHAPE_PAPER_A_AB) {
+        map_objects(eng, c, snap, todo, n_todo, m, &m->b, RB_CELLS_A | RB_CELLS_AB, 2u, 2u,
+                    (uint8_t)RB_SRC_CLEARANCE, (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
+    } else if (paper != 0u && m->shape == SHAPE_PAPER) {
+        map_objects(eng, c, snap, todo, n_todo, m, &m->b, kinds, 2u, 2u, (uint8_t)RB_SRC_CLEARANCE,
+                    (uint8_t)RB_SRC_HEADING, tnorm, tconorm);
     } else {
-        map_objects(eng, c, snap, todo, n_todo, &a, has_b != 0u ? &b : NULL, kinds, cls->fast != 0u ? cls->k_a : 0u,
-                    cls->fast != 0u ? cls->k_b : 0u, a.var->source, b.var->source, tnorm, tconorm);
+        map_objects(eng, c, snap, todo, n_todo, m, cls->var_b != RB_NO_VAR ? &m->b : NULL, kinds,
+                    cls->fast != 0u ? cls->k_a : 0u, cls->fast != 0u ? cls->k_b : 0u, m->a.var->source,
+                    m->b.var->source, tnorm, tconorm);
     }
 }
 
@@ -432,9 +413,47 @@ static void map_generic(rb_engine_t *eng, const rb_class_t *cls, const rb_object
 
 /* ---- At init: the gates --------------------------------------------------- */
 
+static void axis_plan(axis_t *ax, const rb_kb_t *kb, const rb_class_t *cls, uint8_t v, uint16_t first_rset,
+                      int32_t step_lo, uint16_t first_step, uint16_t n_steps, uint32_t scale)
+{
+    ax->var = &kb->invars[v];
+    ax->steps = &kb->steps[first_step];
+    ax->step_lo = (uint32_t)step_lo;
+    ax->n_steps = n_steps;
+    ax->shift = ax->var->shift;
+    ax->scale = scale;
+    ax->first_rset = first_rset;
+    ax->uses = cls->uses;
+}
+
+/* eng->map: each grid class's axes and shape, from the verified tables. */
+static void map_plan(rb_engine_t *eng)
+{
+    const rb_kb_t *kb = eng->kb;
+    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        rb_map_class_t *m = &eng->map[c];
+        if (cls->map != (uint8_t)RB_MAP_GRID) {
+            continue; /* never read */
+        }
+        const uint8_t has_b = cls->var_b != RB_NO_VAR ? 1u : 0u;
+        axis_plan(&m->a, kb, cls, cls->var_a, cls->first_rset_a, cls->step_lo_a, cls->first_step_a, cls->n_steps_a,
+                  has_b != 0u ? (uint32_t)kb->invars[cls->var_b].n_mfs + 2u : 1u);
+        axis_plan(&m->b, kb, cls, has_b != 0u ? cls->var_b : cls->var_a, cls->first_rset_b, cls->step_lo_b,
+                  cls->first_step_b, cls->n_steps_b, 1u);
+        m->grid = &kb->grid[cls->first_grid];
+        m->shape = SHAPE_ANY;
+        if (has_b != 0u && cls->fast != 0u && cls->k_a == 2u && cls->k_b == 2u &&
+            m->a.var->source == (uint8_t)RB_SRC_CLEARANCE && m->b.var->source == (uint8_t)RB_SRC_HEADING) {
+            m->shape = cls->kinds == (RB_CELLS_A | RB_CELLS_AB) ? SHAPE_PAPER_A_AB : SHAPE_PAPER;
+        }
+    }
+}
+
 void rb_fuzzify_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
+    map_plan(eng);
     for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
         rb_gate_t *g = &eng->gate[c];
