@@ -303,7 +303,8 @@ RB_HOT_INLINE void map_objects(rb_engine_t *eng, uint8_t c, const rb_snapshot_t 
     const axis_t *a = &la;
     b = b != NULL ? &lb : NULL;
     for (uint32_t i = 0; i < n; i++) {
-        const rb_object_t *obj = &snap->obj[todo[i]];
+        /* todo[0, n) is written (rb_fuzzify_cells) */
+        const rb_object_t *obj = &snap->obj[todo[i]]; /* NOLINT(clang-analyzer-core.uninitialized.ArraySubscript) */
         if (obj->cls == c) {
             map_grid(eng, grid, kinds, a, b, obj, k_a, k_b, src_a, src_b, tnorm, tconorm);
         }
@@ -569,18 +570,20 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         (uint8_t)(kb->tnorm == (uint8_t)RB_TNORM_MIN && kb->tconorm == (uint8_t)RB_TCONORM_MAX);
     for (uint8_t c = 0; c < RB_KB_N_CLASSES; c++) {
         const rb_class_t *cls = &kb->classes[c];
-        if (end[c] == 0u) {
+        const uint32_t n = end[c];
+        if (n == 0u) {
             continue; /* nothing listed: not even the class's set-up */
         }
         if (cls->map == (uint8_t)RB_MAP_GRID) {
             if (min_max != 0u) {
-                map_class_min_max(eng, c, snap, todo, end[c]);
+                map_class_min_max(eng, c, snap, todo, n);
             } else {
-                map_class_any(eng, c, snap, todo, end[c]);
+                map_class_any(eng, c, snap, todo, n);
             }
         } else {
-            for (uint32_t i = 0; i < end[c]; i++) {
-                const rb_object_t *obj = &snap->obj[todo[i]];
+            for (uint32_t i = 0; i < n; i++) {
+                /* todo[0, n_todo) is written above, and n <= n_todo */
+                const rb_object_t *obj = &snap->obj[todo[i]]; /* NOLINT(clang-analyzer-core.uninitialized.ArraySubscript) */
                 if (obj->cls == c) {
                     map_generic(eng, cls, obj);
                 }
