@@ -54,7 +54,7 @@ test: setup ## set up, then run every suite (about 21 min; summary table at the 
 check: setup ## the fast suites for the edit loop (under 3 min after `make host`)
 	+@$(PY) tools/run_suites.py --title "make check" --log-dir $(TEST_LOGS) $(CHECK_TARGETS)
 
-bench: $(BENCH_TARGETS) ## figures: ns and instructions per step, peers in the same run
+bench: $(BENCH_TARGETS) ## figures: Cortex-M4 instructions per step (the headline, bench-target), x86 ns and instructions against fuzzylite
 	@test -n "$(BENCH_TARGETS)" || { echo "make bench: not built yet" >&2; exit 1; }
 
 size: $(SIZE_TARGETS) ## figures: flash and RAM of the firmware by component
