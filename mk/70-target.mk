@@ -28,10 +28,8 @@ FW_M0 := -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft
 FW_OPT := -Os -g -ffunction-sections -fdata-sections -fno-common
 FW_INC := -Ifirmware/include -Ifirmware/app -I$(FW_GEN)
 # The image's runtime configuration (firmware/include/rb_config.h): no rule
-# trace, and no speed copies (1.2 KB of flash and 96 B of RAM per object
-# class for up to 9 % fewer instructions). Every target build uses it, so that
-# the tests run what is flashed.
-FW_CONFIG := -DRB_CFG_TRACE=0 -DRB_CFG_SPEED_COPIES=0
+# trace. Every target build uses it, so that the tests run what is flashed.
+FW_CONFIG := -DRB_CFG_TRACE=0
 FW_BOARD_FLAGS ?=
 FW_CFLAGS = $(FW_M4) $(FW_OPT) $(FW_WARN) $(FW_INC) -Ifirmware/port/stm32f4 $(FW_CONFIG) \
   $(FW_BOARD_FLAGS) -MMD -MP -fstack-usage -fcallgraph-info=su
@@ -203,10 +201,10 @@ $(TG_DIR)/icount-m4-compiled.elf: tests/target/icount_main.c tests/target/vector
 	@mkdir -p $(@D)
 	$(call quiet,ARM-LD,$@)$(ARM_CC) $(TG_MPS2_FLAGS) $(FW_CONFIG) $(TG_BX_INC) -DICOUNT_COMPILED_IN=1 -o $@ \
 	  tests/target/icount_main.c tests/target/vectors.c $(TG_ENGINE_SRC) $(TG_MOTION_SRC) $(TG_MPS2)
-bench-target: deps venv $(FW_GEN_DEP) ## figures: instructions per inference step on Cortex-M4 (QEMU), time at 168 MHz, rb_kb_bind at boot
-	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf
+bench-target: deps venv $(FW_GEN_DEP) ## figures (the headline): instructions per inference step on the Cortex-M4 (QEMU), time at 168 MHz, the image's flash and RAM
+	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4.elf firmware-image
 	@$(PY) tests/target/icount.py --qemu "$(QEMU_ARM) $(QEMU_FLAGS)" --elf $(TG_DIR)/icount-m4.elf \
-	  --log $(TG_DIR)/icount.log
+	  --log $(TG_DIR)/icount.log --map $(FW_DIR)/robutt.map
 .PHONY: bench-target-compiled-in
 bench-target-compiled-in: deps venv $(FW_GEN_DEP) ## figures: bench-target on the compiled-in struct tables (the step before knowledge images)
 	@$(MAKE) --no-print-directory $(TG_DIR)/icount-m4-compiled.elf

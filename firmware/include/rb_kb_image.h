@@ -89,7 +89,8 @@ typedef struct {
     X(31, cons, uint16_t, 1)                  \
     X(32, behaviours, rb_behaviour_t, 1)      \
     X(33, outvars, rb_outvar_t, 1)            \
-    X(34, outsets, rb_outset_t, 1)
+    X(34, outsets, rb_outset_t, 1)            \
+    X(35, steps, rb_map_step_t, 0)
 
 /* The other sections: parameters, robot (0 or 1 record), host names and
  * rules.xml lines (read by robutt-sim, not by the engine). */

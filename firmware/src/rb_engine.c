@@ -96,6 +96,39 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
     return RB_OK;
 }
 
+/* One axis's table steps (rb_map_step_t), n of them from first: in the
+ * step pool, on a variable whose step leaves both lanes a fraction (1 <=
+ * shift <= 16), each lane in [0, 2^32) and at most 1.0 at both ends of the
+ * step, and so at every fraction between (k + d * f is linear in f), and
+ * both grid offsets a row or column of the class's grid: a multiple of
+ * unit (the stride on var_a, 1 on var_b) below unit * slots. */
+static rb_status_t check_steps(const rb_kb_t *kb, const rb_invar_t *iv, uint16_t first, uint16_t n, uint32_t unit,
+                               uint32_t slots)
+{
+    if ((uint32_t)first + n > kb->n_steps || (n != 0u && (iv->shift < 1u || iv->shift > 16u))) {
+        return RB_ERR_KB;
+    }
+    const int64_t top = (int64_t)(RB_Q15_ONE + 1u) << 16;
+    const int64_t f_max = ((int64_t)1 << iv->shift) - 1;
+    for (uint32_t g = first; g < (uint32_t)first + n; g++) {
+        const rb_map_step_t *st = &kb->steps[g];
+        for (uint32_t i = 0; i < 2u; i++) {
+            const int64_t lo = (int64_t)st->k[i];
+            const int64_t hi = lo + (int64_t)(int32_t)st->d[i] * f_max;
+            if (hi < 0 || hi >= top || lo >= top) {
+                return RB_ERR_KB;
+            }
+        }
+        const uint32_t at[2] = {st->at & (RB_STEP_START - 1u), st->at >> 16};
+        for (uint32_t i = 0; i < 2u; i++) {
+            if (at[i] % unit != 0u || at[i] / unit >= slots) {
+                return RB_ERR_KB;
+            }
+        }
+    }
+    return RB_OK;
+}
+
 rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
 {
     if (kb == NULL) {
@@ -249,6 +282,17 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
                 return RB_ERR_KB;
             }
         }
+        /* table steps only for a fast class of two sets per region on
+         * each axis, which is what they give */
+        if ((cls->n_steps_a != 0u || cls->n_steps_b != 0u) &&
+            (cls->fast == 0u || cls->var_b == RB_NO_VAR || cls->k_a != 2u || cls->k_b != 2u)) {
+            return RB_ERR_KB;
+        }
+        if (check_steps(kb, &kb->invars[cls->var_a], cls->first_step_a, cls->n_steps_a, cols, rows) != RB_OK ||
+            (cls->var_b != RB_NO_VAR &&
+             check_steps(kb, &kb->invars[cls->var_b], cls->first_step_b, cls->n_steps_b, 1u, cols) != RB_OK)) {
+            return RB_ERR_KB;
+        }
     }
     for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
@@ -340,6 +384,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
     eng->direct = direct;
     eng->kb = kb;
     rb_fuzzify_plan(eng);
+    rb_defuzz_plan(eng);
     return rb_engine_reset(eng);
 }
 
@@ -382,7 +427,7 @@ RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *ru
     }
     const uint16_t *code = &eng->kb->code[rule->ante.code];
     rb_q15_t w = eng->cell[RB_OP_ARG(code[0])];
-    for (uint16_t j = 1; j < rule->flat && w != 0u; j++) {
+    for (uint32_t j = 1; j < rule->flat && w != 0u; j++) {
         w = rb_q15_tnorm(tnorm, w, eng->cell[RB_OP_ARG(code[j])]);
     }
     return w;
@@ -407,7 +452,7 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
     out->rule_alpha[ri] = w;
 #endif
     const uint16_t *cons = &kb->cons[first_cons];
-    for (uint16_t c = 0; c < n_cons; c++) {
+    for (uint32_t c = 0; c < n_cons; c++) {
         agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
     }
 }
@@ -427,23 +472,25 @@ RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t
  * of the cells, four at a time (most are 0), costs less than marking each
  * cell as the objects are mapped; a cell at 0 has nothing for its rules
  * (they would be 0). */
-RB_HOT_INLINE uint16_t live_cells(const rb_engine_t *eng, uint16_t *out)
+RB_HOT_INLINE uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
 {
+    /* 32-bit counters: 16-bit ones cost a zero-extension per use on the
+     * Cortex-M4 */
     const rb_q15_t *cell = eng->cell;
-    uint16_t n = 0u;
-    uint16_t c = 0u;
-    for (; c + 4u <= RB_KB_N_CELLS; c = (uint16_t)(c + 4u)) {
-        if ((cell[c] | cell[c + 1u] | cell[c + 2u] | cell[c + 3u]) == 0u) {
+    uint32_t n = 0u;
+    uint32_t c = 0u;
+    for (; c + 4u <= RB_KB_N_CELLS; c += 4u) {
+        if (eng->cell4[c / 4u] == 0u) { /* cells c .. c + 3, one load */
             continue;
         }
-        for (uint16_t i = c; i < c + 4u; i++) {
-            out[n] = i;
-            n = (uint16_t)(n + (cell[i] != 0u ? 1u : 0u));
+        for (uint32_t i = c; i < c + 4u; i++) {
+            out[n] = (uint16_t)i;
+            n += cell[i] != 0u ? 1u : 0u;
         }
     }
     for (; c < RB_KB_N_CELLS; c++) {
-        out[n] = c;
-        n = (uint16_t)(n + (cell[c] != 0u ? 1u : 0u));
+        out[n] = (uint16_t)c;
+        n += cell[c] != 0u ? 1u : 0u;
     }
     return n;
 }
@@ -458,12 +505,12 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
 {
     const rb_kb_t *kb = eng->kb;
     uint8_t tnorm[RB_KB_N_BEHAVIOURS];
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         tnorm[b] = kb->behaviours[b].tnorm;
     }
-    for (uint16_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+    for (uint32_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
         uint32_t bits = kb->unguarded[w];
-        for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
+        for (uint32_t n = 0; n < 32u && bits != 0u; n++) {
             uint16_t ri = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
             bits &= bits - 1u;
             uint8_t b = kb->rules[ri].beh;
@@ -473,11 +520,12 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
         }
     }
     uint16_t live[RB_KB_N_CELLS];
-    const uint16_t n_live = live_cells(eng, live);
-    for (uint16_t i = 0; i < n_live; i++) {
-        const uint16_t c = live[i];
+    const uint32_t n_live = live_cells(eng, live);
+    for (uint32_t i = 0; i < n_live; i++) {
+        const uint32_t c = live[i];
         const rb_q15_t vc = eng->cell[c];
-        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+        const uint32_t g_end = kb->guard_first[c + 1u];
+        for (uint32_t g = kb->guard_first[c]; g < g_end; g++) {
             const rb_guarded_t *e = &kb->guarded[g];
             uint8_t b = e->beh;
             if (running[b] == 0u) {
@@ -503,7 +551,7 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
 static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
-    if (RB_CFG_SPEED_COPIES != 0 && kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
+    if (kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
         if (kb->desirability == (uint8_t)RB_DES_SCALE) {
             run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
         } else {
@@ -523,10 +571,10 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
         eng->live_rules[w] = kb->unguarded[w];
     }
     uint16_t live[RB_KB_N_CELLS];
-    const uint16_t n_live = live_cells(eng, live);
-    for (uint16_t i = 0; i < n_live; i++) {
-        const uint16_t c = live[i];
-        for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
+    const uint32_t n_live = live_cells(eng, live);
+    for (uint32_t i = 0; i < n_live; i++) {
+        const uint32_t c = live[i];
+        for (uint32_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
             uint16_t r = kb->guarded[g].rule;
             eng->live_rules[r / 32u] |= (uint32_t)1 << (r % 32u);
         }
@@ -578,8 +626,8 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
 
     /* Triggering first (V.A): a behaviour below threshold is skipped whole. */
     rb_q15_t des[RB_KB_N_BEHAVIOURS];
-    uint16_t winner = RB_KB_N_BEHAVIOURS;
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    uint32_t winner = RB_KB_N_BEHAVIOURS;
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         rb_q15_t mu = rb_program_run(eng, &beh->trigger, beh->tnorm, beh->tconorm);
         rb_q15_t th = beh->threshold;
@@ -593,18 +641,16 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
             winner = b;
         }
     }
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
-        eng->alpha[s] = 0u;
-    }
-    uint16_t evaluated = 0u;
+    rb_clear64(eng->alpha4, sizeof eng->alpha4 / sizeof eng->alpha4[0]);
+    uint32_t evaluated = 0u;
     uint8_t running[RB_KB_N_BEHAVIOURS];
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
         /* winner takes all: the losers' rules are not evaluated */
         running[b] = (uint8_t)(eng->active[b] != 0u &&
                                (kb->arbitration != (uint8_t)RB_ARB_COMPETITIVE || b == winner));
         out->active[b] = running[b];
         if (running[b] != 0u) {
-            evaluated = (uint16_t)(evaluated + kb->behaviours[b].n_rules);
+            evaluated += kb->behaviours[b].n_rules;
         }
     }
     if (eng->direct != 0u) {
@@ -612,11 +658,11 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
     } else {
         run_ordered(eng, running, des, out);
     }
-    out->rules_evaluated = evaluated;
+    out->rules_evaluated = (uint16_t)evaluated;
 
     st = RB_OK;
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
-        out->out_status[o] = rb_defuzz_output(eng, o, &out->value[o]);
+    for (uint32_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        out->out_status[o] = rb_defuzz_output(eng, (uint16_t)o, &out->value[o]);
         if (out->out_status[o] != RB_OUT_FIRED) {
             st = RB_DEFAULTED;
         }

@@ -55,7 +55,7 @@ RB_AT(rb_mf_t, above, 8);
 RB_AT(rb_mf_t, var, 10);
 RB_AT(rb_mf_t, shift, 11);
 RB_AT(rb_mf_t, offset, 12);
-RB_PIN(rb_class_t, 40);
+RB_PIN(rb_class_t, 56);
 RB_AT(rb_class_t, gate_lo, 8);
 RB_AT(rb_class_t, gate_hi, 12);
 RB_AT(rb_class_t, first_cell, 16);
@@ -69,6 +69,15 @@ RB_AT(rb_class_t, var_a, 29);
 RB_AT(rb_class_t, var_b, 30);
 RB_AT(rb_class_t, fast, 31);
 RB_AT(rb_class_t, kinds, 32);
+RB_AT(rb_class_t, step_lo_a, 36);
+RB_AT(rb_class_t, step_lo_b, 40);
+RB_AT(rb_class_t, first_step_a, 44);
+RB_AT(rb_class_t, n_steps_a, 46);
+RB_AT(rb_class_t, first_step_b, 48);
+RB_AT(rb_class_t, n_steps_b, 50);
+RB_PIN(rb_map_step_t, 20);
+RB_AT(rb_map_step_t, d, 8);
+RB_AT(rb_map_step_t, at, 16);
 RB_PIN(rb_cell_t, 12);
 RB_AT(rb_cell_t, n_terms, 1);
 RB_AT(rb_cell_t, mf, 2);
@@ -392,6 +401,7 @@ rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out
     kb->n_code = (uint16_t)n[SEC_code];
     kb->n_cons = (uint16_t)n[SEC_cons];
     kb->n_guarded = (uint16_t)n[SEC_guarded];
+    kb->n_steps = (uint16_t)n[SEC_steps];
 
     /* The arrays without a count of their own in rb_kb_t follow from the
      * others; the engine reads them up to those. */

@@ -56,7 +56,8 @@ def _mf(t, m):
 def _class(c):
     return (c["uses"], c["gate_lo"], c["gate_hi"], c["first_cell"], c["n_cells"], c["first_grid"],
             c["first_rset_a"], c["first_rset_b"], c["k_a"], c["k_b"], c["map"], c["var_a"], c["var_b"],
-            c["fast"], c["kinds"], 0)
+            c["fast"], c["kinds"], 0, c["step_lo_a"], c["step_lo_b"], c["first_step_a"], c["n_steps_a"],
+            c["first_step_b"], c["n_steps_b"])
 
 
 def _cell(c):
@@ -146,7 +147,7 @@ SECTIONS = (
     Section(20, "rsets", "<iHBB", lambda t, c: _pad([(r["base"], r["mf"], r["mul"], r["slot"]) for r in t.rsets], (0, 0, 0, 0))),
     Section(21, "mfs", "<iHHHBBHH", lambda t, c: [_mf(t, m) for m in t.mfs]),
     Section(22, "mf_points", "<H", lambda t, c: list(t.points)),
-    Section(23, "classes", "<QiiHHHHHBBBBBBBB6x", lambda t, c: [_class(x) for x in t.classes]),
+    Section(23, "classes", "<QiiHHHHHBBBBBBBB2xiiHHHH4x", lambda t, c: [_class(x) for x in t.classes]),
     Section(24, "cells", "<BB4HH", lambda t, c: [_cell(x) for x in t.cells]),
     Section(25, "grid", "<H", lambda t, c: _pad(list(t.grid), 0)),
     Section(26, "code", "<H", lambda t, c: list(t.code)),
@@ -159,6 +160,7 @@ SECTIONS = (
     Section(32, "behaviours", "<HHHHHBBHH", lambda t, c: [_behaviour(b) for b in t.behaviours]),
     Section(33, "outvars", "<iiiHBBB3x", lambda t, c: [_outvar(o) for o in t.outvars]),
     Section(34, "outsets", "<iiiiihhqiiiB3x", lambda t, c: [_outset(s) for s in t.outsets]),
+    Section(35, "steps", "<IIIII", lambda t, c: [(*s["k"], *s["d"], s["at"]) for s in t.steps]),
 )
 
 RECORD_SIZES = {s.name: struct.calcsize(s.fmt) for s in SECTIONS}
