@@ -8,6 +8,7 @@
 
 DEB_PACKAGES += gcc libcmocka-dev
 TEST_TARGETS += test-kbimage
+CHECK_TARGETS += test-kbimage-c
 
 KI_BUILD := $(BUILD)/kbimage
 KI_CFLAGS := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -O1 -g
@@ -25,7 +26,7 @@ $(KI_BUILD)/test_kb_image_san: $(KI_SRC) $(KI_HDRS) $(GEN_FILES)
 	$(call quiet,CCLD,$@)$(CC) $(KI_CFLAGS) $(KI_SAN) $(KI_INC) -o $@ $(KI_SRC) -lcmocka
 
 .PHONY: test-kbimage test-kbimage-c
-test-kbimage-c: deps $(KI_BUILD)/test_kb_image $(KI_BUILD)/test_kb_image_san
+test-kbimage-c: deps $(KI_BUILD)/test_kb_image $(KI_BUILD)/test_kb_image_san ## rb_kb_bind's CMocka tests alone, plain and ASan+UBSan (make check)
 	$(KI_BUILD)/test_kb_image
 	$(KI_BUILD)/test_kb_image_san
 
