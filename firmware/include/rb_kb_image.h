@@ -137,7 +137,7 @@ extern const uint32_t rb_kb_default_image_len;
  * RB_OK, or one refusal: RB_ERR_NULL, RB_ERR_IMG_ALIGN (image or a section
  * not 8-aligned), RB_ERR_IMG_TRUNCATED, RB_ERR_IMG_MAGIC,
  * RB_ERR_IMG_VERSION, RB_ERR_IMG_LENGTH, RB_ERR_IMG_CRC,
- * RB_ERR_IMG_KB_FORMAT, RB_ERR_IMG_SECTIONS, RB_ERR_IMG_RECORD,
+ * RB_ERR_IMG_KB_FORMAT, RB_ERR_IMG_FINGERPRINT, RB_ERR_IMG_SECTIONS, RB_ERR_IMG_RECORD,
  * RB_ERR_IMG_RANGE, RB_ERR_IMG_COUNT, RB_ERR_IMG_NAMES, RB_ERR_IMG_ROBOT,
  * RB_ERR_IMG_SHAPE, RB_ERR_IMG_TABLES. On a refusal *out is zeroed (its
  * kb fails rb_engine_init).

@@ -44,7 +44,8 @@ typedef enum {
     RB_ERR_IMG_NAMES = 61,     /* the name field or the names section is malformed */
     RB_ERR_IMG_ROBOT = 62,     /* the robot section is of another format or knowledge base */
     RB_ERR_IMG_SHAPE = 63,     /* counts this runtime was not built for (RB_KB_N_*) */
-    RB_ERR_IMG_TABLES = 64     /* the tables fail the engine's checks (rb_engine_check_kb) */
+    RB_ERR_IMG_TABLES = 64,    /* the tables fail the engine's checks (rb_engine_check_kb) */
+    RB_ERR_IMG_FINGERPRINT = 65 /* the header's 32-bit fingerprint is not its hash's first 4 bytes */
 } rb_status_t;
 
 #endif /* RB_STATUS_H */

@@ -288,6 +288,11 @@ static rb_status_t check_container(const uint8_t *image, uint32_t length, uint32
     if (le32(image + 16) != RB_KB_FORMAT_VERSION || le32(image + 20) != RB_ROBOT_FORMAT_VERSION) {
         return RB_ERR_IMG_KB_FORMAT;
     }
+    /* the 32-bit fingerprint is the hash's first 4 bytes, big-endian */
+    const uint32_t head = ((uint32_t)image[32] << 24) | ((uint32_t)image[33] << 16) | ((uint32_t)image[34] << 8) | image[35];
+    if (le32(image + 24) != head) {
+        return RB_ERR_IMG_FINGERPRINT;
+    }
     if (n_sec != SEC_COUNT) {
         return RB_ERR_IMG_SECTIONS;
     }
@@ -501,6 +506,9 @@ const char *rb_kb_image_strerror(rb_status_t st)
         break;
     case RB_ERR_IMG_TABLES:
         msg = "the tables fail the engine's checks";
+        break;
+    case RB_ERR_IMG_FINGERPRINT:
+        msg = "the header's fingerprint is not its hash's";
         break;
     default:
         break;

@@ -258,7 +258,8 @@ def kbimages(tmp: Path) -> list[Produced]:
         "range": edit(lambda b: _put32(b, _entry(good, 34) + 4, len(good) + 8)),
         "count": edit(lambda b: _put32(b, _entry(good, 1) + 8, 2)),
         "names": edit(lambda b: b.__setitem__(64, 0)),
-        "robot": edit(lambda b: _put32(b, 24, 0x12345678)),
+        "fingerprint": edit(lambda b: _put32(b, 24, 0x12345678)),
+        "robot": edit(lambda b: (_put32(b, 24, 0x12345678), b.__setitem__(slice(32, 36), bytes.fromhex("12345678")))),
         "tables": edit(lambda b: b.__setitem__(cells, 0xEE)),
         "big": good + bytes(1 << 20),
     }

@@ -220,11 +220,14 @@ static void header_fields(void **state)
     fresh(); g_img[12] ^= 0x80u; expect(RB_ERR_IMG_CRC);
     fresh(); wr32(g_img + 16, RB_KB_FORMAT_VERSION + 1u); fix_crc(); expect(RB_ERR_IMG_KB_FORMAT);
     fresh(); wr32(g_img + 20, RB_ROBOT_FORMAT_VERSION + 1u); fix_crc(); expect(RB_ERR_IMG_KB_FORMAT);
-    fresh(); wr32(g_img + 24, rd32(g_img + 24) ^ 1u); fix_crc(); expect(RB_ERR_IMG_ROBOT); /* the robot names another KB */
+    fresh(); wr32(g_img + 24, rd32(g_img + 24) ^ 1u); fix_crc(); expect(RB_ERR_IMG_FINGERPRINT); /* not the hash's */
+    /* fingerprint and hash changed together: the robot section names another KB */
+    fresh(); g_img[32] ^= 0x80u; wr32(g_img + 24, rd32(g_img + 24) ^ 0x80000000u); fix_crc(); expect(RB_ERR_IMG_ROBOT);
     fresh(); wr16(g_img + 28, (uint16_t)(n_entries() - 1u)); fix_crc(); expect(RB_ERR_IMG_SECTIONS);
     fresh(); wr16(g_img + 28, (uint16_t)(n_entries() + 1u)); fix_crc(); expect(RB_ERR_IMG_SECTIONS);
     fresh(); wr16(g_img + 28, 0xFFFFu); fix_crc(); expect(RB_ERR_IMG_LENGTH);     /* the table would pass the end */
-    /* the hash is carried, not checked (the 32-bit fingerprint is) */
+    /* the hash's first 4 bytes are the fingerprint; the rest is carried */
+    fresh(); g_img[33] ^= 0x01u; fix_crc(); expect(RB_ERR_IMG_FINGERPRINT);
     fresh(); g_img[40] ^= 0xFFu; fix_crc(); assert_int_equal(bind_now(), RB_OK);
     fresh(); g_img[64] = 0u; fix_crc(); expect(RB_ERR_IMG_NAMES);                  /* empty name */
     fresh(); g_img[64 + 31] = 'x'; fix_crc(); expect(RB_ERR_IMG_NAMES);            /* text after the NUL */
@@ -369,6 +372,7 @@ static void same_robot(void **state)
     /* another knowledge base on the same robot: another fingerprint, same robot */
     const uint32_t off = rd32(other + HSIZE + 1u * ESIZE + 4u); /* the robot section: second entry */
     wr32(other + 24, 0x12345678u);
+    other[32] = 0x12u; other[33] = 0x34u; other[34] = 0x56u; other[35] = 0x78u; /* the hash's head, big-endian */
     wr32(other + off + 4u, 0x12345678u);
     wr32(other + 12, rb_kb_image_crc32(0u, other + 16, rb_kb_default_image_len - 16u));
     assert_int_equal(rb_kb_bind(other, rb_kb_default_image_len, &b), RB_OK);
