@@ -296,11 +296,13 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             /* c3 = (f^2 - r^2) / 6 rounded half away from 0: q = |c3| with
              * 6q - 3 <= |f^2 - r^2| < 6q + 3 and the same sign; checked by
              * multiplying, as the M0+ has no 64-bit divide (no helper) */
+            if (os->c3 <= -((int64_t)1 << 47) || os->c3 >= ((int64_t)1 << 47)) {
+                return RB_ERR_KB; /* first, so that it can be negated */
+            }
             const int64_t x = f * f - r * r;
             const int64_t ax = x < 0 ? -x : x;
             const int64_t q = os->c3 < 0 ? -os->c3 : os->c3;
-            if (os->c3 <= -((int64_t)1 << 47) || os->c3 >= ((int64_t)1 << 47) || 6 * q - 3 > ax ||
-                ax >= 6 * q + 3 || (q != 0 && (x < 0) != (os->c3 < 0))) {
+            if (6 * q - 3 > ax || ax >= 6 * q + 3 || (q != 0 && (x < 0) != (os->c3 < 0))) {
                 return RB_ERR_KB;
             }
             if (os->centre < a || os->centre > d || os->len != d - a || os->rf != r + f || os->f != f ||
