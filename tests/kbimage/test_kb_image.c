@@ -140,6 +140,7 @@ static void bound_equals_compiled(void **state)
     SAME_COUNT(n_rules); SAME_COUNT(n_behaviours); SAME_COUNT(n_outvars); SAME_COUNT(n_outsets);
     SAME_COUNT(n_knots); SAME_COUNT(n_masks); SAME_COUNT(n_buckets); SAME_COUNT(n_grid);
     SAME_COUNT(n_rsets); SAME_COUNT(n_code); SAME_COUNT(n_cons); SAME_COUNT(n_guarded);
+    SAME_COUNT(n_steps);
 #undef SAME_COUNT
     SAME_ARRAY(invars, RB_KB_N_INVARS);
     SAME_ARRAY(knots, RB_KB_N_KNOTS);
@@ -160,6 +161,8 @@ static void bound_equals_compiled(void **state)
     SAME_ARRAY(behaviours, RB_KB_N_BEHAVIOURS);
     SAME_ARRAY(outvars, RB_KB_N_OUTPUTS);
     SAME_ARRAY(outsets, RB_KB_N_OUTSETS);
+    assert_true(rb_kb.n_steps > 0u); /* MARMOT's obstacle class has table steps (issue 20) */
+    SAME_ARRAY(steps, rb_kb.n_steps);
     assert_non_null(g_out.robot);
     assert_memory_equal(g_out.robot, &rb_robot, sizeof rb_robot);
     /* names: the generated header's */
@@ -180,6 +183,10 @@ static void bound_equals_compiled(void **state)
     }
     for (unsigned i = 0; i < RB_KB_N_BEHAVIOURS; i++) {
         assert_string_equal(g_out.names.behaviour[i], beh[i]);
+    }
+    static const char *const sets[] = RB_KB_SET_NAMES;
+    for (unsigned i = 0; i < RB_KB_N_MFS; i++) {
+        assert_string_equal(g_out.names.set[i], sets[i]);
     }
     for (unsigned i = 0; i < RB_KB_N_RULES; i++) {
         assert_int_equal(g_out.rule_lines[i], lines[i]);
