@@ -17,7 +17,8 @@ static rb_kb_image_t g_img;
 static uint8_t g_bound;              /* g_img holds a bound image (default or --kb) */
 static char g_fp_hex[2u * RB_KB_IMAGE_HASH_LEN + 1u];
 
-static hs_classes_t g_classes = { g_img.names.cls, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
+static rb_kb_names_t g_names;        /* of g_img (rb_kb_image_names) */
+static hs_classes_t g_classes = { g_names.cls, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
 
 static void after_bind(void)
 {
@@ -28,6 +29,8 @@ static void after_bind(void)
         g_fp_hex[2u * i + 1u] = hex[b & 15u];
     }
     g_fp_hex[2u * RB_KB_IMAGE_HASH_LEN] = '\0';
+    if (rb_kb_image_names(&g_img, &g_names) != RB_OK)
+        memset(&g_names, 0, sizeof g_names); /* nothing bound: no names */
     g_classes.n = g_img.kb.n_classes;
     g_classes.max_objects = g_img.kb.max_objects;
     g_bound = 1u;
@@ -40,6 +43,12 @@ const rb_kb_image_t *hs_kb_image(void)
         after_bind();
     }
     return &g_img;
+}
+
+const rb_kb_names_t *hs_kb_names(void)
+{
+    (void)hs_kb_image();
+    return &g_names;
 }
 
 const hs_classes_t *hs_kb_class_set(void)

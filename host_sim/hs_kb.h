@@ -38,12 +38,13 @@ const char *hs_kb_fingerprint(void);
 
 /* Names of the bound knowledge (from its image; binding the default
  * first if nothing is bound yet). */
-#define hs_kb_class_names (hs_kb_image()->names.cls)
-#define hs_kb_out_names (hs_kb_image()->names.output)
-#define hs_kb_behaviour_names (hs_kb_image()->names.behaviour)
-#define hs_kb_set_names (hs_kb_image()->names.set) /* input sets, by rb_kb_t.mfs index */
+#define hs_kb_class_names (hs_kb_names()->cls)
+#define hs_kb_out_names (hs_kb_names()->output)
+#define hs_kb_behaviour_names (hs_kb_names()->behaviour)
+#define hs_kb_set_names (hs_kb_names()->set) /* input sets, by rb_kb_t.mfs index */
 #define hs_kb_classes (*hs_kb_class_set())
 const hs_classes_t *hs_kb_class_set(void);
+const rb_kb_names_t *hs_kb_names(void);
 
 /* Copy a host snapshot into the engine's (the paper's "memory lists").
  * RB_ERR_TOO_MANY_OBJECTS, RB_ERR_BAD_CLASS. */

@@ -118,7 +118,7 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
         if (s->out->rule_strength[r] == 0u)
             continue;
         bad |= fprintf(f, "  <fired rule=\"%u\" at=\"%s:%u\" strength=\"%.6f\"", (unsigned)r + 1u,
-                       img->names.rules_file, (unsigned)img->rule_lines[r], (double)s->out->rule_strength[r] / 32768.0) < 0;
+                       hs_kb_names()->rules_file, (unsigned)img->rule_lines[r], (double)s->out->rule_strength[r] / 32768.0) < 0;
         if (s->explain != NULL)
             bad |= fprintf(f, " alpha=\"%.6f\"", (double)s->out->rule_alpha[r] / 32768.0) < 0;
         bad |= fputs("/>\n", f) < 0;
@@ -209,7 +209,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         if (out->rule_strength[r] == 0u)
             continue;
         fprintf(f, "%s{\"rule\":%u,\"at\":\"%s:%u\",\"strength\":", first ? "" : ",", (unsigned)r + 1u,
-                hs_kb_image()->names.rules_file, (unsigned)hs_kb_image()->rule_lines[r]);
+                hs_kb_names()->rules_file, (unsigned)hs_kb_image()->rule_lines[r]);
         json_num(f, (double)out->rule_strength[r] / 32768.0, 6);
         if (s->explain != NULL) {
             fputs(",\"alpha\":", f);

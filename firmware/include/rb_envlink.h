@@ -170,9 +170,11 @@ rb_status_t rb_envlink_rx_take(const rb_envlink_rx_t *rx, uint32_t now_ms,
 /*
  * Like rb_envlink_rx_take, but without the copy (a snapshot is ~1 KiB at 64
  * objects): *snap points at the receiver's newest snapshot, valid until the
- * next rb_envlink_rx_frame call on rx. On RB_ERR_TIMEOUT *snap points at an
- * empty snapshot (count 0). Single-threaded use only (the firmware feeds
- * frames from its main loop, never from an interrupt).
+ * next rb_envlink_rx_frame call on rx. On RB_ERR_TIMEOUT *snap is NULL:
+ * a caller that ignored the status would fault rather than drive on an
+ * empty world, which reads as "no obstacles" (an empty snapshot to point
+ * at also took 1 KiB of the board's flash). Single-threaded use only (the
+ * firmware feeds frames from its main loop, never from an interrupt).
  */
 rb_status_t rb_envlink_rx_peek(const rb_envlink_rx_t *rx, uint32_t now_ms,
                                const rb_snapshot_t **snap);

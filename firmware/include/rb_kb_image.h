@@ -125,7 +125,8 @@ typedef struct {
     const rb_kb_image_header_t *header;
     uint32_t fingerprint;             /* = kb.fingerprint = header->fingerprint */
     char name[RB_KB_IMAGE_NAME_LEN + 1u]; /* KB name, NUL-terminated */
-    rb_kb_names_t names;
+    const char *names_sec;            /* the names section (rb_kb_image_names) */
+    uint32_t names_len;
     const uint32_t *rule_lines;       /* rules.xml line of each rule */
 } rb_kb_image_t;
 
@@ -151,6 +152,12 @@ rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out
  * byte for byte except the fingerprint (which names the knowledge), or
  * both have none. 0 otherwise or on NULL. */
 uint8_t rb_kb_image_same_robot(const rb_kb_image_t *a, const rb_kb_image_t *b);
+
+/* The names of a bound image (pointers into it), for tools that print
+ * them: bind has checked the section but keeps no pointers, so that the
+ * board, which prints nothing, spends no RAM on them. RB_OK, RB_ERR_NULL
+ * (nothing bound), RB_ERR_IMG_NAMES (cannot happen after a bind). */
+rb_status_t rb_kb_image_names(const rb_kb_image_t *img, rb_kb_names_t *names);
 
 /* CRC-32 as the header's (reflected 0xEDB88320, init and final xor
  * 0xFFFFFFFF; "123456789" gives 0xCBF43926). crc is the value so far (0 to

@@ -329,12 +329,11 @@ rb_status_t rb_envlink_rx_take(const rb_envlink_rx_t *rx, uint32_t now_ms,
 rb_status_t rb_envlink_rx_peek(const rb_envlink_rx_t *rx, uint32_t now_ms,
                                const rb_snapshot_t **snap)
 {
-    static const rb_snapshot_t empty; /* count 0: the safe, empty world */
     if (rx == NULL || snap == NULL) {
         return RB_ERR_NULL;
     }
     if (is_fresh(rx, now_ms) == 0u) {
-        *snap = &empty;
+        *snap = NULL; /* no world at all, not an empty one (rb_envlink.h) */
         return RB_ERR_TIMEOUT;
     }
     *snap = &rx->newest;

@@ -230,35 +230,47 @@ static rb_status_t take_names(const char *base, uint32_t end, uint32_t *at, cons
     return RB_OK;
 }
 
-static rb_status_t bind_names(rb_kb_image_t *out, const char *names, uint32_t n)
+/* Walk the names section: every string where rb_kb_names_t says, each
+ * stored in *dst unless dst is NULL (bind only checks the section: the
+ * board never prints a name, and keeping the pointers would take 108 B of
+ * its RAM; the host asks for them with rb_kb_image_names). */
+static rb_status_t walk_names(rb_kb_names_t *dst, const char *names, uint32_t n)
 {
     uint32_t at = 0u;
-    rb_status_t st = take_names(names, n, &at, &out->names.robot, 1u);
+    rb_status_t st = take_names(names, n, &at, dst != NULL ? &dst->robot : NULL, 1u);
     if (st == RB_OK) {
-        st = take_names(names, n, &at, &out->names.rules_file, 1u);
+        st = take_names(names, n, &at, dst != NULL ? &dst->rules_file : NULL, 1u);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.cls, RB_KB_N_CLASSES);
+        st = take_names(names, n, &at, dst != NULL ? dst->cls : NULL, RB_KB_N_CLASSES);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.input, RB_KB_N_INVARS);
+        st = take_names(names, n, &at, dst != NULL ? dst->input : NULL, RB_KB_N_INVARS);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.output, RB_KB_N_OUTPUTS);
+        st = take_names(names, n, &at, dst != NULL ? dst->output : NULL, RB_KB_N_OUTPUTS);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.unit, RB_KB_N_OUTPUTS);
+        st = take_names(names, n, &at, dst != NULL ? dst->unit : NULL, RB_KB_N_OUTPUTS);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.behaviour, RB_KB_N_BEHAVIOURS);
+        st = take_names(names, n, &at, dst != NULL ? dst->behaviour : NULL, RB_KB_N_BEHAVIOURS);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, out->names.set, RB_KB_N_MFS);
+        st = take_names(names, n, &at, dst != NULL ? dst->set : NULL, RB_KB_N_MFS);
     }
     if (st == RB_OK && at != n) {
         st = RB_ERR_IMG_NAMES; /* nothing may follow the last name */
     }
     return st;
+}
+
+rb_status_t rb_kb_image_names(const rb_kb_image_t *img, rb_kb_names_t *names)
+{
+    if (img == NULL || names == NULL || img->names_sec == NULL) {
+        return RB_ERR_NULL;
+    }
+    return walk_names(names, img->names_sec, img->names_len);
 }
 
 static void zero(rb_kb_image_t *out)
@@ -430,9 +442,12 @@ rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out
         out->robot = robot;
     }
     if (st == RB_OK) {
-        st = bind_names(out, (const char *)(image + off[SEC_NAMES]), n[SEC_NAMES]);
+        out->names_sec = (const char *)(image + off[SEC_NAMES]);
+        out->names_len = n[SEC_NAMES];
+        st = walk_names(NULL, out->names_sec, out->names_len);
     }
-    if (st == RB_OK && (out->robot == NULL) != (out->names.robot[0] == '\0')) {
+    /* the robot's name is the first string */
+    if (st == RB_OK && (out->robot == NULL) != (out->names_sec[0] == '\0')) {
         st = RB_ERR_IMG_NAMES; /* a robot has a name, and only a robot */
     }
     out->rule_lines = (const uint32_t *)(const void *)(image + off[SEC_RULE_LINES]);

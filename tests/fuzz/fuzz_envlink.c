@@ -36,7 +36,8 @@ static void check_take(uint32_t now)
         FZ_CHECK(g_out.count == 0u);
     }
     const rb_snapshot_t *p = NULL;
-    FZ_CHECK(rb_envlink_rx_peek(&g_rx, now, &p) == st && p != NULL && p->count == g_out.count);
+    FZ_CHECK(rb_envlink_rx_peek(&g_rx, now, &p) == st);
+    FZ_CHECK(st == RB_OK ? p != NULL && p->count == g_out.count : p == NULL);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -78,8 +78,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         s1 = rb_engine_step(&g_eng, &g_snap, &g_out);
         FZ_CHECK(s1 == RB_OK || s1 == RB_DEFAULTED);
+        rb_kb_names_t names;
+        FZ_CHECK(rb_kb_image_names(&g_img, &names) == RB_OK);
         for (uint16_t i = 0; i < RB_KB_N_CLASSES; i++) {
-            FZ_CHECK(g_img.names.cls[i] != NULL && inside(g_img.names.cls[i], strlen(g_img.names.cls[i]) + 1u, img, n));
+            FZ_CHECK(names.cls[i] != NULL && inside(names.cls[i], strlen(names.cls[i]) + 1u, img, n));
+        }
+        for (uint16_t i = 0; i < RB_KB_N_MFS; i++) {
+            FZ_CHECK(names.set[i] != NULL && inside(names.set[i], strlen(names.set[i]) + 1u, img, n));
         }
     } else {
         FZ_CHECK(g_img.robot == NULL && g_img.kb.invars == NULL);

@@ -166,27 +166,29 @@ static void bound_equals_compiled(void **state)
     assert_non_null(g_out.robot);
     assert_memory_equal(g_out.robot, &rb_robot, sizeof rb_robot);
     /* names: the generated header's */
+    rb_kb_names_t names;
+    assert_int_equal(rb_kb_image_names(&g_out, &names), RB_OK);
     assert_string_equal(g_out.name, RB_KB_NAME);
-    assert_string_equal(g_out.names.robot, RB_ROBOT_NAME);
-    assert_string_equal(g_out.names.rules_file, RB_KB_RULES_FILE);
+    assert_string_equal(names.robot, RB_ROBOT_NAME);
+    assert_string_equal(names.rules_file, RB_KB_RULES_FILE);
     static const char *const cls[] = RB_KB_CLASS_NAMES;
     static const char *const outn[] = RB_KB_OUT_NAMES;
     static const char *const units[] = RB_KB_OUT_UNITS;
     static const char *const beh[] = RB_KB_BEHAVIOUR_NAMES;
     static const unsigned lines[] = RB_KB_RULE_LINES;
     for (unsigned i = 0; i < RB_KB_N_CLASSES; i++) {
-        assert_string_equal(g_out.names.cls[i], cls[i]);
+        assert_string_equal(names.cls[i], cls[i]);
     }
     for (unsigned i = 0; i < RB_KB_N_OUTPUTS; i++) {
-        assert_string_equal(g_out.names.output[i], outn[i]);
-        assert_string_equal(g_out.names.unit[i], units[i]);
+        assert_string_equal(names.output[i], outn[i]);
+        assert_string_equal(names.unit[i], units[i]);
     }
     for (unsigned i = 0; i < RB_KB_N_BEHAVIOURS; i++) {
-        assert_string_equal(g_out.names.behaviour[i], beh[i]);
+        assert_string_equal(names.behaviour[i], beh[i]);
     }
     static const char *const sets[] = RB_KB_SET_NAMES;
     for (unsigned i = 0; i < RB_KB_N_MFS; i++) {
-        assert_string_equal(g_out.names.set[i], sets[i]);
+        assert_string_equal(names.set[i], sets[i]);
     }
     for (unsigned i = 0; i < RB_KB_N_RULES; i++) {
         assert_int_equal(g_out.rule_lines[i], lines[i]);

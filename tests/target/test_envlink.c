@@ -414,9 +414,9 @@ static void peek_shows_the_newest_without_copying(void **state)
 {
     (void)state;
     const rb_snapshot_t *p = NULL;
+    p = &snap; /* a stale pointer must not survive the call */
     assert_int_equal(rb_envlink_rx_peek(&rx, 0, &p), RB_ERR_TIMEOUT);
-    assert_non_null(p);
-    assert_int_equal(p->count, 0);
+    assert_null(p);
     table1(&snap, 10);
     assert_int_equal(feed(fr, encode(&snap), 0), RB_OK);
     assert_int_equal(rb_envlink_rx_peek(&rx, STALE_MS, &p), RB_OK);
@@ -424,7 +424,7 @@ static void peek_shows_the_newest_without_copying(void **state)
     assert_int_equal(p->count, 3);
     assert_int_equal(p->obj[1].distance, 3688);
     assert_int_equal(rb_envlink_rx_peek(&rx, STALE_MS + 1, &p), RB_ERR_TIMEOUT);
-    assert_int_equal(p->count, 0);
+    assert_null(p);
     assert_int_equal(rb_envlink_rx_peek(&rx, 0, NULL), RB_ERR_NULL);
 }
 
