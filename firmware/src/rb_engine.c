@@ -422,7 +422,7 @@ static void output_defaults(const rb_kb_t *kb, rb_output_t *out)
 
 /* One rule's strength: a flat rule folds its cells, left to right as the
  * interpreter would (x AND 0 is 0, so it may stop at a 0). */
-RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *rule, uint8_t tnorm, uint8_t tconorm)
+static inline rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *rule, uint8_t tnorm, uint8_t tconorm)
 {
     if (rule->flat == 0u) {
         return rb_program_run(eng, &rule->ante, tnorm, tconorm);
@@ -437,7 +437,7 @@ RB_HOT_INLINE rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *ru
 
 /* Fold a rule of strength w, from a running behaviour (desirability des),
  * into agg with the T-conorm tc. */
-RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
+static inline void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
                              uint8_t des_form, rb_q15_t *agg, uint8_t tc, rb_output_t *out)
 {
 #if RB_CFG_TRACE
@@ -460,7 +460,7 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
 }
 
 /* Run rule ri of a running behaviour and fold it into agg. */
-RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t des_form, rb_q15_t *agg, uint8_t tc,
+static inline void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t des_form, rb_q15_t *agg, uint8_t tc,
                             rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
@@ -474,7 +474,7 @@ RB_HOT_INLINE void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t
  * of the cells, four at a time (most are 0), costs less than marking each
  * cell as the objects are mapped; a cell at 0 has nothing for its rules
  * (they would be 0). */
-RB_HOT_INLINE uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
+static inline uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
 {
     /* 32-bit counters: 16-bit ones cost a zero-extension per use on the
      * Cortex-M4 */
@@ -502,7 +502,7 @@ RB_HOT_INLINE uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
  * aggregation (eng->direct): run them as they are found, straight into
  * alpha. The T-conorm and the desirability form are parameters so that
  * run_direct can pass constants. */
-RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
+static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
                                    uint8_t tc, uint8_t des_form)
 {
     const rb_kb_t *kb = eng->kb;

@@ -11,7 +11,13 @@
 /* The step's hot helpers are called from two or three places each, which
  * is enough for gcc to keep them out of line, at -O2 as at -Os (the
  * board's): the call costs more than the work, so they are always inlined
- * (the engine is built with gcc or clang: __builtin_ctz too). */
+ * (the engine is built with gcc or clang: __builtin_ctz too). Only the
+ * object maps' inner helpers are: every one of them is copied into each
+ * specialised map loop, so forcing the rest too (the rule stage of
+ * rb_engine.c, the maps' region search and generic paths) cost 4.7 KB of
+ * the board's flash, which the knowledge download needs, for 3 % of the
+ * instructions at target + 9 (measured with make bench-target and make
+ * size, 2026-12-17); gcc decides for those. */
 #if defined(__GNUC__)
 #define RB_HOT_INLINE static inline __attribute__((always_inline))
 /* ... and the object loops keep their one rare heavy path out of line, so

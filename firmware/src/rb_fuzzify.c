@@ -44,7 +44,7 @@ RB_HOT_INLINE rb_q15_t interp(uint32_t p0, uint32_t p1, uint32_t f, uint32_t shi
 }
 
 /* One set's degree at x from its table (rb_mf_t), with its ends. */
-RB_HOT_INLINE rb_q15_t degree(const rb_kb_t *kb, uint16_t mf, int32_t x)
+static inline rb_q15_t degree(const rb_kb_t *kb, uint16_t mf, int32_t x)
 {
     const rb_mf_t *m = &kb->mfs[mf];
     if (x < m->lo) {
@@ -72,7 +72,7 @@ rb_q15_t rb_fuzzify_degree(const rb_kb_t *kb, uint16_t mf, int32_t x)
 
 /* What an input variable reads from an object (rb_insrc_t), clamped to
  * [min, max]; headings are normalised to [0, 360) and not clamped. */
-RB_HOT_INLINE int32_t source_value(uint8_t source, int32_t min, int32_t max, const rb_object_t *obj)
+static inline int32_t source_value(uint8_t source, int32_t min, int32_t max, const rb_object_t *obj)
 {
     int32_t x;
     switch (source) {
@@ -144,7 +144,7 @@ int32_t rb_fuzzify_source(const rb_invar_t *var, const rb_object_t *obj)
 /* x's region (see rb_invar_t): x's bucket gives the knots below it, then
  * a fixed number of steps over the knots inside the bucket; the sentinel
  * knots make every step and the final test safe without bounds tests. */
-RB_HOT_INLINE uint32_t region_of(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
+static inline uint32_t region_of(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
 {
     const int32_t *k = &kb->knots[var->first_knot];
     uint32_t lo = 0u;
@@ -161,7 +161,7 @@ RB_HOT_INLINE uint32_t region_of(const rb_kb_t *kb, const rb_invar_t *var, int32
 }
 
 /* Which of a variable's sets are above 0 at x. */
-RB_HOT_INLINE uint64_t region_mask(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
+static inline uint64_t region_mask(const rb_kb_t *kb, const rb_invar_t *var, int32_t x)
 {
     return kb->masks[var->first_mask + region_of(kb, var, x)];
 }
@@ -208,7 +208,7 @@ RB_HOT_INLINE uint32_t terms_by_region(const rb_kb_t *kb, const axis_t *ax, uint
 
 /* The sets of the axis's variable that the class uses above 0 at x, from
  * the region masks (a class the generator found no region sets for). */
-RB_HOT_INLINE uint32_t terms_by_mask(const rb_kb_t *kb, const axis_t *ax, int32_t x, grid_term_t *out)
+static inline uint32_t terms_by_mask(const rb_kb_t *kb, const axis_t *ax, int32_t x, grid_term_t *out)
 {
     uint64_t m = region_mask(kb, ax->var, x) & ax->uses;
     uint32_t n = 0u;
