@@ -18,11 +18,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-S = 16                      # directions MARMOT can choose: 22.5 degrees apart
+# Directions MARMOT can choose: 12, 30 degrees apart. Every heading corner
+# (k * 30 degrees plus or minus an even number of degrees) then lies on a
+# 2-degree grid, the step of the heading's lookup tables (docs/knowledge-format.md,
+# *Lookup tables*): a quarter of the entries that 22.5-degree corners need
+# (a 0.5-degree grid), with every corner still exact.
+S = 12
 W = 360 / S
-NAMES = ["N", "NNE", "NE", "ENE", "E", "ESE", "SE", "SSE",
-         "S", "SSW", "SW", "WSW", "W", "WNW", "NW", "NNW"]
-TARGET_SECTORS = 8          # the target's bearing: 45-degree sectors (paper)
+NAMES = ["N"] + [f"h{int(k * W):03d}" for k in range(1, S)]
+TARGET_SECTORS = 6          # the target's bearing: 60-degree sectors
 
 # An obstacle *blocks* a direction when it lies inside a cone around that
 # direction, and the nearer the obstacle the wider the cone: a direction
@@ -30,17 +34,21 @@ TARGET_SECTORS = 8          # the target's bearing: 45-degree sectors (paper)
 # minus r) passes its centre at (c + r) sin(delta), which must exceed
 # r + 250 mm (MARMOT's disc) plus a margin. Each cone is 1 up to its
 # plateau either side and 0 one 22.5-degree step further:
-#   (distance set, its shoulder c, its end d [mm of clearance], plateau [deg])
+#   (distance set, its shoulder c, its end d [mm of clearance],
+#    cone plateau, cone end [deg either side])
+# A cone's ramp must not cross north (a circular set's non-constant part
+# cannot wrap), so each ramp lies within one 30-degree step; the even
+# numbers keep every corner on the 2-degree grid.
 BLOCK = [
-    ("o_near", 600, 800, 22.5),
-    ("o_close", 400, 500, 45.0),
-    ("o_touch", 300, 380, 67.5),
+    ("o_near", 600, 800, 20, 30),
+    ("o_close", 400, 500, 50, 60),
+    ("o_touch", 300, 380, 70, 90),
 ]
 DESIRABILITY = "clip"
 THRESHOLD = 0.1
 KEEP_W = 0.2
-STEP = 0.2
-MAX_OFFSET = 6                  # widest detour tried, in 22.5-degree steps
+STEP = 0.25
+MAX_OFFSET = 4                  # widest detour tried, in 30-degree steps
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -51,14 +59,14 @@ TARGET_SETS = [  # the target's grades (name, type, points)
 SPEED_SETS = [  # creep: the paper's slow, for the last 300 mm to the target
     ("stop", "triangle", (-50, 0, 50)),
     ("creep", "triangle", (0, 100, 200)),
-    ("slow", "triangle", (100, 200, 300)),
-    ("medium", "triangle", (250, 400, 550)),
+    ("slow", "triangle", (150, 250, 350)),
+    ("medium", "triangle", (300, 450, 600)),
     ("fast", "trapeze", (350, 500, 600, 600)),
 ]
 
 
 def candidates():
-    """Directions tried, as offsets (22.5-degree steps) from the target's
+    """Directions tried, as offsets (30-degree steps) from the target's
     sector, with the weight that says how much MARMOT prefers each: straight
     at the target first, then ever wider detours; clockwise a little before
     anticlockwise, so that a mirror-image tie is not a coin toss."""
@@ -71,8 +79,9 @@ def candidates():
     return out
 
 
-def cone(k: int, plateau: float) -> str:
-    return f"{NAMES[k % S]}_{int(plateau + W)}"
+def cone(k: int, row: int) -> str:
+    """the cone of BLOCK[row] around direction k"""
+    return f"{NAMES[k % S]}_{BLOCK[row][4]}"
 
 
 def target_sector(t: int) -> str:
@@ -98,19 +107,20 @@ def sectors(n: int) -> list:
     return out
 
 
-def cones(plateau: float) -> list:
-    """A cone 1 on [k - plateau, k + plateau] and 0 22.5 degrees further
-    out; one that crosses north is the untrapeze of its complement."""
+def cones(row: int) -> list:
+    """A cone 1 on [k - plateau, k + plateau] and 0 from k +- end on; one
+    that crosses north is the untrapeze of its complement."""
     out = []
+    plateau, end = BLOCK[row][3], BLOCK[row][4]
     for k in range(S):
         p1, p2 = k * W - plateau, k * W + plateau
-        f1, f2 = p1 - W, p2 + W
+        f1, f2 = k * W - end, k * W + end
         if f1 >= 0 and f2 <= 360:
-            out += set_xml(cone(k, plateau), "trapeze", (f1, p1, p2, f2))
+            out += set_xml(cone(k, row), "trapeze", (f1, p1, p2, f2))
         elif f1 < 0:
-            out += set_xml(cone(k, plateau), "untrapeze", (p2, f2, f1 + 360, p1 + 360))
+            out += set_xml(cone(k, row), "untrapeze", (p2, f2, f1 + 360, p1 + 360))
         else:
-            out += set_xml(cone(k, plateau), "untrapeze", (p2 - 360, f2 - 360, f1, p1))
+            out += set_xml(cone(k, row), "untrapeze", (p2 - 360, f2 - 360, f1, p1))
     return out
 
 
@@ -126,7 +136,7 @@ def robot_input() -> str:
                   "  <distance>"]
     for name, kind, pts in TARGET_SETS:
         out += set_xml(name, kind, pts)
-    for name, c, d, _ in BLOCK:
+    for name, c, d, _, _ in BLOCK:
         out += set_xml(name, "trapeze", (0, 0, c, d))
     out += ["  </distance>",
             "  <!-- the target's sector (45 degrees, the paper's eight), and the cones",
@@ -134,8 +144,8 @@ def robot_input() -> str:
             "       degrees of direction X and 0 beyond 45, 67.5, 90 -->",
             "  <heading>"]
     out += sectors(TARGET_SECTORS)
-    for _, _, _, plateau in BLOCK:
-        out += cones(plateau)
+    for row in range(len(BLOCK)):
+        out += cones(row)
     out += ["  </heading>", "</robot_input>", ""]
     return "\n".join(out)
 
@@ -166,13 +176,13 @@ def NOT(x: str) -> str:
     return "<not>" + x + "</not>"
 
 
-def cell(dist: str, k: int, plateau: float) -> str:
-    """'one obstacle is within dist and in the cone around k'"""
-    return AND(f"<obstacle>{dist}</obstacle>", f"<obstacle>{cone(k, plateau)}</obstacle>")
+def cell(dist: str, k: int, row: int) -> str:
+    """'one obstacle is within dist and in BLOCK[row]'s cone around k'"""
+    return AND(f"<obstacle>{dist}</obstacle>", f"<obstacle>{cone(k, row)}</obstacle>")
 
 
 def blocked(k: int) -> str:
-    return OR(*[cell(name, k, plateau) for name, _, _, plateau in BLOCK])
+    return OR(*[cell(b[0], k, row) for row, b in enumerate(BLOCK)])
 
 
 def free(k: int) -> str:
@@ -221,8 +231,8 @@ def rules() -> str:
             T = f"<target>{target_sector(t)}</target>"
             k = t * S // TARGET_SECTORS + m
             rule(L, {"phy": NAMES[k % S], "jog": "zero"}, AND(T, free(k)))
-            near = cell("o_near", k, 45.0)
-            close = cell("o_close", k, 67.5)
+            near = cell("o_near", k, 0)
+            close = cell("o_close", k, 1)
             if m == 0:
                 rule(L, {"speed": "creep"}, AND("<target>t_close</target>", T, NOT("<target>touch</target>")))
                 rule(L, {"speed": "medium"}, AND("<target>t_near</target>", T))
@@ -234,13 +244,16 @@ def rules() -> str:
             rule(L, {"speed": "slow"}, AND(*far, close))
         L.append("  </behaviour>")
     L.append("  <!-- keep_clear: when nothing better is free, an obstacle about to touch")
-    L.append("       pushes MARMOT straight away from it -->")
+    L.append("       pushes MARMOT straight away from it, if that way is free: pushes")
+    L.append("       from all sides would average to a direction that none of them")
+    L.append("       gives (then no rule fires, and MARMOT, unsure, stops) -->")
     L.append(f'  <behaviour name="keep_clear" weight="{KEEP_W:g}">')
     L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
     L.append("      <obstacle>o_touch</obstacle>")
     L.append("    </trigger>")
     for j in range(S):
-        rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"}, cell("o_touch", j, 22.5))
+        rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
+             AND(cell("o_touch", j, 0), free(j + S // 2)))
     L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)

@@ -7,11 +7,11 @@
      output is defuzzified. The sets and rules stay in the paper's own form. -->
 <knowledge name="marmot_nav">
   <operators tnorm="min" tconorm="max"/>
-  <!-- min_activation 0.13 (default 0.0625): the fixed-point error bound of
+  <!-- min_activation 0.1 (default 0.0625): the fixed-point error bound of
        a centroid grows with the longest program (each candidate's trigger
-       ORs eight target sectors) over min_activation; 0.13 keeps every
+       ORs six target sectors) over min_activation; 0.1 keeps every
        output's bound under 0.5 % of its range (docs/navigation.md) -->
-  <limits max_objects="64" min_activation="0.13"/>
+  <limits max_objects="64" min_activation="0.1"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>

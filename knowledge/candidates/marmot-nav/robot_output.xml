@@ -16,15 +16,15 @@
     </creep>
     <slow>
       <type>triangle</type>
-      <a>100</a>
-      <b>200</b>
-      <c>300</c>
+      <a>150</a>
+      <b>250</b>
+      <c>350</c>
     </slow>
     <medium>
       <type>triangle</type>
-      <a>250</a>
-      <b>400</b>
-      <c>550</c>
+      <a>300</a>
+      <b>450</b>
+      <c>600</c>
     </medium>
     <fast>
       <type>trapeze</type>
@@ -39,100 +39,76 @@
     <N>
       <type>untrapeze</type>
       <a>0</a>
-      <b>22.5</b>
-      <c>337.5</c>
+      <b>30</b>
+      <c>330</c>
       <d>360</d>
     </N>
-    <NNE>
+    <h030>
       <type>triangle</type>
       <a>0</a>
-      <b>22.5</b>
-      <c>45</c>
-    </NNE>
-    <NE>
+      <b>30</b>
+      <c>60</c>
+    </h030>
+    <h060>
       <type>triangle</type>
-      <a>22.5</a>
-      <b>45</b>
-      <c>67.5</c>
-    </NE>
-    <ENE>
-      <type>triangle</type>
-      <a>45</a>
-      <b>67.5</b>
+      <a>30</a>
+      <b>60</b>
       <c>90</c>
-    </ENE>
-    <E>
+    </h060>
+    <h090>
       <type>triangle</type>
-      <a>67.5</a>
+      <a>60</a>
       <b>90</b>
-      <c>112.5</c>
-    </E>
-    <ESE>
+      <c>120</c>
+    </h090>
+    <h120>
       <type>triangle</type>
       <a>90</a>
-      <b>112.5</b>
-      <c>135</c>
-    </ESE>
-    <SE>
+      <b>120</b>
+      <c>150</c>
+    </h120>
+    <h150>
       <type>triangle</type>
-      <a>112.5</a>
-      <b>135</b>
-      <c>157.5</c>
-    </SE>
-    <SSE>
-      <type>triangle</type>
-      <a>135</a>
-      <b>157.5</b>
+      <a>120</a>
+      <b>150</b>
       <c>180</c>
-    </SSE>
-    <S>
+    </h150>
+    <h180>
       <type>triangle</type>
-      <a>157.5</a>
+      <a>150</a>
       <b>180</b>
-      <c>202.5</c>
-    </S>
-    <SSW>
+      <c>210</c>
+    </h180>
+    <h210>
       <type>triangle</type>
       <a>180</a>
-      <b>202.5</b>
-      <c>225</c>
-    </SSW>
-    <SW>
+      <b>210</b>
+      <c>240</c>
+    </h210>
+    <h240>
       <type>triangle</type>
-      <a>202.5</a>
-      <b>225</b>
-      <c>247.5</c>
-    </SW>
-    <WSW>
-      <type>triangle</type>
-      <a>225</a>
-      <b>247.5</b>
+      <a>210</a>
+      <b>240</b>
       <c>270</c>
-    </WSW>
-    <W>
+    </h240>
+    <h270>
       <type>triangle</type>
-      <a>247.5</a>
+      <a>240</a>
       <b>270</b>
-      <c>292.5</c>
-    </W>
-    <WNW>
+      <c>300</c>
+    </h270>
+    <h300>
       <type>triangle</type>
       <a>270</a>
-      <b>292.5</b>
-      <c>315</c>
-    </WNW>
-    <NW>
+      <b>300</b>
+      <c>330</c>
+    </h300>
+    <h330>
       <type>triangle</type>
-      <a>292.5</a>
-      <b>315</b>
-      <c>337.5</c>
-    </NW>
-    <NNW>
-      <type>triangle</type>
-      <a>315</a>
-      <b>337.5</b>
+      <a>300</a>
+      <b>330</b>
       <c>360</c>
-    </NNW>
+    </h330>
   </phy>
   <jog>
     <zero>

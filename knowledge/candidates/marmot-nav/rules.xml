@@ -15,7 +15,7 @@
   <!-- reach_target: head for the target while that way is free -->
   <behaviour name="reach_target" weight="1">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <speed>stop</speed>
@@ -23,7 +23,7 @@
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -35,1862 +35,1008 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>N</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>N</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>N</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
+      <and><target>t_far</target><target>N</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
+      <phy>h060</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>NE</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>h060</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>NE</target></and>
+      <and><target>t_near</target><target>h060</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>NE</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>NE</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
+      <and><target>t_far</target><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
+      <phy>h120</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>E</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>h120</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>E</target></and>
+      <and><target>t_near</target><target>h120</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>E</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>E</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
+      <and><target>t_far</target><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
+      <phy>h180</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>SE</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>h180</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>SE</target></and>
+      <and><target>t_near</target><target>h180</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>SE</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>SE</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
+      <and><target>t_far</target><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
+      <phy>h240</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>S</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>h240</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>S</target></and>
+      <and><target>t_near</target><target>h240</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>S</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>S</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
+      <and><target>t_far</target><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
+      <phy>h300</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>SW</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><target>h300</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>SW</target></and>
+      <and><target>t_near</target><target>h300</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
+      <and><target>t_far</target><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>SW</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
+      <and><target>t_far</target><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>SW</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>W</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>W</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>t_far</target><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_far</target><target>W</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>t_far</target><target>W</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>NW</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>NW</target></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>t_far</target><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_far</target><target>NW</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>t_far</target><target>NW</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
+      <and><target>t_far</target><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_cw_22_5: go 22.5 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_22_5" weight="0.8">
+  <!-- detour_cw_30: go 30 degrees clockwise of the target while that way is free -->
+  <behaviour name="detour_cw_30" weight="0.75">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
+      <phy>h030</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
+      <phy>h090</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
+      <phy>h150</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
+      <phy>h210</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
+      <phy>h270</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
+      <phy>h330</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_ccw_22_5: go 22.5 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_22_5" weight="0.79">
+  <!-- detour_ccw_30: go 30 degrees anticlockwise of the target while that way is free -->
+  <behaviour name="detour_ccw_30" weight="0.74">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
+      <phy>h330</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
+      <phy>h030</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
+      <phy>h090</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
+      <phy>h150</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
+      <phy>h210</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
+      <phy>h270</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_cw_45: go 45 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_45" weight="0.6">
+  <!-- detour_cw_60: go 60 degrees clockwise of the target while that way is free -->
+  <behaviour name="detour_cw_60" weight="0.5">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
+      <phy>h060</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
+      <phy>h120</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
+      <phy>h180</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
+      <phy>h240</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
+      <phy>h300</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_ccw_45: go 45 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_45" weight="0.59">
+  <!-- detour_ccw_60: go 60 degrees anticlockwise of the target while that way is free -->
+  <behaviour name="detour_ccw_60" weight="0.49">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
+      <phy>h300</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
+      <phy>h060</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
+      <phy>h120</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
+      <phy>h180</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
+      <phy>h240</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
-    </rule>
-  </behaviour>
-  <!-- detour_cw_67_5: go 67.5 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_67_5" weight="0.4">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and></or>
-    </trigger>
-    <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
-    </rule>
-  </behaviour>
-  <!-- detour_ccw_67_5: go 67.5 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_67_5" weight="0.39">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and></or>
-    </trigger>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_cw_90: go 90 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_90" weight="0.2">
+  <behaviour name="detour_cw_90" weight="0.25">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
+      <phy>h090</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
+      <phy>h150</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
+      <phy>h210</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
+      <phy>h270</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
+      <phy>h330</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
+      <phy>h030</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>N</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_ccw_90: go 90 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_90" weight="0.19">
+  <behaviour name="detour_ccw_90" weight="0.24">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
+      <phy>h270</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
+      <phy>h330</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h030</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h090</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h150</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h210</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
+    </rule>
+  </behaviour>
+  <!-- detour_cw_120: go 120 degrees clockwise of the target while that way is free -->
+  <behaviour name="detour_cw_120" weight="0.14">
+    <trigger threshold="0.1" hysteresis="0">
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and></or>
+    </trigger>
+    <rule>
+      <phy>h120</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h180</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h240</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+    </rule>
+    <rule>
+      <phy>h300</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>fast</speed>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>medium</speed>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
+      <phy>h060</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_cw_112_5: go 112.5 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_112_5" weight="0.16">
+  <!-- detour_ccw_120: go 120 degrees anticlockwise of the target while that way is free -->
+  <behaviour name="detour_ccw_120" weight="0.13">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
+      <phy>h240</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
+      <phy>h300</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
-    </rule>
-  </behaviour>
-  <!-- detour_ccw_112_5: go 112.5 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_112_5" weight="0.15">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and></or>
-    </trigger>
-    <rule>
-      <phy>WSW</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>WSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>WSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>WSW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>WNW</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>WNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>WNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>WNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>WNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>WNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNW</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>NNW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>NNW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NNE</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>NNE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NNE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NNE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>NNE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>NNE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ENE</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>ENE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ENE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ENE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>ENE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>ENE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>ESE</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>ESE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>ESE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>ESE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>ESE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>ESE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSE</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>SSE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>SSE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SSW</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>SSW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SSW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SSW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>SSW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>SSW_90</obstacle></and></and>
-    </rule>
-  </behaviour>
-  <!-- detour_cw_135: go 135 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_135" weight="0.14">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and></or>
-    </trigger>
-    <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
+      <phy>h060</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
     </rule>
     <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
+      <phy>h120</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
     </rule>
-  </behaviour>
-  <!-- detour_ccw_135: go 135 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_135" weight="0.13">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and><and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and><and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and><and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and><and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and><and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and><and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and></or>
-    </trigger>
     <rule>
-      <phy>SW</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>SW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SW_90</obstacle></and></or></not></and>
+      <phy>h180</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>SW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>SW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>W</phy><jog>zero</jog>
-      <and><target>NE</target><not><or><and><obstacle>o_near</obstacle><obstacle>W_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>W_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>W_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NE</target><not><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NE</target><and><obstacle>o_near</obstacle><obstacle>W_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NE</target><and><obstacle>o_close</obstacle><obstacle>W_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NW</phy><jog>zero</jog>
-      <and><target>E</target><not><or><and><obstacle>o_near</obstacle><obstacle>NW_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NW_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NW_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>E</target><not><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>E</target><and><obstacle>o_near</obstacle><obstacle>NW_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>E</target><and><obstacle>o_close</obstacle><obstacle>NW_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>N</phy><jog>zero</jog>
-      <and><target>SE</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SE</target><not><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SE</target><and><obstacle>o_near</obstacle><obstacle>N_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SE</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>NE</phy><jog>zero</jog>
-      <and><target>S</target><not><or><and><obstacle>o_near</obstacle><obstacle>NE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>NE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>NE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>S</target><not><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>S</target><and><obstacle>o_near</obstacle><obstacle>NE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>S</target><and><obstacle>o_close</obstacle><obstacle>NE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>E</phy><jog>zero</jog>
-      <and><target>SW</target><not><or><and><obstacle>o_near</obstacle><obstacle>E_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>E_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>E_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>SW</target><not><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>SW</target><and><obstacle>o_near</obstacle><obstacle>E_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>SW</target><and><obstacle>o_close</obstacle><obstacle>E_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>SE</phy><jog>zero</jog>
-      <and><target>W</target><not><or><and><obstacle>o_near</obstacle><obstacle>SE_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>SE_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>SE_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>W</target><not><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>W</target><and><obstacle>o_near</obstacle><obstacle>SE_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>W</target><and><obstacle>o_close</obstacle><obstacle>SE_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>S</phy><jog>zero</jog>
-      <and><target>NW</target><not><or><and><obstacle>o_near</obstacle><obstacle>S_45</obstacle></and><and><obstacle>o_close</obstacle><obstacle>S_67</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>S_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>NW</target><not><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>NW</target><and><obstacle>o_near</obstacle><obstacle>S_67</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>NW</target><and><obstacle>o_close</obstacle><obstacle>S_90</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
-       pushes MARMOT straight away from it -->
+       pushes MARMOT straight away from it, if that way is free: pushes
+       from all sides would average to a direction that none of them
+       gives (then no rule fires, and MARMOT, unsure, stops) -->
   <behaviour name="keep_clear" weight="0.2">
     <trigger threshold="0.1" hysteresis="0">
       <obstacle>o_touch</obstacle>
     </trigger>
     <rule>
-      <speed>slow</speed><phy>S</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>N_45</obstacle></and>
+      <speed>slow</speed><phy>h180</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SSW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>NNE_45</obstacle></and>
+      <speed>slow</speed><phy>h210</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h030_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>SW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>NE_45</obstacle></and>
+      <speed>slow</speed><phy>h240</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>WSW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>ENE_45</obstacle></and>
+      <speed>slow</speed><phy>h270</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h090_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>W</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>E_45</obstacle></and>
+      <speed>slow</speed><phy>h300</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>WNW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>ESE_45</obstacle></and>
-    </rule>
-    <rule>
-      <speed>slow</speed><phy>NW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>SE_45</obstacle></and>
-    </rule>
-    <rule>
-      <speed>slow</speed><phy>NNW</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>SSE_45</obstacle></and>
+      <speed>slow</speed><phy>h330</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h150_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>S_45</obstacle></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NNE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>SSW_45</obstacle></and>
+      <speed>slow</speed><phy>h030</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h210_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>NE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>SW_45</obstacle></and>
+      <speed>slow</speed><phy>h060</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>ENE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>WSW_45</obstacle></and>
+      <speed>slow</speed><phy>h090</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h270_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>E</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>W_45</obstacle></and>
+      <speed>slow</speed><phy>h120</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>slow</speed><phy>ESE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>WNW_45</obstacle></and>
-    </rule>
-    <rule>
-      <speed>slow</speed><phy>SE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>NW_45</obstacle></and>
-    </rule>
-    <rule>
-      <speed>slow</speed><phy>SSE</phy><jog>zero</jog>
-      <and><obstacle>o_touch</obstacle><obstacle>NNW_45</obstacle></and>
+      <speed>slow</speed><phy>h150</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h330_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
   </behaviour>
 </rules>
