@@ -40,7 +40,7 @@ TARGET_SECTORS = 6          # the target's bearing: 60-degree sectors
 # cannot wrap), so each ramp lies within one 30-degree step; the even
 # numbers keep every corner on the 2-degree grid.
 BLOCK = [
-    ("o_near", 600, 800, 20, 30),
+    ("o_near", 600, 800, 30, 40),
     ("o_close", 400, 500, 50, 60),
     ("o_touch", 300, 380, 70, 90),
 ]
@@ -59,8 +59,8 @@ TARGET_SETS = [  # the target's grades (name, type, points)
 SPEED_SETS = [  # creep: the paper's slow, for the last 300 mm to the target
     ("stop", "triangle", (-50, 0, 50)),
     ("creep", "triangle", (0, 100, 200)),
-    ("slow", "triangle", (150, 250, 350)),
-    ("medium", "triangle", (300, 450, 600)),
+    ("slow", "triangle", (100, 200, 300)),
+    ("medium", "triangle", (250, 400, 550)),
     ("fast", "trapeze", (350, 500, 600, 600)),
 ]
 
@@ -231,8 +231,8 @@ def rules() -> str:
             T = f"<target>{target_sector(t)}</target>"
             k = t * S // TARGET_SECTORS + m
             rule(L, {"phy": NAMES[k % S], "jog": "zero"}, AND(T, free(k)))
-            near = cell("o_near", k, 0)
-            close = cell("o_close", k, 1)
+            near = cell("o_near", k, 1)
+            close = cell("o_close", k, 2)
             if m == 0:
                 rule(L, {"speed": "creep"}, AND("<target>t_close</target>", T, NOT("<target>touch</target>")))
                 rule(L, {"speed": "medium"}, AND("<target>t_near</target>", T))

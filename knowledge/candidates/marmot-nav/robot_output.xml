@@ -16,15 +16,15 @@
     </creep>
     <slow>
       <type>triangle</type>
-      <a>150</a>
-      <b>250</b>
-      <c>350</c>
+      <a>100</a>
+      <b>200</b>
+      <c>300</c>
     </slow>
     <medium>
       <type>triangle</type>
-      <a>300</a>
-      <b>450</b>
-      <c>600</c>
+      <a>250</a>
+      <b>400</b>
+      <c>550</c>
     </medium>
     <fast>
       <type>trapeze</type>

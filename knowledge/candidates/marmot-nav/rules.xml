@@ -15,7 +15,7 @@
   <!-- reach_target: head for the target while that way is free -->
   <behaviour name="reach_target" weight="1">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <speed>stop</speed>
@@ -23,7 +23,7 @@
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -35,19 +35,19 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>N</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>N</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>N</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
+      <and><target>t_far</target><target>N</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h060</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -59,19 +59,19 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
+      <and><target>t_far</target><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h120</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -83,19 +83,19 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+      <and><target>t_far</target><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h180</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -107,19 +107,19 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+      <and><target>t_far</target><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h240</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -131,19 +131,19 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+      <and><target>t_far</target><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h300</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>creep</speed>
@@ -155,831 +155,831 @@
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>t_far</target><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+      <and><target>t_far</target><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_far</target><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+      <and><target>t_far</target><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>t_far</target><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
+      <and><target>t_far</target><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_cw_30: go 30 degrees clockwise of the target while that way is free -->
   <behaviour name="detour_cw_30" weight="0.75">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h030</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h090</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h150</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h210</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h270</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h330</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_ccw_30: go 30 degrees anticlockwise of the target while that way is free -->
   <behaviour name="detour_ccw_30" weight="0.74">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h330</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h030</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h090</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h150</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h210</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h270</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_cw_60: go 60 degrees clockwise of the target while that way is free -->
   <behaviour name="detour_cw_60" weight="0.5">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h060</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h120</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h180</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h240</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h300</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_ccw_60: go 60 degrees anticlockwise of the target while that way is free -->
   <behaviour name="detour_ccw_60" weight="0.49">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h300</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h060</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h120</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h180</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h240</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_cw_90: go 90 degrees clockwise of the target while that way is free -->
   <behaviour name="detour_cw_90" weight="0.25">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h090</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h150</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h210</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h270</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h330</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h030</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_ccw_90: go 90 degrees anticlockwise of the target while that way is free -->
   <behaviour name="detour_ccw_90" weight="0.24">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h270</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h270_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h330</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h330_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h030</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h030_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h090</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h090_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h150</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h150_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h210</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h210_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_cw_120: go 120 degrees clockwise of the target while that way is free -->
   <behaviour name="detour_cw_120" weight="0.14">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h120</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h180</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h240</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h300</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h060</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- detour_ccw_120: go 120 degrees anticlockwise of the target while that way is free -->
   <behaviour name="detour_ccw_120" weight="0.13">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and></or>
+      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
       <phy>h240</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and></not></and>
+      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></not></and>
+      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and></and>
+      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h300</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and></not></and>
+      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></not></and>
+      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and></and>
+      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and></not></and>
+      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and></and>
+      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h060</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and></not></and>
+      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></not></and>
+      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and></and>
+      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h120</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and></not></and>
+      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></not></and>
+      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and></and>
+      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
       <phy>h180</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and></not></and>
+      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></not></and>
+      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and></and>
+      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
   </behaviour>
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
@@ -992,51 +992,51 @@
     </trigger>
     <rule>
       <speed>slow</speed><phy>h180</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>N_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h180_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h030_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h210_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h240</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h060_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h240_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h090_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h270_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h300</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h120_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h300_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h150_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h330_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h180_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>N_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h210_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h030_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h060</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h240_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h060_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h270_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h090_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h120</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h300_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h120_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h330_30</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h150_30</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
   </behaviour>
 </rules>
