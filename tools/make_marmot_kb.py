@@ -9,7 +9,9 @@ lies in) and turned to each of the 8 target sectors. Edit this script, run
 it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
-Usage: tools/make_marmot_kb.py [OUT_DIR]   (default knowledge/candidates/marmot-nav)
+Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
+knowledge/candidates/marmot-nav; the 16-direction layout needs
+limits@min_activation 0.13 in OUT_DIR/kb.xml, docs/navigation.md)
 """
 from __future__ import annotations
 
@@ -18,37 +20,53 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Directions MARMOT can choose: 12, 30 degrees apart. Every heading corner
-# (k * 30 degrees plus or minus an even number of degrees) then lies on a
-# 2-degree grid, the step of the heading's lookup tables (docs/knowledge-format.md,
-# *Lookup tables*): a quarter of the entries that 22.5-degree corners need
-# (a 0.5-degree grid), with every corner still exact.
-S = 12
-W = 360 / S
-NAMES = ["N"] + [f"h{int(k * W):03d}" for k in range(1, S)]
-TARGET_SECTORS = 6          # the target's bearing: 60-degree sectors
-
+# Two layouts of the same ideas (docs/navigation.md, *Two layouts*):
+# - 12 directions, 30 degrees apart (the default, the one committed):
+#   every heading corner (k * 30 degrees plus or minus an even number of
+#   degrees) lies on a 2-degree grid, the step of the heading's lookup
+#   tables (docs/knowledge-format.md, *Lookup tables*): a quarter of the
+#   entries that 22.5-degree corners need, every corner still exact, and
+#   the firmware fits the board's 64 KiB;
+# - 16 directions, 22.5 degrees apart (--directions 16): finer detours,
+#   more fields reached, but a 0.5-degree grid and about 67 KB of tables.
 # An obstacle *blocks* a direction when it lies inside a cone around that
 # direction, and the nearer the obstacle the wider the cone: a direction
 # an angle delta from an obstacle of radius r at clearance c (centre distance
 # minus r) passes its centre at (c + r) sin(delta), which must exceed
-# r + 250 mm (MARMOT's disc) plus a margin. Each cone is 1 up to its
-# plateau either side and 0 one 22.5-degree step further:
+# r + 250 mm (MARMOT's disc) plus a margin. BLOCK rows:
 #   (distance set, its shoulder c, its end d [mm of clearance],
 #    cone plateau, cone end [deg either side])
 # A cone's ramp must not cross north (a circular set's non-constant part
-# cannot wrap), so each ramp lies within one 30-degree step; the even
-# numbers keep every corner on the 2-degree grid.
-BLOCK = [
-    ("o_near", 600, 800, 30, 40),
-    ("o_close", 400, 500, 50, 60),
-    ("o_touch", 300, 380, 70, 90),
-]
+# cannot wrap), so each ramp lies within one step between directions.
+LAYOUTS = {
+    12: dict(S=12, TARGET_SECTORS=6, STEP=0.25, MAX_OFFSET=4, BLOCK=[
+        ("o_near", 600, 800, 30, 40),
+        ("o_close", 400, 500, 50, 60),
+        ("o_touch", 300, 380, 70, 90),
+    ]),
+    16: dict(S=16, TARGET_SECTORS=8, STEP=0.2, MAX_OFFSET=6, BLOCK=[
+        ("o_near", 600, 800, 22.5, 45),
+        ("o_close", 400, 500, 45, 67.5),
+        ("o_touch", 300, 380, 67.5, 90),
+    ]),
+}
+
+
+def use(n: int):
+    """Set the module's layout globals: S directions, W degrees apart, NAMES
+    (N, then each direction's bearing in whole degrees), TARGET_SECTORS
+    (the target's bearing sectors), STEP (weight lost per step of detour),
+    MAX_OFFSET (widest detour tried, in steps), BLOCK."""
+    g = globals()
+    g.update(LAYOUTS[n])
+    g["W"] = 360 / n
+    g["NAMES"] = ["N"] + [f"h{int(k * 360 / n):03d}" for k in range(1, n)]
+
+
+use(12)
 DESIRABILITY = "clip"
 THRESHOLD = 0.1
 KEEP_W = 0.2
-STEP = 0.25
-MAX_OFFSET = 4                  # widest detour tried, in 30-degree steps
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -66,7 +84,7 @@ SPEED_SETS = [  # creep: the paper's slow, for the last 300 mm to the target
 
 
 def candidates():
-    """Directions tried, as offsets (30-degree steps) from the target's
+    """Directions tried, as offsets (steps of W degrees) from the target's
     sector, with the weight that says how much MARMOT prefers each: straight
     at the target first, then ever wider detours; clockwise a little before
     anticlockwise, so that a mirror-image tie is not a coin toss."""
@@ -81,7 +99,7 @@ def candidates():
 
 def cone(k: int, row: int) -> str:
     """the cone of BLOCK[row] around direction k"""
-    return f"{NAMES[k % S]}_{BLOCK[row][4]}"
+    return f"{NAMES[k % S]}_{int(BLOCK[row][4])}"
 
 
 def target_sector(t: int) -> str:
@@ -139,9 +157,10 @@ def robot_input() -> str:
     for name, c, d, _, _ in BLOCK:
         out += set_xml(name, "trapeze", (0, 0, c, d))
     out += ["  </distance>",
-            "  <!-- the target's sector (45 degrees, the paper's eight), and the cones",
-            "       an obstacle blocks: X_45, X_67, X_90 are 1 within 22.5, 45, 67.5",
-            "       degrees of direction X and 0 beyond 45, 67.5, 90 -->",
+            f"  <!-- the target's sector ({TARGET_SECTORS} of {360 / TARGET_SECTORS:g} degrees), and the cones",
+            "       an obstacle blocks: " + ", ".join(f"X_{int(e)}" for *_, e in BLOCK) + " are 1 within "
+            + ", ".join(f"{p:g}" for *_, p, _ in BLOCK) + " degrees",
+            "       of direction X and 0 beyond " + ", ".join(f"{e:g}" for *_, e in BLOCK) + " -->",
             "  <heading>"]
     out += sectors(TARGET_SECTORS)
     for row in range(len(BLOCK)):
@@ -154,7 +173,7 @@ def robot_output() -> str:
     out = HEAD + ["<robot_output>", "  <speed>"]
     for name, kind, pts in SPEED_SETS:
         out += set_xml(name, kind, pts)
-    out += ["  </speed>", "  <!-- sixteen directions, 22.5 degrees apart -->", "  <phy>"]
+    out += ["  </speed>", f"  <!-- {S} directions, {W:g} degrees apart -->", "  <phy>"]
     out += sectors(S)
     out += ["  </phy>", "  <jog>"]
     out += set_xml("zero", "triangle", (-30, 0, 30))
@@ -207,8 +226,8 @@ def rules() -> str:
     L = HEAD + [
         "<!-- MARMOT behaviours (paper sections IV and V), in the paper's Table III",
         "     form. Direction k is *blocked* when one obstacle is within o_near and",
-        "     in k's 45-degree cone, within o_close and in its 67-degree cone, or",
-        "     within o_touch and in its 90-degree cone; *free* is NOT blocked.",
+        f"     in k's {BLOCK[0][4]:g}-degree cone, within o_close and in its {BLOCK[1][4]:g}-degree cone, or",
+        f"     within o_touch and in its {BLOCK[2][4]:g}-degree cone; *free* is NOT blocked.",
         "     Each behaviour but keep_clear is one candidate direction, an offset",
         "     from the target's sector: its trigger is how free that direction is,",
         "     its weight how much MARMOT prefers it. Arbitration is competitive:",
@@ -260,6 +279,13 @@ def rules() -> str:
 
 
 def main(argv) -> int:
+    argv = list(argv)
+    if len(argv) > 2 and argv[1] == "--directions":
+        if argv[2] not in ("12", "16"):
+            print(f"make_marmot_kb.py: error: --directions is 12 or 16, not '{argv[2]}'", file=sys.stderr)
+            return 2
+        use(int(argv[2]))
+        del argv[1:3]
     out = Path(argv[1]) if len(argv) > 1 else ROOT / "knowledge" / "candidates" / "marmot-nav"
     (out / "robot_input.xml").write_text(robot_input())
     (out / "robot_output.xml").write_text(robot_output())

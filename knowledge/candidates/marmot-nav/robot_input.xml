@@ -56,9 +56,9 @@
       <d>380</d>
     </o_touch>
   </distance>
-  <!-- the target's sector (45 degrees, the paper's eight), and the cones
-       an obstacle blocks: X_45, X_67, X_90 are 1 within 22.5, 45, 67.5
-       degrees of direction X and 0 beyond 45, 67.5, 90 -->
+  <!-- the target's sector (6 of 60 degrees), and the cones
+       an obstacle blocks: X_40, X_60, X_90 are 1 within 30, 50, 70 degrees
+       of direction X and 0 beyond 40, 60, 90 -->
   <heading>
     <N>
       <type>untrapeze</type>

@@ -34,7 +34,7 @@
       <d>600</d>
     </fast>
   </speed>
-  <!-- sixteen directions, 22.5 degrees apart -->
+  <!-- 12 directions, 30 degrees apart -->
   <phy>
     <N>
       <type>untrapeze</type>
