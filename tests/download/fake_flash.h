@@ -13,7 +13,7 @@
 #include <stdint.h>
 #include "rb_flash_port.h"
 
-#define FAKE_FLASH_SIZE (2u * 16384u)
+#define FAKE_FLASH_SIZE (2u * 65536u) /* two slots of a knowledge image with table steps (MARMOT: 29,752 B) */
 #define FAKE_FLASH_SECTOR 4096u
 
 typedef struct {

@@ -20,7 +20,7 @@
 #include "robutt_kb.h"
 #include "robutt_robot.h"
 
-#define IMG_MAX 16384u
+#define IMG_MAX 65536u
 
 static const char *g_path;
 static uint8_t g_img[IMG_MAX];

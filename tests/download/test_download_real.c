@@ -25,7 +25,7 @@
 #include "robutt_kb.h"
 #include "robutt_robot.h"
 
-#define IMG_MAX 16384u
+#define IMG_MAX 65536u
 
 static const char *g_paths[2];
 static uint8_t g_slow[IMG_MAX];
