@@ -161,7 +161,10 @@ def test_ctrl_c_keeps_the_rows_done(sim, tmp_path):
     p = subprocess.Popen([sys.executable, "-m", "robutt_sweep.cli", "run", "-", "--family", "clutter", "--count",
                           "200", "--seed", "5", "--workers", "1", "--sim", str(slow), "--out", str(out), "--quiet", "--batch", "2",
                           "--no-report"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         # a terminal's foreground job takes Ctrl-C; one started by a shell's `&` (as a
+                         # CI runner may be) inherits SIGINT ignored, and Python keeps it ignored
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     partial = out / ".partial.csv"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (partial.exists() and len(partial.read_text().splitlines()) >= 6):
