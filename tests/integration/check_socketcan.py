@@ -278,6 +278,14 @@ class TestRobuttMaster:
         plus two periods both other drives must have velocity 0, with quick
         stop (0x0002) from the next period on, and never move again."""
         fr = self.frames()
+        with open(res("robutt-attempts")) as f:
+            last = [line.split() for line in f if line.strip()][-1]
+        with open(res("robutt-sim.err")) as f:
+            err = f.read()
+        # robutt-sim ends with exit 5 when its master stops the robot; 0
+        # would mean the recording ran out before the loss was detected
+        assert last[2] == "5" and f"node {KILLED}" in err, \
+            f"robutt-sim exit {last[2]}, not 5 for node {KILLED}'s loss; stderr:\n{err}"
         idx = sync_indices(fr)
         sync_at = [k for k, f in enumerate(fr) if f.id == 0x080]
 
