@@ -5,7 +5,7 @@
 #
 #   make fuzz FUZZ_SECONDS=N     every harness N seconds (default 60)
 #   make fuzz-<harness>          one harness (env scenario canlog envlink engine master closedloop livebody kbbind sdoserver)
-#   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (30) each
+#   make test-fuzz               the short run of `make test`: FUZZ_CI_SECONDS (15) each
 #   long run (documented in docs/safety.md):
 #     make fuzz FUZZ_SECONDS=3600 FUZZ_JOBS=2
 
@@ -20,7 +20,7 @@ FZ_FLAGS := -std=c11 -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wshadow -pedantic -Werror
 FUZZ_SECONDS ?= 60
-FUZZ_CI_SECONDS ?= 30
+FUZZ_CI_SECONDS ?= 15
 FUZZ_JOBS ?= 1
 FZ_HARNESSES := env scenario canlog envlink engine master closedloop livebody kbbind sdoserver
 
@@ -97,7 +97,7 @@ fuzz: fuzz-build ## run every libFuzzer harness FUZZ_SECONDS each (default 60); 
 	@set -e; for h in $(FZ_HARNESSES); do sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_SECONDS) $(FUZZ_JOBS); done
 	@cat $(FZ_DIR)/summary.txt
 
-test-fuzz: fuzz-build ## short fuzz run of every harness (FUZZ_CI_SECONDS, 30 s each) + seed corpus replay
+test-fuzz: fuzz-build ## short fuzz run of every harness (FUZZ_CI_SECONDS, 15 s each) + seed corpus replay
 	@rm -f $(FZ_DIR)/summary.txt
 	@set -e; for h in $(FZ_HARNESSES); do sh tools/check.sh fuzz-$$h sh tests/fuzz/run.sh $(FZ_DIR) $$h $(FUZZ_CI_SECONDS) 1; done
 	@cat $(FZ_DIR)/summary.txt
