@@ -21,13 +21,10 @@ rb_status_t hs_download_open(hs_download_t *d, const char *flash_path, const rb_
     /* one slot per sector, as on the STM32F4 */
     d->scfg = (rb_kb_store_cfg_t){ &d->flash, HS_FLASH_SECTOR, rb_kb_binder_bind, &d->binder };
     st = rb_kb_store_init(&d->store, &d->scfg);
-    if (st == RB_OK)
-        st = rb_kb_download_init(&d->dl, &d->store, default_kb->fingerprint);
     if (st != RB_OK) {
         hs_diag_error(flash_path, 0, "cannot read the knowledge slots: status %d", (int)st);
         return RB_ERR_IO;
     }
-    rb_kb_download_od(&d->dl, &d->od);
     return RB_OK;
 }
 
@@ -46,12 +43,12 @@ static rb_status_t tap_recv(void *ctx, rb_can_frame_t *frame)
 {
     hs_download_t *d = ctx;
     uint32_t now = *d->now_ms;
-    (void)rb_co_sdo_server_process(&d->srv, now); /* timeouts, a refused answer */
+    (void)rb_co_sdo_server_process(&d->node.server, now); /* timeouts, a refused answer */
     for (unsigned i = 0; i < HS_DL_TAP_SCAN; i++) {
         rb_status_t st = d->bus.recv(d->bus.ctx, frame);
         if (st != RB_OK)
             return st;
-        if (rb_co_sdo_server_rx(&d->srv, frame, now) == RB_NO_DATA)
+        if (rb_co_sdo_server_rx(&d->node.server, frame, now) == RB_NO_DATA)
             return RB_OK; /* the master's */
     }
     return RB_NO_DATA; /* the rest waits for the next call */
@@ -81,8 +78,8 @@ rb_status_t hs_download_tap(hs_download_t *d, rb_can_port_t *port, const uint32_
     d->now_ms = now_ms;
     /* as patient as robutt-gen upload (5 s): a host, or an emulated guest, may stall a client for
      * longer than a board's bus would */
-    d->cfg = (rb_co_sdo_server_cfg_t){ &d->bus, &d->od, node_id, RB_SDO_BLKSIZE_MAX, HS_DL_SDO_TIMEOUT_MS };
-    rb_status_t st = rb_co_sdo_server_init(&d->srv, &d->cfg);
+    rb_status_t st = rb_kb_node_init(&d->node, &d->store, d->default_kb->fingerprint, &d->bus, node_id,
+                                     RB_SDO_BLKSIZE_MAX, HS_DL_SDO_TIMEOUT_MS);
     if (st != RB_OK)
         return st;
     port->ctx = d;
@@ -95,9 +92,9 @@ rb_status_t hs_download_tap(hs_download_t *d, rb_can_port_t *port, const uint32_
 
 rb_status_t hs_download_step(hs_download_t *d, rb_engine_t *eng, uint8_t driving, uint32_t step)
 {
-    d->dl.driving = driving;
+    d->node.objects.driving = driving;
     uint8_t slot = RB_KB_SLOT_DEFAULT;
-    if (rb_kb_download_boundary(&d->dl, &slot) != RB_OK)
+    if (rb_kb_download_boundary(&d->node.objects, &slot) != RB_OK)
         return RB_OK;
     const rb_kb_t *kb = rb_kb_binder_activate(&d->binder, &d->store, slot, d->default_kb);
     if (kb == NULL || rb_engine_init(eng, kb) != RB_OK) {

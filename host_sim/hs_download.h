@@ -16,10 +16,9 @@
 #include <stdint.h>
 
 #include "hs_flash_file.h"
-#include "rb_co_sdo_server.h"
 #include "rb_engine.h"
 #include "rb_kb_binder.h"
-#include "rb_kb_download.h"
+#include "rb_kb_node.h"
 #include "rb_kb_store.h"
 #include "rb_robot.h"
 
@@ -32,10 +31,7 @@ typedef struct {
     rb_kb_binder_t binder;
     rb_kb_store_cfg_t scfg;
     rb_kb_store_t store;
-    rb_kb_download_t dl;
-    rb_co_od_t od;
-    rb_co_sdo_server_cfg_t cfg;
-    rb_co_sdo_server_t srv;
+    rb_kb_node_t node;        /* the objects and their SDO server (wired by the tap) */
     const rb_kb_t *default_kb;
     rb_can_port_t bus;        /* the port the tap reads and answers through */
     const uint32_t *now_ms;   /* the host's simulated clock */

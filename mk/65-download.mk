@@ -13,7 +13,7 @@
 TEST_TARGETS += test-download
 
 DL_BUILD := $(BUILD)/download
-DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c
+DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_node.c firmware/src/rb_kb_store.c
 DL_TEST_SRC := tests/download/test_download.c tests/download/rig.c tests/download/fake_flash.c tests/canopen/fault_port.c
 DL_INC := $(MO_INC) -Itests/download
 DL_HDRS := $(MO_HDRS) $(wildcard tests/download/*.h)

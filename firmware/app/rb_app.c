@@ -22,7 +22,7 @@ static rb_status_t tap_recv(void *ctx, rb_can_frame_t *frame)
         if (st != RB_OK) {
             return st; /* RB_NO_DATA or a port error: the master handles it */
         }
-        if (app->dl != NULL && rb_co_sdo_server_rx(&app->dl->server, frame, app->now_ms) == RB_OK) {
+        if (app->dl != NULL && rb_co_sdo_server_rx(&app->dl->node.server, frame, app->now_ms) == RB_OK) {
             continue; /* a request to the controller's own SDO server */
         }
         st = rb_envlink_rx_frame(&app->link, frame, app->now_ms);
@@ -150,14 +150,8 @@ rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_s
     dl->default_kb = default_kb;
     dl->activations = 0u;
     dl->refused_tables = 0u;
-    rb_status_t st = rb_kb_download_init(&dl->objects, store, default_kb->fingerprint);
-    if (st != RB_OK) {
-        return st;
-    }
-    rb_kb_download_od(&dl->objects, &dl->od);
-    dl->cfg = (rb_co_sdo_server_cfg_t){ app->bus, &dl->od, app->robot->master_node_id,
-                                        RB_APP_SDO_BLKSIZE, RB_APP_SDO_TIMEOUT_MS };
-    st = rb_co_sdo_server_init(&dl->server, &dl->cfg);
+    rb_status_t st = rb_kb_node_init(&dl->node, store, default_kb->fingerprint, app->bus,
+                                     app->robot->master_node_id, RB_APP_SDO_BLKSIZE, RB_APP_SDO_TIMEOUT_MS);
     if (st != RB_OK) {
         return st;
     }
@@ -170,8 +164,8 @@ rb_status_t rb_app_attach_download(rb_app_t *app, rb_app_download_t *dl, rb_kb_s
 static void download_boundary(rb_app_t *app)
 {
     uint8_t slot = RB_KB_SLOT_DEFAULT;
-    app->dl->objects.driving = (uint8_t)(app->master.phase == (uint8_t)RB_CO_PHASE_RUN);
-    if (rb_kb_download_boundary(&app->dl->objects, &slot) == RB_OK) {
+    app->dl->node.objects.driving = (uint8_t)(app->master.phase == (uint8_t)RB_CO_PHASE_RUN);
+    if (rb_kb_download_boundary(&app->dl->node.objects, &slot) == RB_OK) {
         (void)engine_to(app, slot);
     }
 }
@@ -281,7 +275,7 @@ rb_status_t rb_app_run(rb_app_t *app, uint32_t now_ms)
     }
     rb_status_t st = rb_co_master_process(&app->master, now_ms);
     if (app->dl != NULL) {
-        (void)rb_co_sdo_server_process(&app->dl->server, now_ms); /* timeouts, a refused answer */
+        (void)rb_co_sdo_server_process(&app->dl->node.server, now_ms); /* timeouts, a refused answer */
     }
     if (st == RB_ERR_NULL) {
         app->fatal = 1;

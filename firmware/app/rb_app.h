@@ -32,9 +32,8 @@
 #include "rb_engine.h"
 #include "rb_envelope.h"
 #include "rb_envlink.h"
-#include "rb_co_sdo_server.h"
 #include "rb_kb_binder.h"
-#include "rb_kb_download.h"
+#include "rb_kb_node.h"
 #include "rb_kb_store.h"
 #include "rb_kin.h"
 #include "rb_robot.h"
@@ -74,10 +73,7 @@ typedef struct {
     rb_kb_store_t *store;       /* the board's slots (rb_kb_store_init done) */
     rb_kb_binder_t *binder;     /* the store's bind ctx: the active slot's tables */
     const rb_kb_t *default_kb;  /* the compiled-in knowledge */
-    rb_kb_download_t objects;
-    rb_co_od_t od;
-    rb_co_sdo_server_cfg_t cfg;
-    rb_co_sdo_server_t server;
+    rb_kb_node_t node;          /* the 302-3 objects and their SDO server */
     uint32_t activations;       /* engine re-inits on a new image or a reset */
     uint32_t refused_tables;    /* an image that bound, but rb_engine_init refused */
 } rb_app_download_t;

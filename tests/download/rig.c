@@ -30,11 +30,9 @@ void rig_boot(rig_t *r)
 {
     r->scfg = (rb_kb_store_cfg_t){ &r->flash, r->slot_size, r->bind, r->bind_ctx };
     assert_int_equal(rb_kb_store_init(&r->store, &r->scfg), RB_OK);
-    assert_int_equal(rb_kb_download_init(&r->dl, &r->store, r->default_fp), RB_OK);
-    rb_kb_download_od(&r->dl, &r->od);
     fault_port_init(&r->fp, &r->port);
-    r->cfg = (rb_co_sdo_server_cfg_t){ &r->port, &r->od, NODE, BLKSIZE, TIMEOUT_MS };
-    assert_int_equal(rb_co_sdo_server_init(&r->srv, &r->cfg), RB_OK);
+    assert_int_equal(rb_kb_node_init(&r->kbn, &r->store, r->default_fp, &r->port, NODE, BLKSIZE, TIMEOUT_MS),
+                     RB_OK);
 }
 
 void rig_fresh(rig_t *r, uint32_t prog_size)
@@ -81,10 +79,10 @@ void tick(rig_t *r)
         return;
     }
     while (r->port.recv(r->port.ctx, &f) == RB_OK) {
-        rb_status_t st = rb_co_sdo_server_rx(&r->srv, &f, r->now);
+        rb_status_t st = rb_co_sdo_server_rx(&r->kbn.server, &f, r->now);
         assert_true(st == RB_OK || st == RB_NO_DATA);
     }
-    assert_int_equal(rb_co_sdo_server_process(&r->srv, r->now), RB_OK);
+    assert_int_equal(rb_co_sdo_server_process(&r->kbn.server, r->now), RB_OK);
     r->now++;
 }
 
@@ -265,7 +263,7 @@ uint32_t blk_download(rig_t *r, const uint8_t *data, uint32_t len, blk_opts_t *o
 uint8_t boundary(rig_t *r)
 {
     uint8_t slot = 0xEEu;
-    rb_status_t st = rb_kb_download_boundary(&r->dl, &slot);
+    rb_status_t st = rb_kb_download_boundary(&r->kbn.objects, &slot);
     assert_true(st == RB_OK || st == RB_NO_DATA);
     return st == RB_OK ? slot : 0xEEu;
 }

@@ -12,8 +12,7 @@
 
 #include "fake_flash.h"
 #include "fault_port.h"
-#include "rb_co_sdo_server.h"
-#include "rb_kb_download.h"
+#include "rb_kb_node.h"
 #include "rb_kb_store.h"
 
 #define NODE 0x7Fu
@@ -31,10 +30,7 @@ typedef struct {
     uint32_t default_fp;
     rb_kb_store_cfg_t scfg;
     rb_kb_store_t store;
-    rb_kb_download_t dl;
-    rb_co_od_t od;
-    rb_co_sdo_server_cfg_t cfg;
-    rb_co_sdo_server_t srv;
+    rb_kb_node_t kbn;       /* the objects and their server, as the board wires them */
     fault_port_t fp;
     rb_can_port_t port;
     uint32_t now;

@@ -74,7 +74,7 @@ static rb_status_t fake_bind(void *ctx, uint8_t slot, const uint8_t *image, uint
  * every frame is taken as a segment). */
 static uint32_t read_u32_raw_bits(rig_t *r)
 {
-    return rb_kb_download_flash_status(&r->dl) & 1u;
+    return rb_kb_download_flash_status(&r->kbn.objects) & 1u;
 }
 
 static rig_t g_rig; /* large (the port's log): static */
@@ -131,7 +131,7 @@ static void test_boot_default_and_reads(void **state)
     assert_memory_equal(a.data, ((uint8_t[8]){ 0x4Fu, 0x51u, 0x1Fu, 1u, 1u, 0, 0, 0 }), 8u);
     /* frames for other nodes are not the server's */
     rb_can_frame_t other = { 0x601u, 8u, 0u, { 0x40u, 0x56u, 0x1Fu, 1u, 0, 0, 0, 0 } };
-    assert_int_equal(rb_co_sdo_server_rx(&r->srv, &other, r->now), RB_NO_DATA);
+    assert_int_equal(rb_co_sdo_server_rx(&r->kbn.server, &other, r->now), RB_NO_DATA);
 }
 
 static void test_segmented_download_activates_at_boundary(void **state)
@@ -141,8 +141,8 @@ static void test_segmented_download_activates_at_boundary(void **state)
     make_image(g_img, 3001u, 0x11112222u, ROBOT_ID, 1u);
     assert_int_equal(seg_download(r, g_img, 3001u, 0u), 0u);
     /* 3001 bytes = 428 full segments + 5: 429 segments, 430 answers */
-    assert_int_equal(r->srv.cnt.requests, 430u);
-    assert_int_equal(r->srv.cnt.downloads, 1u);
+    assert_int_equal(r->kbn.server.cnt.requests, 430u);
+    assert_int_equal(r->kbn.server.cnt.downloads, 1u);
     /* committed into slot A, not active before the step boundary */
     assert_int_equal(r->store.active, RB_KB_SLOT_DEFAULT);
     assert_int_equal(read_u32(r, 0x1F56u), DEFAULT_FP);
@@ -202,7 +202,7 @@ static void test_block_lost_segment_is_sent_again(void **state)
     /* segments 6..127 of the first sub-block were out of sequence: ackseq 4,
      * the client sends from the 5th again */
     assert_int_equal(o.resent, 127u - 4u);
-    assert_int_equal(r->srv.cnt.resent_segments, 127u - 5u);
+    assert_int_equal(r->kbn.server.cnt.resent_segments, 127u - 5u);
     assert_int_equal(boundary(r), RB_KB_SLOT_A);
     assert_memory_equal(&r->ff.mem[RB_KB_SLOT_RECORD], g_img, 2000u);
 }
@@ -226,8 +226,8 @@ static void test_toggle_error_aborts(void **state)
     rig_t *r = fresh(4u);
     make_image(g_img, 300u, 0x53u, ROBOT_ID, 7u);
     assert_int_equal(seg_download(r, g_img, 300u, 3u), RB_SDO_AB_TOGGLE);
-    assert_int_equal(r->srv.state, RB_SDO_SRV_IDLE);
-    assert_int_equal(r->dl.in_progress, 0u);
+    assert_int_equal(r->kbn.server.state, RB_SDO_SRV_IDLE);
+    assert_int_equal(r->kbn.objects.in_progress, 0u);
     assert_int_equal(boundary(r), 0xEEu);
     /* the next download is fine */
     assert_int_equal(seg_download(r, g_img, 300u, 0u), 0u);
@@ -276,8 +276,8 @@ static void test_client_abort_and_timeout(void **state)
      * aborts with 0x05040000 TIMEOUT_MS after the last segment, not before */
     blk_opts_t o = { .stop_after = 50u };
     assert_int_equal(blk_download(r, g_img, 3000u, &o), 0xFFFFFFFFu);
-    assert_int_equal(r->srv.state, RB_SDO_SRV_BLOCK);
-    assert_int_equal(r->dl.in_progress, 1u);
+    assert_int_equal(r->kbn.server.state, RB_SDO_SRV_BLOCK);
+    assert_int_equal(r->kbn.objects.in_progress, 1u);
     assert_int_equal(read_u32_raw_bits(r), 1u);
     uint32_t last = r->now - 1u;
     rb_can_frame_t a;
@@ -288,8 +288,8 @@ static void test_client_abort_and_timeout(void **state)
     tick(r); /* last + TIMEOUT_MS + 1 */
     assert_true(fault_port_take(&r->fp, &a));
     assert_memory_equal(a.data, ((uint8_t[8]){ 0x80u, 0x50u, 0x1Fu, 1u, 0x00u, 0x00u, 0x04u, 0x05u }), 8u);
-    assert_int_equal(r->srv.cnt.timeouts, 1u);
-    assert_int_equal(r->dl.in_progress, 0u);
+    assert_int_equal(r->kbn.server.cnt.timeouts, 1u);
+    assert_int_equal(r->kbn.objects.in_progress, 0u);
     assert_int_equal(boundary(r), 0xEEu);
     /* a client abort mid-segmented transfer: no answer, nothing committed */
     uint8_t q[8] = { 0x21u, 0x50u, 0x1Fu, 1u, 0, 0, 0, 0 };
@@ -299,8 +299,8 @@ static void test_client_abort_and_timeout(void **state)
     assert_true(xchg(r, seg, &a));
     uint8_t ab[8] = { 0x80u, 0x50u, 0x1Fu, 1u, 0x00u, 0x00u, 0x00u, 0x08u };
     assert_false(xchg(r, ab, &a));
-    assert_int_equal(r->srv.state, RB_SDO_SRV_IDLE);
-    assert_int_equal(r->srv.cnt.aborts_rcvd, 1u);
+    assert_int_equal(r->kbn.server.state, RB_SDO_SRV_IDLE);
+    assert_int_equal(r->kbn.server.cnt.aborts_rcvd, 1u);
     /* a segment with no transfer open: command specifier abort */
     assert_true(xchg(r, seg, &a));
     assert_int_equal(abort_code(&a), RB_SDO_AB_CMD);
@@ -347,15 +347,15 @@ static void test_no_stalling_erase_while_driving(void **state)
     (void)state;
     rig_t *r = fresh(4u);
     r->flash.erase_stalls_cpu = 1u;
-    r->dl.driving = 1u;
+    r->kbn.objects.driving = 1u;
     make_image(g_img, 400u, 0x99u, ROBOT_ID, 16u);
     uint32_t erases = r->ff.erases;
     assert_int_equal(seg_download(r, g_img, 400u, 0u), RB_SDO_AB_DEVICE_STATE);
     assert_int_equal(write_u8(r, 0x1F51u, 1u, RB_KB_CTRL_CLEAR), RB_SDO_AB_DEVICE_STATE);
     assert_int_equal(r->ff.erases, erases);
-    r->dl.driving = 0u;
+    r->kbn.objects.driving = 0u;
     assert_int_equal(write_u8(r, 0x1F51u, 1u, RB_KB_CTRL_CLEAR), 0u);
-    r->dl.driving = 1u;
+    r->kbn.objects.driving = 1u;
     assert_int_equal(seg_download(r, g_img, 400u, 0u), 0u);
     assert_int_equal(boundary(r), RB_KB_SLOT_A);
     assert_int_equal(read_u32(r, 0x1F56u), 0x99u);
@@ -372,7 +372,7 @@ static void test_busy_port_answer_sent_later(void **state)
     tick(r);
     assert_true(fault_port_take(&r->fp, &a));
     assert_int_equal(a.data[0], 0x43u);
-    assert_int_equal(r->srv.cnt.tx_busy, 2u);
+    assert_int_equal(r->kbn.server.cnt.tx_busy, 2u);
 }
 
 /*
@@ -477,13 +477,13 @@ static void test_config_checks(void **state)
     bad = r->scfg;
     bad.bind = NULL;
     assert_int_equal(rb_kb_store_init(&st, &bad), RB_ERR_NULL);
-    rb_co_sdo_server_cfg_t c = r->cfg;
+    rb_co_sdo_server_cfg_t c = r->kbn.cfg;
     rb_co_sdo_server_t s;
     c.blksize = 0u;
     assert_int_equal(rb_co_sdo_server_init(&s, &c), RB_ERR_ARG);
     c.blksize = 128u;
     assert_int_equal(rb_co_sdo_server_init(&s, &c), RB_ERR_ARG);
-    c = r->cfg;
+    c = r->kbn.cfg;
     c.node_id = 0u;
     assert_int_equal(rb_co_sdo_server_init(&s, &c), RB_ERR_ARG);
     assert_int_equal(rb_kb_store_write(&r->store, g_img, 1u), RB_ERR_STATE);
