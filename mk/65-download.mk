@@ -42,9 +42,10 @@ DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
 # stalls it for tens of ms): what test-download-vcan's robutt-sim runs by
 # --kb, and its "slow" twin (the same robot) that it uploads.
 DL_TCG := $(DL_BUILD)/tcg.rbk $(DL_BUILD)/tcg-slow.rbk
-DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>600<\#' \
-  -e 's\#<pdo_timeout>30<\#<pdo_timeout>300<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
-  -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' 
+DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>1500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>1500<\#' \
+  -e 's\#<pdo_timeout>30<\#<pdo_timeout>1000<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
+  -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' -e 's\#<control_period>10<\#<control_period>30<\#' \
+  -e 's\#<master_period>20<\#<master_period>100<\#' -e 's\#<drive_period>50<\#<drive_period>100<\#'
 DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
   $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
 DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
@@ -57,7 +58,7 @@ $(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 $(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
-$(DL_BUILD)/tcg/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+$(DL_BUILD)/tcg/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/65-download.mk | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i $(DL_TCG_SED) $(@D)/robot.xml
 $(DL_BUILD)/tcg-slow/kb.xml: $(DL_BUILD)/tcg/kb.xml

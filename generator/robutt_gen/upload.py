@@ -55,6 +55,14 @@ def image_fingerprint(data: bytes):
     return HEADER.unpack_from(data)[7]
 
 
+def answer_filter(node_id: int) -> list:
+    """python-can receive filters for the node's SDO answers (0x580 + id,
+    standard frames), all this tool reads: on SocketCAN the kernel drops
+    the rest, so a bus busy with PDOs (a driving robot: hundreds of
+    frames a second) does not wake Python for each of them."""
+    return [{"can_id": 0x580 + node_id, "can_mask": 0x7FF, "extended": False}]
+
+
 def _abort_text(code: int) -> str:
     return f"SDO abort 0x{code:08X} ({ABORTS.get(code, 'not a code this controller sends')})"
 
@@ -76,7 +84,7 @@ def upload(path: str, iface: str, node_id: int, segmented: bool, timeout: float,
     want = image_fingerprint(data)
     net = canopen.Network()
     try:
-        net.connect(interface=interface, channel=iface)
+        net.connect(interface=interface, channel=iface, can_filters=answer_filter(node_id))
     except (OSError, ValueError, can.CanError) as exc:
         print(f"robutt-gen upload: error: cannot open CAN interface {iface}: {exc}", file=sys.stderr)
         return 1

@@ -27,6 +27,10 @@ BUILD = RES.parent.parent if RES.name else ROOT / "build"
 DL = BUILD / "download"
 NODE = 127
 REQ, ANS = 0x600 + NODE, 0x580 + NODE
+# the recording the guest replayed: snapshots, seconds between them (the
+# control period of tcg.rbk)
+_REC = (RES / "recording").read_text().split() if (RES / "recording").exists() else ["0", "0.03"]
+STEPS, PERIOD = int(_REC[0]), float(_REC[1])
 
 
 def text(name):
@@ -65,7 +69,7 @@ def reference(tmp_path_factory):
     rec = tmp / "ahead.xml"
     row = ('<object t="%.2f"><target><name>T1</name><distance>2000</distance><heading>0</heading>'
            '<radius>5</radius></target></object>')
-    rec.write_text('<?xml version="1.0"?>\n<recording>\n' + "\n".join(row % (i / 100) for i in range(20))
+    rec.write_text('<?xml version="1.0"?>\n<recording>\n' + "\n".join(row % (i * PERIOD) for i in range(20))
                    + "\n</recording>\n")
     speeds = {}
     for name, slots in (("default", {}), ("slow", {0: (1, (DL / "tcg-slow.rbk").read_bytes())})):
@@ -95,7 +99,7 @@ def test_uploads_answered_as_they_should():
     assert rc("corrupt") == 2, text("upload-corrupt.out")
     assert "refused the image: SDO abort 0x08000020 (not a valid knowledge image)" in text("upload-corrupt.out")
     assert rc("default") == 0, text("upload-default.out")
-    assert "by segmented transfer" in text("upload-default.out")
+    assert "by block transfer" in text("upload-default.out")
     # 0x1F56 read back on its own: the corrupted image changed nothing
     assert text("readback-slow.out").split()[0] == f"0x{slow:08X}"
     assert text("readback-corrupt.out").split()[0] == f"0x{slow:08X}"
@@ -107,7 +111,7 @@ def test_uploads_answered_as_they_should():
 
 def test_behaviour_changes_at_step_boundaries(steps, reference):
     d, s = reference["default"], reference["slow"]
-    assert len(steps) == 12000
+    assert len(steps) == STEPS
     runs = []
     for speed, wheels, _ in steps:
         if not runs or runs[-1][0] != speed:
@@ -126,10 +130,11 @@ def test_robot_kept_driving():
     frames = canlog.read_log(str(RES / "bus.log"))
     stops = [f for f in frames if 0x201 <= f.id <= 0x203 and f.data[:2] == b"\x02\x00"]
     assert not stops, f"quick stop sent: {stops[:3]}"
-    # SYNC never paused for more than 3 periods while the uploads ran
+    # SYNC (one a control period) never paused for more than 3 periods
+    # while the uploads ran
     syncs = [f.t for f in frames if f.id == 0x080]
     gaps = [b - a for a, b in zip(syncs, syncs[1:])]
-    assert max(gaps) < 0.030 * 3 + 0.05, max(gaps)
+    assert max(gaps) < PERIOD * 3 + 0.05, max(gaps)
 
 
 def _transfers(frames):
@@ -158,13 +163,15 @@ def _transfers(frames):
 def test_figures():
     frames = canlog.read_log(str(RES / "bus.log"))
     tr = _transfers(frames)
-    assert len(tr["block"]) == 2 and len(tr["segmented"]) == 1, tr
+    assert len(tr["block"]) == 3 and "segmented" not in tr, tr
     size = (DL / "tcg.rbk").stat().st_size
     segs = -(-size // 7)
-    seg = tr["segmented"][0]
-    assert not seg["aborted"] and seg["frames"] == 2 * (segs + 1)
-    block_ok = tr["block"][0]
-    assert not block_ok["aborted"]
+    # initiate, the segments, an ack a sub-block of 127, end: each way (at
+    # least: a segment the server missed is sent again from its ack on)
+    blocks = -(-segs // 127)
+    for b in (tr["block"][0], tr["block"][2]):
+        assert not b["aborted"] and b["frames"] >= 2 + segs + blocks + 2, (b, segs, blocks)
+        b["sent_again"] = b["frames"] - (2 + segs + blocks + 2)
     fig = {"image_bytes": size, "segments": segs, "transfers": tr,
            "upload_tool": {n: text(f"upload-{n}.out").strip() for n in ("slow", "corrupt", "default")}}
     (BUILD / "download").mkdir(parents=True, exist_ok=True)

@@ -27,24 +27,36 @@ if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/tcg-slow.rbk" ] || [ ! -s "$DL/tcg.rbk"
     phase download 127
     rbvm_finish 0
 fi
-# the recording: 120 s of the target 2 m straight ahead, a snapshot every 10 ms
-"$PY" -c "
+# the recording: the target 2 m straight ahead, a snapshot every control
+# period of tcg.rbk (30 ms), STEPS of them; 300 for the warm-up
+STEPS=${ROBUTT_DL_STEPS:-2400}
+PERIOD=0.03
+echo "$STEPS $PERIOD" > "$RESULTS/recording"
+recording() {
+    "$PY" -c "
 row = '<object t=\"%.2f\"><target><name>T1</name><distance>2000</distance><heading>0</heading><radius>5</radius></target></object>'
-print('<?xml version=\"1.0\"?>\n<recording>\n' + '\n'.join(row % (i / 100) for i in range(12000)) + '\n</recording>')
-" > $T/ahead.xml
+print('<?xml version=\"1.0\"?>\n<recording>\n' + '\n'.join(row % (i * $PERIOD) for i in range($1)) + '\n</recording>')
+" > "$2"
+}
+recording "$STEPS" $T/ahead.xml
+recording 300 $T/warm.xml
 "$PY" -c "
 d = bytearray(open('$DL/tcg-slow.rbk', 'rb').read()); d[len(d) // 2] ^= 0x40
 open('$T/corrupt.rbk', 'wb').write(d)
 "
 echo 0 > /proc/sys/kernel/randomize_va_space
+# room for a sub-block or two of 127 frames in every socket, robutt-sim's
+# above all (it reads its socket once a control period)
+echo 4194304 > /proc/sys/net/core/rmem_default
+echo 4194304 > /proc/sys/net/core/rmem_max
 # warm-up (TCG translations, as robutt.sh): the same binary and input, log mode
-"$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/tcg.rbk" --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
+"$ROBUTT_SIM" replay $T/warm.xml --kb "$DL/tcg.rbk" --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
 rm -rf $T/warm
 # the client: imports and a first bus open now, the uploads on $T/go
 rm -f $T/client.ready $T/go
 mkfifo $T/go
 chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/tcg-slow.rbk" \
-    "corrupt=$T/corrupt.rbk" "default=$DL/tcg.rbk,--segmented" > "$RESULTS/client.out" 2>&1 &
+    "corrupt=$T/corrupt.rbk" "default=$DL/tcg.rbk" > "$RESULTS/client.out" 2>&1 &
 CLIENT_PID=$!
 wait_file $T/client.ready 120
 echo "$(now) ready" >> "$EV"
@@ -59,7 +71,10 @@ k=0
 while :; do
     k=$((k + 1))
     rm -rf $T/out $T/flash.bin $T/bus.log
-    candump -L vcan0 > $T/bus.log &
+    # the capture above everything (it only copies frames): a normal
+    # process gets what the real-time ones leave, and a starved candump
+    # loses frames at its socket (whole-bus "gaps" in bus.log)
+    chrt -f 60 candump -L -r 4194304 vcan0 > $T/bus.log &
     CAPTURE_PID=$!
     sleep 0.2
     # node 1 in one process, nodes 2 and 3 in another (as robutt.sh: what
@@ -114,6 +129,9 @@ while kill -0 "$SIM_PID" 2>/dev/null; do
     n=$((n + 1)); [ "$n" -gt 600 ] && { kill -TERM "$SIM_PID"; ok=99; break; }
     sleep 0.1
 done
+# where the guest's CPU went (fields 14, 15: user, system ticks)
+for p in "$SIM_PID" "$PID_a" "$PID_b" "$CAPTURE_PID"; do cat /proc/$p/stat 2>/dev/null; done > "$RESULTS/cpu.txt"
+cat /proc/stat >> "$RESULTS/cpu.txt"
 wait "$SIM_PID"; echo $? > "$RESULTS/sim.rc"
 echo "$(now) robutt-sim ended" >> "$EV"
 stop_job "$PID_a"

@@ -14,6 +14,7 @@ over 9p) stalls the whole guest for seconds, which must happen before the
 robot drives, not while it does."""
 import contextlib
 import io
+import os
 import struct
 import sys
 import time
@@ -27,7 +28,7 @@ from robutt_gen import upload as up
 
 def readback():
     net = canopen.Network()
-    net.connect(interface="socketcan", channel="vcan0")
+    net.connect(interface="socketcan", channel="vcan0", can_filters=up.answer_filter(127))
     try:
         node = canopen.RemoteNode(127, canopen.ObjectDictionary())
         net.add_node(node)
@@ -64,9 +65,12 @@ def main(results, ready, go, jobs):
             f.write(f"{rc}\n")
         with open(f"{results}/upload-{name}.wall", "w") as f:
             f.write(f"{wall:.3f}\n")
-        time.sleep(1.0)  # a few control steps: the activation has happened
+        time.sleep(0.3)  # ten control steps: the activation has happened
         with open(f"{results}/readback-{name}.out", "w") as f:
             f.write(readback())
+    t = os.times()
+    with open(f"{results}/client-cpu.txt", "w") as f:  # a figure: where the guest's CPU went
+        f.write(f"user {t.user:.2f} system {t.system:.2f}\n")
 
 
 if __name__ == "__main__":
