@@ -6,11 +6,9 @@
 # Links the CANopen sources of 40-motion.mk (the frame helpers and
 # rb_co_elapsed) and its MARMOT robot table.
 
-# test-download-vcan is not in make test: under QEMU's TCG on the 2-core
-# machine of 2026-12-17 it has never passed, quiet or loaded (the guest's
-# stalls stop the drives' supervision or the block transfer's timeout
-# first; docs/knowledge-download.md). Run it by hand.
-TEST_TARGETS += test-download
+# test-download-vcan (the real-SocketCAN run in the QEMU guest) costs
+# about 110 s of wall time (docs/knowledge-download.md).
+TEST_TARGETS += test-download test-download-vcan
 
 DL_BUILD := $(BUILD)/download
 DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c
@@ -38,9 +36,13 @@ test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 # distance (another robot description).
 DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
 DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
-# MARMOT with CANopen supervision loose enough for an emulated guest (TCG
-# stalls it for tens of ms): what test-download-vcan's robutt-sim runs by
-# --kb, and its "slow" twin (the same robot) that it uploads.
+# MARMOT timed for an emulated guest, where one emulated CPU runs the
+# master, three drives in Python, the capture and the upload client, and
+# TCG stalls it for tens, loaded hundreds, of ms: a 30 ms control period
+# (a third of the bus load: the drives' Python was half the guest's CPU at
+# 10 ms), heartbeats every 100 ms, supervision timeouts of 1 to 1.5 s.
+# What test-download-vcan's robutt-sim runs by --kb, and its "slow" twin
+# (the same robot) that it uploads.
 DL_TCG := $(DL_BUILD)/tcg.rbk $(DL_BUILD)/tcg-slow.rbk
 DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>1500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>1500<\#' \
   -e 's\#<pdo_timeout>30<\#<pdo_timeout>1000<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
@@ -102,7 +104,10 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 
 # Real SocketCAN in the QEMU guest (tests/integration/guest/download.sh):
 # robutt-gen upload (the canopen package) while robutt-sim drives the
-# simulated drives on vcan0. The guest harness of test-socketcan.
-test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest: robutt-gen upload while robutt-sim drives (block, corrupted, segmented)
+# simulated drives on vcan0. The guest harness of test-socketcan. Three
+# block transfers: segmented is tested frame by frame in test-download,
+# and in the guest it would take over 60 s (robutt-sim answers one segment
+# a control period).
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (~110 s): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
-	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=420 VM_MEM=1G sh tests/integration/run-suite.sh
+	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=240 VM_MEM=1G sh tests/integration/run-suite.sh

@@ -1,16 +1,19 @@
 # download.sh - knowledge download over real SocketCAN (issue 18 part 3),
 # one guest boot (runs as PID 1; run-suite.sh with SUITE=download). While
-# robutt-sim replays a 120 s recording (the target 2 m ahead) with --flash
-# on vcan0 against the simulated drives (sim_drives.py, nodes 1, 2, 3),
-# running tcg.rbk by --kb (MARMOT with CANopen supervision timeouts loose
-# enough for TCG's stalls, mk/65-download.mk),
+# robutt-sim replays a recording (the target 2 m ahead, 2,200 steps of
+# 30 ms) with --flash on vcan0 against the simulated drives (sim_drives.py,
+# nodes 1, 2, 3), running tcg.rbk by --kb (MARMOT timed for TCG: a 30 ms
+# period, heartbeats every 100 ms, loose supervision; mk/65-download.mk),
 # robutt-gen upload (the canopen package; download_client.py runs its
-# command line in one process) sends, in turn:
-#   1. tcg-slow.rbk by block transfer (another knowledge base: slower),
-#   2. a corrupted copy of it by block transfer (must be refused),
-#   3. tcg.rbk (the default's image) by segmented transfer;
-# 0x1F56 and 0x1F57 are read back with canopen after each. Everything is written to
-# the results share; check_download.py makes the assertions.
+# function in one process) sends, in turn, by block transfer:
+#   1. tcg-slow.rbk (another knowledge base: slower),
+#   2. a corrupted copy of it (must be refused),
+#   3. tcg.rbk (the default's image);
+# 0x1F56 and 0x1F57 are read back with canopen after each. Segmented
+# transfer is left to test-download (frame by frame on the host): robutt-sim
+# answers one segment a control period, over 60 s for this image here.
+# Everything is written to the results share; check_download.py makes the
+# assertions.
 GUEST=$(dirname "$0")
 . "$GUEST/prelude.sh"
 . "$GUEST/lib.sh"
@@ -29,7 +32,7 @@ if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/tcg-slow.rbk" ] || [ ! -s "$DL/tcg.rbk"
 fi
 # the recording: the target 2 m straight ahead, a snapshot every control
 # period of tcg.rbk (30 ms), STEPS of them; 300 for the warm-up
-STEPS=${ROBUTT_DL_STEPS:-2400}
+STEPS=${ROBUTT_DL_STEPS:-2200}
 PERIOD=0.03
 echo "$STEPS $PERIOD" > "$RESULTS/recording"
 recording() {
