@@ -7,7 +7,7 @@
 # rb_co_elapsed) and its MARMOT robot table.
 
 # test-download-vcan (the real-SocketCAN run in the QEMU guest) costs
-# about 110 s of wall time (docs/knowledge-download.md).
+# 100 to 110 s of wall time (docs/knowledge-download.md).
 TEST_TARGETS += test-download test-download-vcan
 
 DL_BUILD := $(BUILD)/download
@@ -108,6 +108,6 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # block transfers: segmented is tested frame by frame in test-download,
 # and in the guest it would take over 60 s (robutt-sim answers one segment
 # a control period).
-test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (~110 s): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (100-110 s): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
 	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=240 VM_MEM=1G sh tests/integration/run-suite.sh
