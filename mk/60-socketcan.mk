@@ -16,8 +16,26 @@ vm: deps ## fetch Debian's kernel (cached in build/vm/) and build the guest init
 	@kver=$$(sh tests/integration/vm-kernel.sh $(BUILD)/vm) && \
 	  sh tests/integration/vm-initramfs.sh $(BUILD)/vm/kernel $$kver $(BUILD)/vm/initramfs-$$kver.cpio.gz
 
-test-socketcan: deps venv $(SC_HOST_DEP) ## real SocketCAN: robutt-sim + simulated drives on vcan0 in a QEMU guest
-	@BUILD=$(BUILD) PY=$(abspath $(PY)) sh tests/integration/run-suite.sh
+# The knowledge robutt-sim runs in the guest (by --kb): MARMOT with the
+# master's supervision of the drives about three times looser (TPDO1 100 ms
+# instead of 30, heartbeats 300 instead of 120, the drives' watch on the
+# master 200 instead of 50). TCG stalls the one emulated CPU for tens of ms
+# when the host is loaded: on 2026-12-17, at load 3-5, five start-ups in a
+# row stopped on a TPDO1 31-40 ms late. MARMOT's own timing is checked frame
+# by frame, deterministically, in test-canopen and test-replay; here the
+# checks read the limits from this robot.xml (KB=...).
+SC_KB := $(BUILD)/socketcan-kb
+SC_SED := -e 's\#<pdo_timeout>30<\#<pdo_timeout>100<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>300<\#' \
+  -e 's\#<master_timeout>50<\#<master_timeout>200<\#'
+$(SC_KB)/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/60-socketcan.mk
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@sed -i $(SC_SED) $(@D)/robot.xml
+	@grep -q '<pdo_timeout>100<' $(@D)/robot.xml || { echo "mk/60-socketcan.mk: error: knowledge/marmot/robot.xml no longer has the timeouts SC_SED loosens" >&2; exit 2; }
+$(SC_KB).rbk: $(SC_KB)/kb.xml $(wildcard generator/robutt_gen/*.py) | venv
+	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(SC_KB) -o $@ > /dev/null
+
+test-socketcan: deps venv $(SC_HOST_DEP) $(SC_KB).rbk ## real SocketCAN: robutt-sim + simulated drives on vcan0 in a QEMU guest
+	@BUILD=$(BUILD) PY=$(abspath $(PY)) KB=$(SC_KB) sh tests/integration/run-suite.sh
 
 test-replay: venv $(SC_HOST_DEP) ## CAN frame replay cases (tests/replay/cases) compared frame by frame
 	@mkdir -p $(BUILD)/replay

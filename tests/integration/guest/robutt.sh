@@ -18,7 +18,7 @@
 # copied to the results share at the end. When the master stops *before* the
 # kill (start-up or run: a stall of the emulated CPU made it miss TPDOs or a
 # heartbeat), the attempt is recorded in robutt-attempts with robutt-sim's
-# reason and the run is made again, at most ROBUTT_SC_ATTEMPTS times; the
+# reason and the run is made again, at most ROBUTT_SC_ATTEMPTS (5) times; the
 # checks run on the last attempt and figures.json lists every attempt.
 SIM=$ROBUTT_SIM
 # The recording: target-ahead.xml's snapshot (target 2 m ahead, still),
@@ -33,19 +33,24 @@ grep -m 1 '<object t="0.00">' "$ROBUTT_ROOT/tests/replay/envs/target-ahead.xml" 
     awk '{ print "<?xml version=\"1.0\"?>"; print "<recording>"
            for (i = 0; i <= 600; i++) { l = $0; sub(/t="0.00"/, sprintf("t=\"%d.%02d\"", i / 100, i % 100), l); print l }
            print "</recording>" }' > "$ENV_XML"
+# MARMOT with looser CANopen supervision (mk/60-socketcan.mk says why)
+KB_IMAGE=$ROBUTT_BUILD/socketcan-kb.rbk
 RUN_PERIODS=${ROBUTT_SC_RUN_PERIODS:-150}
-ATTEMPTS=${ROBUTT_SC_ATTEMPTS:-3}
+ATTEMPTS=${ROBUTT_SC_ATTEMPTS:-5}
 EV=$RESULTS/robutt-events
 now() { cut -d' ' -f1 /proc/uptime; }
 
-if [ ! -x "$SIM" ]; then
-    echo "$SIM is not built (make host)" > "$RESULTS/robutt-sim.err"
+if [ ! -x "$SIM" ] || [ ! -s "$KB_IMAGE" ]; then
+    echo "$SIM or $KB_IMAGE is not built (make host, make test-socketcan)" > "$RESULTS/robutt-sim.err"
     phase robutt-run 127
     phase robutt-replay 127
 else
     echo 0 > /proc/sys/kernel/randomize_va_space
+    # room for a burst in every socket (robutt-sim reads its socket once a period)
+    echo 4194304 > /proc/sys/net/core/rmem_default
+    echo 4194304 > /proc/sys/net/core/rmem_max
     # warm-up: the same binary, the same input, log mode (no bus)
-    "$SIM" replay "$ENV_XML" --out $RBVM_TMP/warm-out --quiet > /dev/null 2>&1
+    "$SIM" replay "$ENV_XML" --kb "$KB_IMAGE" --out $RBVM_TMP/warm-out --quiet > /dev/null 2>&1
     echo "$(now) warm-up done" >> "$EV"
     : > "$RESULTS/robutt-attempts"
     ok=96
@@ -53,7 +58,9 @@ else
     while [ "$k" -lt "$ATTEMPTS" ]; do
         k=$((k + 1))
         rm -rf $RBVM_TMP/rs && mkdir -p $RBVM_TMP/rs
-        candump -L vcan0 > $RBVM_TMP/rs/bus.log &
+        # the capture real-time above all, with room in its socket: the
+        # checks read it, and a starved candump drops frames (download.sh)
+        chrt -f 60 candump -L -r 4194304 vcan0 > $RBVM_TMP/rs/bus.log &
         CAPTURE_PID=$!
         sleep 0.2
         for g in a b; do
@@ -67,7 +74,7 @@ else
         wait_file $RBVM_TMP/a.ready 30 || ok=97
         wait_file $RBVM_TMP/b.ready 30 || ok=97
         echo "$(now) attempt $k: drives ready (ok=$ok)" >> "$EV"
-        chrt -f 50 "$SIM" replay "$ENV_XML" --can vcan0 --can-log $RBVM_TMP/rs/master.log \
+        chrt -f 50 "$SIM" replay "$ENV_XML" --kb "$KB_IMAGE" --can vcan0 --can-log $RBVM_TMP/rs/master.log \
             --out $RBVM_TMP/rs/out > $RBVM_TMP/rs/sim.out 2> $RBVM_TMP/rs/sim.err &
         SIM_PID=$!
         # bounded wait (40 s) for RUN_PERIODS TPDO1 of node 1 in operation
@@ -121,7 +128,7 @@ import sys; sys.path.insert(0, '$ROBUTT_ROOT/tests/replay'); import canlog
 fr = [f for f in canlog.read_log('$RBVM_TMP/rs/bus.log') if not canlog.is_drive_frame(f, {1, 2, 3})]
 canlog.write_log('$RBVM_TMP/master-only.log', fr)
 "
-    candump -L vcan0 > $RBVM_TMP/rs/replay.log &
+    chrt -f 60 candump -L -r 4194304 vcan0 > $RBVM_TMP/rs/replay.log &
     CAPTURE_PID=$!
     sleep 0.2
     rm -f $RBVM_TMP/r.ready
