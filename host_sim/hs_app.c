@@ -336,8 +336,8 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
         r->n_bad++;
     if (valid)
         (void)hs_motion_snapshot(m, &g_snap);
-    (void)hs_motion_command(m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                            out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
+    (void)hs_motion_command(m, hs_kb_role(&out, hs_kb_tables()->role_speed), hs_kb_role(&out, hs_kb_tables()->role_direction),
+                            hs_kb_role(&out, hs_kb_tables()->role_rotation), valid, &g_snap);
     r->tm.cur[TM_KINCAN] += now_ns() - t4;
     tm_close_step(&r->tm);
     if (r->emit && valid)
@@ -567,18 +567,18 @@ int hs_run(const hs_opts_t *o, const char *scenario)
     }
     if (trace != NULL) {
         fprintf(trace, "loop,t,x,y,heading");
-        for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
+        for (int i = 0; i < hs_kb_tables()->n_outvars; i++)
             fprintf(trace, ",%s", hs_kb_out_names[i]);
         for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",wheel%d", i);
         fprintf(trace, ",status,clearance,target_gap,envelope_cut");
-        for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+        for (int i = 0; i < hs_kb_tables()->n_behaviours; i++)
             fprintf(trace, ",%s", hs_kb_behaviour_names[i]);
         fprintf(trace, ",canopen\n0,0.000000,%.3f,%.3f,%.3f", w->pose.x, w->pose.y, w->pose.heading);
-        for (int i = 0; i < RB_KB_N_OUTPUTS + RB_ROBOT_N_WHEELS; i++)
+        for (int i = 0; i < hs_kb_tables()->n_outvars + RB_ROBOT_N_WHEELS; i++)
             fprintf(trace, ",0");
         fprintf(trace, ",start,%.3f,%.3f,0", w->min_clearance, w->target_gap);
-        for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+        for (int i = 0; i < hs_kb_tables()->n_behaviours; i++)
             fprintf(trace, ",0");
         fprintf(trace, ",RUN\n");
     }
@@ -638,8 +638,8 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         /* 4. kinematics + CAN, while the world moves */
         if (valid)
             (void)hs_motion_snapshot(&m, &g_snap);
-        (void)hs_motion_command(&m, out.value[RB_KB_ROLE_SPEED], out.value[RB_KB_ROLE_DIRECTION],
-                                out.value[RB_KB_ROLE_ROTATION], valid, &g_snap);
+        (void)hs_motion_command(&m, hs_kb_role(&out, hs_kb_tables()->role_speed), hs_kb_role(&out, hs_kb_tables()->role_direction),
+                                hs_kb_role(&out, hs_kb_tables()->role_rotation), valid, &g_snap);
         tm.cur[TM_KINCAN] += now_ns() - t3;
         int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
         double loop_t0 = w->t;
@@ -679,13 +679,13 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         hs_wb_rec_step(&g_wb, &so, &eng, valid ? &g_snap : NULL, &m.master, w);
         if (trace != NULL) {
             fprintf(trace, "%u,%.6f,%.3f,%.3f,%.3f", (unsigned)loops, w->t, w->pose.x, w->pose.y, w->pose.heading);
-            for (int i = 0; i < RB_KB_N_OUTPUTS; i++)
+            for (int i = 0; i < hs_kb_tables()->n_outvars; i++)
                 fprintf(trace, ",%.4f", (double)out.value[i] / 16.0);
             for (int i = 0; i < RB_ROBOT_N_WHEELS; i++)
                 fprintf(trace, ",%d", (int)sent.wheel[i]);
             fprintf(trace, ",%s,%.3f,%.3f,%.4f", hs_output_status(so.engine), w->min_clearance, w->target_gap,
                     so.limit.cut);
-            for (int i = 0; i < RB_KB_N_BEHAVIOURS; i++)
+            for (int i = 0; i < hs_kb_tables()->n_behaviours; i++)
                 fprintf(trace, ",%.6f", (double)out.activation[i] / 32768.0);
             fprintf(trace, ",%s\n", sent.stopped ? "STOP" : "RUN");
         }

@@ -20,7 +20,7 @@ rb_status_t hs_explain_cells(const rb_engine_t *eng, const rb_snapshot_t *snap, 
             return RB_ERR_KB;
         g_ready = 1u;
     }
-    for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
+    for (uint16_t c = 0; c < eng->kb->n_cells; c++) {
         if (eng->cell[c] == 0u)
             continue;
         hs_explain_cell_t *e = &x->cell[x->n++];
@@ -31,7 +31,7 @@ rb_status_t hs_explain_cells(const rb_engine_t *eng, const rb_snapshot_t *snap, 
     }
     if (x->n == 0u)
         return RB_OK;
-    rb_q15_t best[RB_KB_N_CELLS];
+    rb_q15_t best[RB_CFG_MAX_CELLS];
     memset(best, 0, sizeof best);
     for (uint16_t k = 0; k < snap->count; k++) {
         memset(&g_one, 0, sizeof g_one);

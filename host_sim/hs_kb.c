@@ -6,11 +6,11 @@
 
 #include "hs_diag.h"
 
-#if RB_KB_MAX_OBJECTS > HS_MAX_OBJECTS
-#error "this knowledge base takes more objects per snapshot than host_sim holds (HS_MAX_OBJECTS)"
+#if RB_CFG_MAX_OBJECTS > HS_MAX_OBJECTS
+#error "RB_CFG_MAX_OBJECTS is above the objects per snapshot host_sim holds (HS_MAX_OBJECTS)"
 #endif
-#if RB_KB_N_CLASSES > HS_MAX_CLASSES
-#error "this knowledge base has more object classes than host_sim holds (HS_MAX_CLASSES)"
+#if RB_CFG_MAX_CLASSES > HS_MAX_CLASSES
+#error "RB_CFG_MAX_CLASSES is above the object classes host_sim holds (HS_MAX_CLASSES)"
 #endif
 
 static rb_kb_image_t g_img;
@@ -18,7 +18,7 @@ static uint8_t g_bound;              /* g_img holds a bound image (default or --
 static char g_fp_hex[2u * RB_KB_IMAGE_HASH_LEN + 1u];
 
 static rb_kb_names_t g_names;        /* of g_img (rb_kb_image_names) */
-static hs_classes_t g_classes = { g_names.cls, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS };
+static hs_classes_t g_classes = { g_names.cls, RB_KB_N_CLASSES, RB_KB_MAX_OBJECTS }; /* set by after_bind */
 
 static void after_bind(void)
 {
@@ -82,6 +82,9 @@ rb_status_t hs_kb_use(const uint8_t *image, uint32_t len, const char *what)
     if (st != RB_OK) {
         if (st == RB_ERR_IMG_ROBOT && img.robot == NULL && img.header != NULL)
             hs_diag_error(what, 0, "the knowledge image has no robot description: robutt-sim drives a robot");
+        else if (rb_kb_image_maximum(st) != 0u)
+            hs_diag_error(what, 0, "not a usable knowledge image: %s (%u in this robutt-sim)", rb_kb_image_strerror(st),
+                          (unsigned)rb_kb_image_maximum(st));
         else
             hs_diag_error(what, 0, "not a usable knowledge image: %s", rb_kb_image_strerror(st));
         return st;
@@ -115,8 +118,19 @@ void hs_kb_safe_output(rb_output_t *out)
 {
     const rb_kb_t *kb = hs_kb_tables();
     memset(out, 0, sizeof *out);
-    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
+    for (uint16_t i = 0; i < kb->n_outvars; i++) {
         out->value[i] = kb->outvars != NULL ? kb->outvars[i].default_value : 0;
         out->out_status[i] = RB_OUT_DEFAULT;
     }
+}
+
+int32_t hs_kb_role(const rb_output_t *out, uint8_t role)
+{
+    return role < hs_kb_tables()->n_outvars ? out->value[role] : 0;
+}
+
+void hs_kb_role_set(rb_output_t *out, uint8_t role, int32_t value)
+{
+    if (role < hs_kb_tables()->n_outvars)
+        out->value[role] = value;
 }

@@ -53,7 +53,11 @@ rb_status_t hs_kb_snapshot(const hs_env_t *env, uint32_t seq, rb_snapshot_t *sna
 /* Every output at its KB default, every behaviour off: the safe stop. */
 void hs_kb_safe_output(rb_output_t *out);
 
-/* The motion roles RB_KB_ROLE_SPEED / _DIRECTION / _ROTATION are output
- * indices: out->value[RB_KB_ROLE_SPEED] is the crisp speed, Q4. */
+/* The motion roles (rb_kb_t.role_speed, role_direction, role_rotation)
+ * are output indices of the bound base: hs_kb_role(out, role_speed) is
+ * the crisp speed, Q4; 0 for a role the base has not (RB_NO_ROLE).
+ * hs_kb_role_set writes one (nothing for a role the base has not). */
+int32_t hs_kb_role(const rb_output_t *out, uint8_t role);
+void hs_kb_role_set(rb_output_t *out, uint8_t role, int32_t value);
 
 #endif /* HS_KB_H */

@@ -71,13 +71,13 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
         return RB_ERR_NULL;
     int bad = 0;
     bad |= fprintf(f, "<output step=\"%u\" t=\"%.6f\">\n", (unsigned)s->step, s->t) < 0;
-    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
+    for (uint16_t i = 0; i < hs_kb_tables()->n_outvars; i++) {
         /* Q4 / 16 is exact in four decimals */
         bad |= fprintf(f, "  <%s>%.4f</%s>\n", hs_kb_out_names[i], (double)s->out->value[i] / 16.0,
                        hs_kb_out_names[i]) < 0;
     }
     bad |= fprintf(f, "  <status>%s</status>\n", hs_output_status(s->engine)) < 0;
-    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++)
+    for (uint16_t i = 0; i < hs_kb_tables()->n_outvars; i++)
         if (s->out->out_status[i] == RB_OUT_DEFAULT)
             bad |= fprintf(f, "  <default output=\"%s\"/>\n", hs_kb_out_names[i]) < 0;
     if (s->reason != NULL) {
@@ -99,7 +99,7 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
             bad |= fprintf(f, "<wheel index=\"%u\">%d</wheel>", i, (int)s->wheel[i]) < 0;
     }
     bad |= fprintf(f, "</wheels>\n") < 0;
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++)
+    for (uint16_t b = 0; b < hs_kb_tables()->n_behaviours; b++)
         bad |= fprintf(f, "  <behaviour name=\"%s\" activation=\"%.6f\" active=\"%s\"/>\n",
                        hs_kb_behaviour_names[b], (double)s->out->activation[b] / 32768.0,
                        s->out->active[b] ? "true" : "false") < 0;
@@ -114,7 +114,7 @@ rb_status_t hs_output_write(FILE *f, const hs_step_out_t *s)
     /* the explanation: every rule that fired, where it is written, how
      * strongly; rule N is the N-th <rule> of the rules file, from 1 */
     const rb_kb_image_t *img = hs_kb_image();
-    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
+    for (uint16_t r = 0; r < hs_kb_tables()->n_rules; r++) {
         if (s->out->rule_strength[r] == 0u)
             continue;
         bad |= fprintf(f, "  <fired rule=\"%u\" at=\"%s:%u\" strength=\"%.6f\"", (unsigned)r + 1u,
@@ -147,13 +147,13 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
     fprintf(f, "{\"step\":%u,\"t\":", (unsigned)s->step);
     json_num(f, s->t, 6);
     fputs(",\"outputs\":{", f);
-    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++) {
+    for (uint16_t i = 0; i < hs_kb_tables()->n_outvars; i++) {
         fprintf(f, "%s\"%s\":", i ? "," : "", hs_kb_out_names[i]);
         json_num(f, (double)out->value[i] / 16.0, 4);
     }
     fprintf(f, "},\"status\":\"%s\",\"defaults\":[", hs_output_status(s->engine));
     int first = 1;
-    for (uint16_t i = 0; i < RB_KB_N_OUTPUTS; i++)
+    for (uint16_t i = 0; i < hs_kb_tables()->n_outvars; i++)
         if (out->out_status[i] == RB_OUT_DEFAULT) {
             fprintf(f, "%s\"%s\"", first ? "" : ",", hs_kb_out_names[i]);
             first = 0;
@@ -173,7 +173,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
         fprintf(f, ",\"value\":%d}", (int)s->wheel[i]);
     }
     fputs("],\"behaviours\":[", f);
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < hs_kb_tables()->n_behaviours; b++) {
         fprintf(f, "%s{\"name\":\"%s\",\"activation\":", b ? "," : "", hs_kb_behaviour_names[b]);
         json_num(f, (double)out->activation[b] / 32768.0, 6);
         fprintf(f, ",\"active\":%s}", out->active[b] ? "true" : "false");
@@ -205,7 +205,7 @@ rb_status_t hs_output_write_json(FILE *f, const hs_step_out_t *s)
     }
     fputs(",\"fired\":[", f);
     first = 1;
-    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
+    for (uint16_t r = 0; r < hs_kb_tables()->n_rules; r++) {
         if (out->rule_strength[r] == 0u)
             continue;
         fprintf(f, "%s{\"rule\":%u,\"at\":\"%s:%u\",\"strength\":", first ? "" : ",", (unsigned)r + 1u,

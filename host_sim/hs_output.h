@@ -54,7 +54,7 @@ typedef struct {
 
 typedef struct {
     uint16_t n;
-    hs_explain_cell_t cell[RB_KB_N_CELLS];
+    hs_explain_cell_t cell[RB_CFG_MAX_CELLS];
 } hs_explain_t;
 
 typedef struct {

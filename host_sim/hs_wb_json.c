@@ -188,29 +188,29 @@ void hs_wb_json_step(FILE *f, const hs_wb_step_t *s)
     } else {
         fputs("null", f);
     }
-    json_q(f, "outputs", out->value, RB_KB_N_OUTPUTS, 16.0, 4);
+    json_q(f, "outputs", out->value, hs_kb_tables()->n_outvars, 16.0, 4);
     fprintf(f, ",\"defaulted\":[");
-    for (unsigned i = 0; i < RB_KB_N_OUTPUTS; i++)
+    for (unsigned i = 0; i < hs_kb_tables()->n_outvars; i++)
         fprintf(f, "%s%s", i ? "," : "", out->out_status[i] == RB_OUT_DEFAULT ? "true" : "false");
     fprintf(f, "],\"activation\":[");
-    for (unsigned b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (unsigned b = 0; b < hs_kb_tables()->n_behaviours; b++) {
         if (b)
             fputc(',', f);
         hs_wb_json_num(f, (double)out->activation[b] / 32768.0, 6);
     }
     fprintf(f, "],\"active\":[");
-    for (unsigned b = 0; b < RB_KB_N_BEHAVIOURS; b++)
+    for (unsigned b = 0; b < hs_kb_tables()->n_behaviours; b++)
         fprintf(f, "%s%s", b ? "," : "", out->active[b] ? "true" : "false");
     /* the engine's own product, weight x trigger degree */
     fprintf(f, "],\"desirability\":[");
-    for (unsigned b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (unsigned b = 0; b < hs_kb_tables()->n_behaviours; b++) {
         if (b)
             fputc(',', f);
         hs_wb_json_num(f, (double)hs_kb_tables()->behaviours[b].weight / 32768.0 * (double)out->activation[b] / 32768.0, 6);
     }
     fprintf(f, "],\"rules_evaluated\":%u,\"fired\":[", (unsigned)out->rules_evaluated);
     int first = 1;
-    for (unsigned r = 0; r < RB_KB_N_RULES; r++) {
+    for (unsigned r = 0; r < hs_kb_tables()->n_rules; r++) {
         if (out->rule_strength[r] == 0u)
             continue;
         fprintf(f, "%s[%u,", first ? "" : ",", r);
@@ -222,7 +222,7 @@ void hs_wb_json_step(FILE *f, const hs_wb_step_t *s)
     fprintf(f, "],\"alpha\":");
     if (valid && s->eng != NULL) {
         fputc('[', f);
-        for (unsigned i = 0; i < RB_KB_N_OUTSETS; i++) {
+        for (unsigned i = 0; i < hs_kb_tables()->n_outsets; i++) {
             if (i)
                 fputc(',', f);
             hs_wb_json_num(f, (double)s->eng->alpha[i] / 32768.0, 6);

@@ -37,8 +37,8 @@ int hs_live_eval(FILE *f, const hs_scenario_t *sc, const hs_live_req_t *req, con
     /* the wheel setpoints of this answer (no ramp, no bus): what replay's
      * bus reaches once the snapshot is held (docs/workbench.md) */
     int32_t wheel[RB_ROBOT_N_WHEELS];
-    int32_t speed = out.value[RB_KB_ROLE_SPEED];
-    if (rb_kin_inverse(hs_kb_robot(), speed < 0 ? 0 : speed, out.value[RB_KB_ROLE_DIRECTION], out.value[RB_KB_ROLE_ROTATION],
+    int32_t speed = hs_kb_role(&out, hs_kb_tables()->role_speed);
+    if (rb_kin_inverse(hs_kb_robot(), speed < 0 ? 0 : speed, hs_kb_role(&out, hs_kb_tables()->role_direction), hs_kb_role(&out, hs_kb_tables()->role_rotation),
                        wheel) != RB_OK)
         memset(wheel, 0, sizeof wheel);
     static uint8_t nodes[RB_ROBOT_N_WHEELS];

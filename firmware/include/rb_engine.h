@@ -5,8 +5,9 @@
  *   snapshot -> fuzzify -> object maps -> triggering -> rules -> blending
  *            -> defuzzify -> rb_output_t
  *
- * No heap, no floating point, no recursion; every loop is bounded by a
- * generated count. All state is in the caller-owned rb_engine_t, so the
+ * No heap, no floating point, no recursion; every loop runs over the bound
+ * base's own counts (rb_kb_t), each bounded by its maximum (rb_config.h,
+ * RB_CFG_MAX_*), which sizes the state. All state is in the caller-owned rb_engine_t, so the
  * engine is reentrant. Time is not needed by inference.
  */
 #ifndef RB_ENGINE_H
@@ -23,6 +24,20 @@
 #error "robutt_kb.h was generated for another table format: rebuild it with this robutt-gen"
 #endif
 
+/* The compiled-in base must fit the maxima (its image binds at boot), and
+ * the maxima what the engine's types hold. */
+#if RB_CFG_MAX_CLASSES < RB_KB_N_CLASSES || RB_CFG_MAX_INVARS < RB_KB_N_INVARS || RB_CFG_MAX_SETS < RB_KB_N_MFS || \
+    RB_CFG_MAX_CELLS < RB_KB_N_CELLS || RB_CFG_MAX_RULES < RB_KB_N_RULES || RB_CFG_MAX_BEHAVIOURS < RB_KB_N_BEHAVIOURS || \
+    RB_CFG_MAX_OUTPUTS < RB_KB_N_OUTPUTS || RB_CFG_MAX_OUTSETS < RB_KB_N_OUTSETS || \
+    RB_CFG_MAX_OBJECTS < RB_KB_MAX_OBJECTS || RB_CFG_MAX_REGION_SETS < RB_KB_MAX_REGION_SETS || \
+    RB_CFG_MAX_STACK < RB_KB_MAX_STACK
+#error "an RB_CFG_MAX_* maximum is below the compiled-in knowledge base's count"
+#endif
+#if RB_CFG_MAX_CLASSES > 32 || RB_CFG_MAX_SETS > RB_KB_MAX_MFS || RB_CFG_MAX_OBJECTS > 255 || RB_CFG_MAX_CELLS > 65533 || \
+    RB_CFG_MAX_BEHAVIOURS > 255 || RB_CFG_MAX_OUTSETS > 255 || RB_CFG_MAX_RULES > 65535
+#error "an RB_CFG_MAX_* maximum is above what the engine's types hold (rb_config.h)"
+#endif
+
 /* One object seen by perception, robot-centred. Q4 fixed point. */
 typedef struct {
     uint8_t cls;        /* object class index (RB_KB_CLASS_*) */
@@ -33,25 +48,27 @@ typedef struct {
 } rb_object_t;
 
 typedef struct {
-    uint16_t count;     /* objects used in obj[]; <= RB_KB_MAX_OBJECTS */
+    uint16_t count;     /* objects used in obj[]; <= the bound base's max_objects */
     uint16_t reserved;
     uint32_t seq;       /* producer's sequence number, for logs */
-    rb_object_t obj[RB_KB_MAX_OBJECTS];
+    rb_object_t obj[RB_CFG_MAX_OBJECTS];
 } rb_snapshot_t;
 
 /* Per-output status in rb_output_t.out_status. */
 #define RB_OUT_FIRED 0u    /* computed from fired rules */
 #define RB_OUT_DEFAULT 1u  /* no rule fired: KB default taken */
 
+/* The step's outputs: the first n_outvars, n_behaviours, n_rules entries of
+ * the bound base are written (the rest are left as they were). */
 typedef struct {
-    int32_t value[RB_KB_N_OUTPUTS];          /* crisp outputs, Q4, index RB_KB_OUT_* */
-    uint8_t out_status[RB_KB_N_OUTPUTS];     /* RB_OUT_FIRED / RB_OUT_DEFAULT */
-    rb_q15_t activation[RB_KB_N_BEHAVIOURS]; /* trigger degree of each behaviour */
-    uint8_t active[RB_KB_N_BEHAVIOURS];      /* 1: above threshold, rules ran */
+    int32_t value[RB_CFG_MAX_OUTPUTS];          /* crisp outputs, Q4, index RB_KB_OUT_* */
+    uint8_t out_status[RB_CFG_MAX_OUTPUTS];     /* RB_OUT_FIRED / RB_OUT_DEFAULT */
+    rb_q15_t activation[RB_CFG_MAX_BEHAVIOURS]; /* trigger degree of each behaviour */
+    uint8_t active[RB_CFG_MAX_BEHAVIOURS];      /* 1: above threshold, rules ran */
     uint16_t rules_evaluated;
 #if RB_CFG_TRACE
-    rb_q15_t rule_strength[RB_KB_N_RULES];   /* 0 for rules not evaluated */
-    rb_q15_t rule_alpha[RB_KB_N_RULES];      /* the strength after the behaviour's
+    rb_q15_t rule_strength[RB_CFG_MAX_RULES];   /* 0 for rules not evaluated */
+    rb_q15_t rule_alpha[RB_CFG_MAX_RULES];      /* the strength after the behaviour's
                                                 desirability (paper V.B): what the
                                                 rule put into its output sets */
 #endif
@@ -95,37 +112,46 @@ typedef struct {
 
 typedef struct {
     const rb_kb_t *kb;
-    uint8_t active[RB_KB_N_BEHAVIOURS];      /* hysteresis state */
-    rb_q15_t deg[RB_KB_N_MFS];               /* scratch: one object's degrees */
-    union {                                  /* object-map cells, the grid's sink, a 1 */
-        rb_q15_t cell[RB_KB_N_CELLS + 2];
-        uint64_t cell4[(RB_KB_N_CELLS + 5) / 4]; /* the same, four at a time: cleared and
-                                                         scanned with one access per four */
+    uint8_t active[RB_CFG_MAX_BEHAVIOURS];      /* hysteresis state */
+    rb_q15_t deg[RB_CFG_MAX_SETS];              /* scratch: one object's degrees */
+    union {                                     /* object-map cells, the grid's sink, a 1:
+                                                   cell[n_cells] and cell[n_cells + 1] */
+        rb_q15_t cell[RB_CFG_MAX_CELLS + 2];
+        uint64_t cell4[(RB_CFG_MAX_CELLS + 5) / 4]; /* the same, four at a time: cleared and
+                                                       scanned with one access per four */
     };
-    uint32_t live_rules[RB_KB_N_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
-    uint8_t direct;                          /* every behaviour aggregates by the KB's own
-                                                order-free T-conorm (set at init) */
-    union {                                  /* aggregated output-set activation */
-        rb_q15_t alpha[RB_KB_N_OUTSETS];
-        uint64_t alpha4[(RB_KB_N_OUTSETS + 3) / 4]; /* the same, four at a time, to clear */
+    uint32_t live_rules[RB_CFG_MAX_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
+    uint8_t direct;                             /* every behaviour aggregates by the KB's own
+                                                   order-free T-conorm (set at init) */
+    union {                                     /* aggregated output-set activation */
+        rb_q15_t alpha[RB_CFG_MAX_OUTSETS];
+        uint64_t alpha4[(RB_CFG_MAX_OUTSETS + 3) / 4]; /* the same, four at a time, to clear */
     };
-    rb_q15_t beh_alpha[RB_KB_N_OUTSETS];     /* scratch: one behaviour's aggregation */
-    uint8_t div_bits[RB_KB_N_OUTPUTS];       /* defuzzifier quotient precision */
-    uint8_t own_window[RB_KB_N_OUTSETS];     /* circular output set alone: its own unwrap window
-                                                (rb_defuzz.c, set at init) */
-    rb_gate_t gate[RB_KB_N_CLASSES];         /* set at init */
-    rb_map_class_t map[RB_KB_N_CLASSES];     /* grid classes, set at init */
+    rb_q15_t beh_alpha[RB_CFG_MAX_OUTSETS];     /* scratch: one behaviour's aggregation */
+    uint8_t div_bits[RB_CFG_MAX_OUTPUTS];       /* defuzzifier quotient precision */
+    uint8_t own_window[RB_CFG_MAX_OUTSETS];     /* circular output set alone: its own unwrap window
+                                                   (rb_defuzz.c, set at init) */
+    rb_gate_t gate[RB_CFG_MAX_CLASSES];         /* set at init */
+    rb_map_class_t map[RB_CFG_MAX_CLASSES];     /* grid classes, set at init */
 } rb_engine_t;
 
 /* Bind the engine to a table set and clear its state. RB_ERR_KB if the
- * tables do not match the counts this runtime was compiled with. */
+ * tables fail rb_engine_check_kb (an RB_ERR_IMG_MAX_* if they exceed a
+ * maximum). */
 rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb);
 
 /* The table checks of rb_engine_init alone, with no engine state: every
- * index inside its table, the counts those of this build, the programs
- * within the stack. RB_OK, RB_ERR_KB, RB_ERR_NULL. rb_kb_bind runs them on
- * a knowledge image before anything steps on it. */
+ * index inside its table, the counts within this build's maxima, the
+ * programs within the stack. RB_OK, RB_ERR_KB, RB_ERR_NULL, or the
+ * RB_ERR_IMG_MAX_* of the first count above its maximum (rb_engine_check_max).
+ * rb_kb_bind runs them on a knowledge image before anything steps on it. */
 rb_status_t rb_engine_check_kb(const rb_kb_t *kb);
+
+/* The first of those checks: the counts within this build's maxima
+ * (rb_config.h), the masks' and region sets' sets within
+ * RB_CFG_MAX_REGION_SETS. RB_OK or the RB_ERR_IMG_MAX_* of the first count
+ * above its maximum. The tables must hold their counts' records. */
+rb_status_t rb_engine_check_max(const rb_kb_t *kb);
 
 /* Forget hysteresis state (all behaviours off). */
 rb_status_t rb_engine_reset(rb_engine_t *eng);

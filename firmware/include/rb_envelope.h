@@ -33,7 +33,7 @@
  *   rb_kin_wheels
  *
  * Fixed point (mm, mm/s in Q4, unit vectors in Q15), no heap; every loop
- * is bounded by RB_KB_MAX_OBJECTS or 16. Cost: an obstacle farther than
+ * is bounded by RB_CFG_MAX_OBJECTS or 16. Cost: an obstacle farther than
  * the stopping distance of this step's speed costs one compare; a nearer
  * one a sine, a cosine and a dot product per twist; only one that a twist
  * approaches faster than its cap costs a square root and a cut.
@@ -71,7 +71,7 @@ typedef struct {
     uint8_t reserved;
     int32_t worst_cut;
     uint32_t limited_steps; /* steps limited since init (the firmware's counter) */
-    rb_envelope_near_t near[RB_KB_MAX_OBJECTS];
+    rb_envelope_near_t near[RB_CFG_MAX_OBJECTS];
 } rb_envelope_t;
 
 /* Bind to a robot (its envelope configuration); counter 0. RB_ERR_NULL,
@@ -88,7 +88,7 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on);
  * wheels do until the new command acts (its approach shortens each gap by
  * one period). Clears the step's report. Off: nothing is kept, RB_OK.
  * RB_ERR_NULL; RB_ERR_ARG if a twist is beyond the robot's max_speed or
- * snap has more than RB_KB_MAX_OBJECTS objects (nothing then binds: the
+ * snap has more than RB_CFG_MAX_OBJECTS objects (nothing then binds: the
  * caller must stop).
  */
 rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, const rb_twist_t *moving,

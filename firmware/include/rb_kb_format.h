@@ -352,6 +352,7 @@ typedef struct {
     const rb_outset_t *outsets;
     const rb_map_step_t *steps;  /* the grid classes' table steps (rb_class_t) */
     uint16_t n_steps;
+    uint16_t n_mf_points;        /* entries of mf_points */
 } rb_kb_t;
 
 #endif /* RB_KB_FORMAT_H */

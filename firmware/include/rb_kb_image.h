@@ -109,12 +109,12 @@ typedef struct {
 typedef struct {
     const char *robot;
     const char *rules_file;
-    const char *cls[RB_KB_N_CLASSES];
-    const char *input[RB_KB_N_INVARS];
-    const char *output[RB_KB_N_OUTPUTS];
-    const char *unit[RB_KB_N_OUTPUTS];
-    const char *behaviour[RB_KB_N_BEHAVIOURS];
-    const char *set[RB_KB_N_MFS];     /* input sets, by rb_kb_t.mfs index */
+    const char *cls[RB_CFG_MAX_CLASSES];     /* the first n_classes, and so on */
+    const char *input[RB_CFG_MAX_INVARS];
+    const char *output[RB_CFG_MAX_OUTPUTS];
+    const char *unit[RB_CFG_MAX_OUTPUTS];
+    const char *behaviour[RB_CFG_MAX_BEHAVIOURS];
+    const char *set[RB_CFG_MAX_SETS];        /* input sets, by rb_kb_t.mfs index */
 } rb_kb_names_t;
 
 /* A bound image. Every pointer points into the image, which must outlive
@@ -143,8 +143,10 @@ extern const uint32_t rb_kb_default_image_len;
  * RB_ERR_IMG_VERSION, RB_ERR_IMG_LENGTH, RB_ERR_IMG_CRC,
  * RB_ERR_IMG_KB_FORMAT, RB_ERR_IMG_FINGERPRINT, RB_ERR_IMG_SECTIONS, RB_ERR_IMG_RECORD,
  * RB_ERR_IMG_RANGE, RB_ERR_IMG_COUNT, RB_ERR_IMG_NAMES, RB_ERR_IMG_ROBOT,
- * RB_ERR_IMG_SHAPE, RB_ERR_IMG_TABLES. On a refusal *out is zeroed (its
- * kb fails rb_engine_init).
+ * RB_ERR_IMG_TABLES, or an RB_ERR_IMG_MAX_* (a base larger than this
+ * runtime's maxima, rb_config.h: which count). Any base within the maxima
+ * binds, of whatever shape. On a refusal *out is zeroed (its kb fails
+ * rb_engine_init).
  */
 rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out);
 
@@ -167,5 +169,9 @@ uint32_t rb_kb_image_crc32(uint32_t crc, const uint8_t *data, uint32_t n);
 /* One line of text for a status from rb_kb_bind ("bad magic ..."),
  * for tools' "FILE: error: ..." messages; never NULL. */
 const char *rb_kb_image_strerror(rb_status_t st);
+
+/* The maximum an RB_ERR_IMG_MAX_* status names (RB_CFG_MAX_*, of this
+ * build), 0 for any other status. */
+uint32_t rb_kb_image_maximum(rb_status_t st);
 
 #endif /* RB_KB_IMAGE_H */

@@ -18,7 +18,7 @@ typedef enum {
     RB_ERR_NULL = 10,          /* a required pointer was NULL */
     RB_ERR_ARG = 11,           /* an argument is outside its documented range */
     /* Environment snapshot */
-    RB_ERR_TOO_MANY_OBJECTS = 20, /* snapshot count above RB_KB_MAX_OBJECTS */
+    RB_ERR_TOO_MANY_OBJECTS = 20, /* snapshot count above the base's max_objects */
     RB_ERR_BAD_CLASS = 21,     /* object class index not declared by the KB */
     RB_ERR_RANGE = 22,         /* a distance, heading or radius outside its limits */
     /* Knowledge tables */
@@ -43,9 +43,22 @@ typedef enum {
     RB_ERR_IMG_COUNT = 60,     /* a record count too small, too large or inconsistent */
     RB_ERR_IMG_NAMES = 61,     /* the name field or the names section is malformed */
     RB_ERR_IMG_ROBOT = 62,     /* the robot section is of another format or knowledge base */
-    RB_ERR_IMG_SHAPE = 63,     /* counts this runtime was not built for (RB_KB_N_*) */
+    /* 63: no longer used (a base of another shape than the compiled-in one) */
     RB_ERR_IMG_TABLES = 64,    /* the tables fail the engine's checks (rb_engine_check_kb) */
-    RB_ERR_IMG_FINGERPRINT = 65 /* the header's 32-bit fingerprint is not its hash's first 4 bytes */
+    RB_ERR_IMG_FINGERPRINT = 65, /* the header's 32-bit fingerprint is not its hash's first 4 bytes */
+    /* A base larger than this runtime holds: the count above its maximum
+     * (rb_config.h, RB_CFG_MAX_*) */
+    RB_ERR_IMG_MAX_CLASSES = 66,     /* object classes > RB_CFG_MAX_CLASSES */
+    RB_ERR_IMG_MAX_INVARS = 67,      /* input variables > RB_CFG_MAX_INVARS */
+    RB_ERR_IMG_MAX_SETS = 68,        /* input sets > RB_CFG_MAX_SETS */
+    RB_ERR_IMG_MAX_CELLS = 69,       /* object-map cells > RB_CFG_MAX_CELLS */
+    RB_ERR_IMG_MAX_RULES = 70,       /* rules > RB_CFG_MAX_RULES */
+    RB_ERR_IMG_MAX_BEHAVIOURS = 71,  /* behaviours > RB_CFG_MAX_BEHAVIOURS */
+    RB_ERR_IMG_MAX_OUTPUTS = 72,     /* output variables > RB_CFG_MAX_OUTPUTS */
+    RB_ERR_IMG_MAX_OUTSETS = 73,     /* output sets > RB_CFG_MAX_OUTSETS */
+    RB_ERR_IMG_MAX_OBJECTS = 74,     /* max_objects > RB_CFG_MAX_OBJECTS */
+    RB_ERR_IMG_MAX_REGION_SETS = 75, /* sets in one region > RB_CFG_MAX_REGION_SETS */
+    RB_ERR_IMG_MAX_STACK = 76        /* program stack depth > RB_CFG_MAX_STACK */
 } rb_status_t;
 
 #endif /* RB_STATUS_H */

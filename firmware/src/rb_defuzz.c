@@ -79,10 +79,10 @@ static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *wei
 void rb_defuzz_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
-    for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+    for (uint16_t s = 0; s < kb->n_outsets; s++) {
         eng->own_window[s] = 0u;
     }
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+    for (uint16_t o = 0; o < kb->n_outvars; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
         const rb_outset_t *set = &kb->outsets[ov->first_set];
         for (uint8_t j = 0; j < ov->n_sets && ov->circular != 0u; j++) {
@@ -186,8 +186,8 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
     const int32_t turn = ov->max - ov->min;
     const uint8_t centroid = ov->defuzz == (uint8_t)RB_DEFUZZ_CENTROID;
     /* the sets with weight, in order: act[k] is the set, weight[k] its weight */
-    uint64_t weight[RB_KB_N_OUTSETS];
-    uint8_t act[RB_KB_N_OUTSETS];
+    uint64_t weight[RB_CFG_MAX_OUTSETS]; /* n_sets <= n_outsets <= RB_CFG_MAX_OUTSETS */
+    uint8_t act[RB_CFG_MAX_OUTSETS];
     uint8_t n_act = 0u;
     rb_q15_t top = 0u;
     uint64_t heaviest = 0u;

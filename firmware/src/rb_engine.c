@@ -67,7 +67,7 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
 {
     const int32_t *kn = &kb->knots[iv->first_knot];
     const uint32_t n = iv->n_knots;
-    if (k == 0u || k > RB_KB_MAX_REGION_SETS || (uint32_t)first_rset + (2u * n + 1u) * k > kb->n_rsets) {
+    if (k == 0u || k > RB_CFG_MAX_REGION_SETS || (uint32_t)first_rset + (2u * n + 1u) * k > kb->n_rsets) {
         return RB_ERR_KB;
     }
     for (uint32_t r = 0; r < 2u * n + 1u; r++) {
@@ -88,7 +88,7 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
                 g_lo = ((int64_t)kn[r / 2u - 1u] + 1 - iv->min) >> iv->shift;
                 g_hi = ((int64_t)kn[r / 2u] - 1 - iv->min) >> iv->shift;
             }
-            if ((int64_t)rs->base + g_lo < 0 || (int64_t)rs->base + g_hi + rs->mul >= RB_KB_N_MF_POINTS) {
+            if ((int64_t)rs->base + g_lo < 0 || (int64_t)rs->base + g_hi + rs->mul >= kb->n_mf_points) {
                 return RB_ERR_KB;
             }
         }
@@ -129,28 +129,83 @@ static rb_status_t check_steps(const rb_kb_t *kb, const rb_invar_t *iv, uint16_t
     return RB_OK;
 }
 
+/* Input sets above 0 in one region of a variable: a region mask's bits. */
+static uint32_t sets_in(uint64_t m)
+{
+    uint32_t n = 0u;
+    for (uint32_t i = 0; i < 64u && m != 0u; i++) {
+        m &= m - 1u;
+        n++;
+    }
+    return n;
+}
+
+rb_status_t rb_engine_check_max(const rb_kb_t *kb)
+{
+    /* in the order of rb_config.h; the records are all in their tables
+     * (the compiled-in ones, or rb_kb_bind checked the image's sections) */
+    static const struct {
+        uint16_t most;
+        uint8_t st;
+    } maxima[] = {
+        { RB_CFG_MAX_CLASSES, (uint8_t)RB_ERR_IMG_MAX_CLASSES },
+        { RB_CFG_MAX_INVARS, (uint8_t)RB_ERR_IMG_MAX_INVARS },
+        { RB_CFG_MAX_SETS, (uint8_t)RB_ERR_IMG_MAX_SETS },
+        { RB_CFG_MAX_CELLS, (uint8_t)RB_ERR_IMG_MAX_CELLS },
+        { RB_CFG_MAX_RULES, (uint8_t)RB_ERR_IMG_MAX_RULES },
+        { RB_CFG_MAX_BEHAVIOURS, (uint8_t)RB_ERR_IMG_MAX_BEHAVIOURS },
+        { RB_CFG_MAX_OUTPUTS, (uint8_t)RB_ERR_IMG_MAX_OUTPUTS },
+        { RB_CFG_MAX_OUTSETS, (uint8_t)RB_ERR_IMG_MAX_OUTSETS },
+        { RB_CFG_MAX_OBJECTS, (uint8_t)RB_ERR_IMG_MAX_OBJECTS },
+    };
+    const uint16_t count[] = { kb->n_classes, kb->n_invars, kb->n_mfs, kb->n_cells, kb->n_rules,
+                               kb->n_behaviours, kb->n_outvars, kb->n_outsets, kb->max_objects };
+    for (uint32_t i = 0; i < sizeof maxima / sizeof maxima[0]; i++) {
+        if (count[i] > maxima[i].most) {
+            return (rb_status_t)maxima[i].st;
+        }
+    }
+    /* the object maps hold one region's sets (and a fast class's region
+     * sets) in arrays of RB_CFG_MAX_REGION_SETS */
+    for (uint32_t i = 0; i < kb->n_masks; i++) {
+        if (sets_in(kb->masks[i]) > RB_CFG_MAX_REGION_SETS) {
+            return RB_ERR_IMG_MAX_REGION_SETS;
+        }
+    }
+    for (uint32_t c = 0; c < kb->n_classes; c++) {
+        const rb_class_t *cls = &kb->classes[c];
+        if (cls->map == (uint8_t)RB_MAP_GRID && cls->fast != 0u &&
+            (cls->k_a > RB_CFG_MAX_REGION_SETS || cls->k_b > RB_CFG_MAX_REGION_SETS)) {
+            return RB_ERR_IMG_MAX_REGION_SETS;
+        }
+    }
+    return RB_OK;
+}
+
 rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
 {
     if (kb == NULL) {
         return RB_ERR_NULL;
     }
-    /* The tables must be the ones this runtime was compiled against. */
-#if RB_KB_N_MFS > RB_KB_MAX_MFS
-#error "more input sets than the runtime's 64-bit region masks hold"
-#endif
-    if (kb->format != RB_KB_FORMAT_VERSION || kb->n_classes != RB_KB_N_CLASSES ||
-        kb->n_mfs != RB_KB_N_MFS || kb->n_invars != RB_KB_N_INVARS || kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES ||
-        kb->n_behaviours != RB_KB_N_BEHAVIOURS || kb->n_outvars != RB_KB_N_OUTPUTS ||
-        kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS ||
-        (kb->role_speed != RB_NO_ROLE && kb->role_speed >= RB_KB_N_OUTPUTS) ||
-        (kb->role_direction != RB_NO_ROLE && kb->role_direction >= RB_KB_N_OUTPUTS) ||
-        (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= RB_KB_N_OUTPUTS)) {
+    /* The counts within this build's maxima (which size the state), the
+     * roles outputs of the base. */
+    rb_status_t st = rb_engine_check_max(kb);
+    if (st != RB_OK) {
+        return st;
+    }
+    const uint32_t n_outvars = kb->n_outvars;
+    if (kb->format != RB_KB_FORMAT_VERSION || (kb->role_speed != RB_NO_ROLE && kb->role_speed >= n_outvars) ||
+        (kb->role_direction != RB_NO_ROLE && kb->role_direction >= n_outvars) ||
+        (kb->role_rotation != RB_NO_ROLE && kb->role_rotation >= n_outvars)) {
         return RB_ERR_KB;
     }
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < kb->n_behaviours; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
-        if (rb_program_verify(kb, &beh->trigger) != RB_OK ||
-            (uint32_t)beh->first_rule + beh->n_rules > RB_KB_N_RULES) {
+        st = rb_program_verify(kb, &beh->trigger);
+        if (st != RB_OK) {
+            return st; /* RB_ERR_KB, or RB_ERR_IMG_MAX_STACK */
+        }
+        if ((uint32_t)beh->first_rule + beh->n_rules > kb->n_rules) {
             return RB_ERR_KB;
         }
         for (uint16_t r = 0; r < beh->n_rules; r++) {
@@ -159,12 +214,15 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             }
         }
     }
-    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
+    for (uint16_t r = 0; r < kb->n_rules; r++) {
         const rb_rule_t *rule = &kb->rules[r];
-        if (rb_program_verify(kb, &rule->ante) != RB_OK ||
-            (uint32_t)rule->first_cons + rule->n_cons > kb->n_cons ||
-            (rule->guard != RB_NO_GUARD && rule->guard >= RB_KB_N_CELLS) || rule->flat > rule->ante.len ||
-            rule->beh >= RB_KB_N_BEHAVIOURS) {
+        st = rb_program_verify(kb, &rule->ante);
+        if (st != RB_OK) {
+            return st;
+        }
+        if ((uint32_t)rule->first_cons + rule->n_cons > kb->n_cons ||
+            (rule->guard != RB_NO_GUARD && rule->guard >= kb->n_cells) || rule->flat > rule->ante.len ||
+            rule->beh >= kb->n_behaviours) {
             return RB_ERR_KB;
         }
         /* a flat rule's first instructions are its cells (verified above) */
@@ -174,7 +232,7 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             }
         }
         for (uint16_t c = 0; c < rule->n_cons; c++) {
-            if (kb->cons[rule->first_cons + c] >= RB_KB_N_OUTSETS) {
+            if (kb->cons[rule->first_cons + c] >= kb->n_outsets) {
                 return RB_ERR_KB;
             }
         }
@@ -184,11 +242,10 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             return RB_ERR_KB;
         }
     }
-    if (kb->guard_first[0] != 0u || kb->guard_first[RB_KB_N_CELLS] > kb->n_guarded ||
-        kb->n_guarded > RB_KB_N_GUARDED) {
+    if (kb->guard_first[0] != 0u || kb->guard_first[kb->n_cells] > kb->n_guarded) {
         return RB_ERR_KB;
     }
-    for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
+    for (uint16_t c = 0; c < kb->n_cells; c++) {
         if (kb->guard_first[c + 1u] < kb->guard_first[c]) {
             return RB_ERR_KB;
         }
@@ -196,7 +253,7 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
          * when its guard is above 0, and never twice */
         for (uint16_t g = kb->guard_first[c]; g < kb->guard_first[c + 1u]; g++) {
             const rb_guarded_t *e = &kb->guarded[g];
-            if (e->rule >= RB_KB_N_RULES) {
+            if (e->rule >= kb->n_rules) {
                 return RB_ERR_KB;
             }
             const rb_rule_t *rule = &kb->rules[e->rule];
@@ -207,30 +264,30 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             /* the shortcut must say what the program says */
             const uint16_t *code = &kb->code[rule->ante.code];
             if (e->other != RB_GUARDED_PROGRAM &&
-                !(rule->flat == 1u && RB_OP_ARG(code[0]) == c && e->other == RB_KB_N_CELLS + 1u) &&
+                !(rule->flat == 1u && RB_OP_ARG(code[0]) == c && e->other == kb->n_cells + 1u) &&
                 !(rule->flat == 2u && RB_OP_ARG(code[0]) == c && RB_OP_ARG(code[1]) == e->other)) {
                 return RB_ERR_KB;
             }
         }
     }
-    for (uint16_t c = 0; c < RB_KB_N_CELLS; c++) {
+    for (uint16_t c = 0; c < kb->n_cells; c++) {
         const rb_cell_t *cell = &kb->cells[c];
-        if (cell->cls >= RB_KB_N_CLASSES || cell->n_terms == 0u || cell->n_terms > RB_KB_MAX_CELL_TERMS ||
-            cell->run_end > RB_KB_N_CELLS) {
+        if (cell->cls >= kb->n_classes || cell->n_terms == 0u || cell->n_terms > RB_KB_MAX_CELL_TERMS ||
+            cell->run_end > kb->n_cells) {
             return RB_ERR_KB;
         }
         for (uint8_t t = 0; t < cell->n_terms; t++) {
-            if (cell->mf[t] >= RB_KB_N_MFS) {
+            if (cell->mf[t] >= kb->n_mfs) {
                 return RB_ERR_KB;
             }
         }
     }
-    for (uint16_t v = 0; v < RB_KB_N_INVARS; v++) {
+    for (uint16_t v = 0; v < kb->n_invars; v++) {
         const rb_invar_t *iv = &kb->invars[v];
         if (iv->first_knot == 0u || (uint32_t)iv->first_knot + iv->n_knots >= kb->n_knots ||
             (uint32_t)iv->first_mask + 2u * iv->n_knots + 1u > kb->n_masks ||
             (uint32_t)iv->first_bucket + iv->last_bucket >= kb->n_buckets || iv->bucket_shift > 30u ||
-            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > RB_KB_N_MFS || iv->shift > 15u ||
+            iv->n_mfs == 0u || (uint32_t)iv->first_mf + iv->n_mfs > kb->n_mfs || iv->shift > 15u ||
             iv->source > (uint8_t)RB_SRC_RADIUS || iv->circular > 1u) {
             return RB_ERR_KB;
         }
@@ -252,16 +309,16 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             }
         }
     }
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    for (uint16_t c = 0; c < kb->n_classes; c++) {
         const rb_class_t *cls = &kb->classes[c];
-        if ((uint32_t)cls->first_cell + cls->n_cells > RB_KB_N_CELLS) {
+        if ((uint32_t)cls->first_cell + cls->n_cells > kb->n_cells) {
             return RB_ERR_KB;
         }
         if (cls->map != (uint8_t)RB_MAP_GRID) {
             continue;
         }
-        if (cls->var_a >= RB_KB_N_INVARS ||
-            (cls->var_b != RB_NO_VAR && (cls->var_b >= RB_KB_N_INVARS || cls->var_b == cls->var_a))) {
+        if (cls->var_a >= kb->n_invars ||
+            (cls->var_b != RB_NO_VAR && (cls->var_b >= kb->n_invars || cls->var_b == cls->var_a))) {
             return RB_ERR_KB;
         }
         if (cls->fast != 0u &&
@@ -278,7 +335,7 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
         }
         for (uint32_t g = 0; g < rows * cols; g++) {
             uint16_t cell = kb->grid[cls->first_grid + g];
-            if (cell > RB_KB_N_CELLS) { /* RB_KB_N_CELLS itself is the sink */
+            if (cell > kb->n_cells) { /* n_cells itself is the sink */
                 return RB_ERR_KB;
             }
         }
@@ -294,17 +351,17 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
             return RB_ERR_KB;
         }
     }
-    for (uint16_t m = 0; m < RB_KB_N_MFS; m++) {
+    for (uint16_t m = 0; m < kb->n_mfs; m++) {
         const rb_mf_t *mf = &kb->mfs[m];
 
-        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > RB_KB_N_MF_POINTS ||
+        if (mf->n == 0u || mf->var >= kb->n_invars || mf->shift != kb->invars[mf->var].shift || (uint32_t)mf->offset + mf->n > kb->n_mf_points ||
             mf->below > RB_Q15_ONE || mf->above > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }
     /* Every degree of truth in [0, 1]: the operators and the defuzzifier's
      * moments are sized for it (a knowledge image may hold any value). */
-    for (uint16_t i = 0; i < RB_KB_N_MF_POINTS; i++) {
+    for (uint16_t i = 0; i < kb->n_mf_points; i++) {
         if (kb->mf_points[i] > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
@@ -312,15 +369,15 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb)
     if (kb->min_activation > RB_Q15_ONE) {
         return RB_ERR_KB;
     }
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < kb->n_behaviours; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         if (beh->threshold > RB_Q15_ONE || beh->hysteresis > beh->threshold || beh->weight > RB_Q15_ONE) {
             return RB_ERR_KB;
         }
     }
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+    for (uint16_t o = 0; o < kb->n_outvars; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
-        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > RB_KB_N_OUTSETS || ov->max <= ov->min ||
+        if (ov->n_sets == 0u || (uint32_t)ov->first_set + ov->n_sets > kb->n_outsets || ov->max <= ov->min ||
             ov->min < -RB_KB_MAX_OUT_Q4 || ov->max > RB_KB_MAX_OUT_Q4 || ov->default_value < ov->min ||
             ov->default_value > ov->max) {
             return RB_ERR_KB;
@@ -369,7 +426,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         return st;
     }
     uint8_t direct = 1u;
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < kb->n_behaviours; b++) {
         /* max or bounded sum inside the behaviour and across behaviours are
          * order-free: each rule may then go straight into alpha, in any
          * order, with the same bits as aggregating behaviour by behaviour */
@@ -377,7 +434,7 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
             direct = 0u;
         }
     }
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+    for (uint16_t o = 0; o < kb->n_outvars; o++) {
         const rb_outvar_t *ov = &kb->outvars[o];
         /* largest quotient: the span, or two turns for a circular output */
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
@@ -395,7 +452,7 @@ rb_status_t rb_engine_reset(rb_engine_t *eng)
     if (eng == NULL || eng->kb == NULL) {
         return RB_ERR_NULL;
     }
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < eng->kb->n_behaviours; b++) {
         eng->active[b] = 0u;
     }
     return RB_OK;
@@ -403,22 +460,28 @@ rb_status_t rb_engine_reset(rb_engine_t *eng)
 
 static void output_defaults(const rb_kb_t *kb, rb_output_t *out)
 {
-    for (uint16_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+    const uint32_t n_outvars = kb->n_outvars;
+    for (uint32_t o = 0; o < n_outvars; o++) {
         out->value[o] = kb->outvars[o].default_value;
         out->out_status[o] = RB_OUT_DEFAULT;
     }
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    const uint32_t n_beh = kb->n_behaviours;
+    for (uint32_t b = 0; b < n_beh; b++) {
         out->activation[b] = 0u;
         out->active[b] = 0u;
     }
     out->rules_evaluated = 0u;
+}
+
 #if RB_CFG_TRACE
-    for (uint16_t r = 0; r < RB_KB_N_RULES; r++) {
+static void trace_clear(const rb_kb_t *kb, rb_output_t *out)
+{
+    for (uint16_t r = 0; r < kb->n_rules; r++) {
         out->rule_strength[r] = 0u;
         out->rule_alpha[r] = 0u;
     }
-#endif
 }
+#endif
 
 /* One rule's strength: a flat rule folds its cells, left to right as the
  * interpreter would (x AND 0 is 0, so it may stop at a 0). */
@@ -479,18 +542,19 @@ static inline uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
     /* 32-bit counters: 16-bit ones cost a zero-extension per use on the
      * Cortex-M4 */
     const rb_q15_t *cell = eng->cell;
+    const uint32_t n_cells = eng->kb->n_cells; /* <= RB_CFG_MAX_CELLS */
+    const uint32_t n_words = n_cells / 4u;     /* by words, which cannot wrap */
     uint32_t n = 0u;
-    uint32_t c = 0u;
-    for (; c + 4u <= RB_KB_N_CELLS; c += 4u) {
-        if (eng->cell4[c / 4u] == 0u) { /* cells c .. c + 3, one load */
+    for (uint32_t w = 0; w < n_words; w++) {
+        if (eng->cell4[w] == 0u) { /* cells 4w .. 4w + 3, one load */
             continue;
         }
-        for (uint32_t i = c; i < c + 4u; i++) {
-            out[n] = (uint16_t)i;
-            n += cell[i] != 0u ? 1u : 0u;
+        for (uint32_t i = 0; i < 4u; i++) {
+            out[n] = (uint16_t)(4u * w + i);
+            n += cell[4u * w + i] != 0u ? 1u : 0u;
         }
     }
-    for (; c < RB_KB_N_CELLS; c++) {
+    for (uint32_t c = 4u * n_words; c < n_cells; c++) {
         out[n] = (uint16_t)c;
         n += cell[c] != 0u ? 1u : 0u;
     }
@@ -506,11 +570,13 @@ static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
                                    uint8_t tc, uint8_t des_form)
 {
     const rb_kb_t *kb = eng->kb;
-    uint8_t tnorm[RB_KB_N_BEHAVIOURS];
-    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    uint8_t tnorm[RB_CFG_MAX_BEHAVIOURS];
+    const uint32_t n_beh = kb->n_behaviours;
+    for (uint32_t b = 0; b < n_beh; b++) {
         tnorm[b] = kb->behaviours[b].tnorm;
     }
-    for (uint32_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+    const uint32_t n_words = ((uint32_t)kb->n_rules + 31u) / 32u;
+    for (uint32_t w = 0; w < n_words; w++) {
         uint32_t bits = kb->unguarded[w];
         for (uint32_t n = 0; n < 32u && bits != 0u; n++) {
             uint16_t ri = (uint16_t)(w * 32u + (uint32_t)__builtin_ctz(bits));
@@ -521,7 +587,7 @@ static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
             }
         }
     }
-    uint16_t live[RB_KB_N_CELLS];
+    uint16_t live[RB_CFG_MAX_CELLS];
     const uint32_t n_live = live_cells(eng, live);
     for (uint32_t i = 0; i < n_live; i++) {
         const uint32_t c = live[i];
@@ -569,10 +635,11 @@ static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t 
 static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
-    for (uint16_t w = 0; w < RB_KB_N_RULE_WORDS; w++) {
+    const uint32_t n_words = ((uint32_t)kb->n_rules + 31u) / 32u;
+    for (uint32_t w = 0; w < n_words; w++) {
         eng->live_rules[w] = kb->unguarded[w];
     }
-    uint16_t live[RB_KB_N_CELLS];
+    uint16_t live[RB_CFG_MAX_CELLS];
     const uint32_t n_live = live_cells(eng, live);
     for (uint32_t i = 0; i < n_live; i++) {
         const uint32_t c = live[i];
@@ -581,16 +648,16 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
             eng->live_rules[r / 32u] |= (uint32_t)1 << (r % 32u);
         }
     }
-    for (uint16_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    for (uint16_t b = 0; b < kb->n_behaviours; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         if (running[b] == 0u || beh->n_rules == 0u) {
             continue;
         }
-        for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+        for (uint16_t s = 0; s < kb->n_outsets; s++) {
             eng->beh_alpha[s] = 0u;
         }
         const uint32_t first = beh->first_rule;
-        const uint32_t end = first + beh->n_rules; /* <= RB_KB_N_RULES, checked at init */
+        const uint32_t end = first + beh->n_rules; /* <= n_rules, checked at init */
         for (uint32_t wi = first / 32u; wi <= (end - 1u) / 32u; wi++) {
             uint32_t bits = eng->live_rules[wi];
             if (wi == first / 32u) {
@@ -605,7 +672,7 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
                 run_rule(eng, ri, des[b], kb->desirability, eng->beh_alpha, beh->tconorm, out);
             }
         }
-        for (uint16_t s = 0; s < RB_KB_N_OUTSETS; s++) {
+        for (uint16_t s = 0; s < kb->n_outsets; s++) {
             eng->alpha[s] = rb_q15_tconorm(kb->tconorm, eng->alpha[s], eng->beh_alpha[s]);
         }
     }
@@ -620,16 +687,23 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
     if (kb == NULL) {
         return RB_ERR_NULL;
     }
-    output_defaults(kb, out);
+    /* A step that runs writes every output, activation and flag below:
+     * the defaults are written only for a step that fails (and the trace
+     * cleared for the rules not evaluated). */
+#if RB_CFG_TRACE
+    trace_clear(kb, out);
+#endif
     rb_status_t st = rb_fuzzify_cells(eng, snap);
     if (st != RB_OK) {
+        output_defaults(kb, out);
         return st; /* outputs are the defaults: the safe stop */
     }
 
     /* Triggering first (V.A): a behaviour below threshold is skipped whole. */
-    rb_q15_t des[RB_KB_N_BEHAVIOURS];
-    uint32_t winner = RB_KB_N_BEHAVIOURS;
-    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    const uint32_t n_beh = kb->n_behaviours; /* <= RB_CFG_MAX_BEHAVIOURS */
+    rb_q15_t des[RB_CFG_MAX_BEHAVIOURS];
+    uint32_t winner = n_beh;
+    for (uint32_t b = 0; b < n_beh; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
         rb_q15_t mu = rb_program_run(eng, &beh->trigger, beh->tnorm, beh->tconorm);
         rb_q15_t th = beh->threshold;
@@ -639,14 +713,14 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
         eng->active[b] = mu >= th ? 1u : 0u;
         out->activation[b] = mu;
         des[b] = rb_q15_mul(beh->weight, mu);
-        if (eng->active[b] != 0u && (winner == RB_KB_N_BEHAVIOURS || des[b] > des[winner])) {
+        if (eng->active[b] != 0u && (winner == n_beh || des[b] > des[winner])) {
             winner = b;
         }
     }
-    rb_clear64(eng->alpha4, sizeof eng->alpha4 / sizeof eng->alpha4[0]);
+    rb_clear64(eng->alpha4, ((uint32_t)kb->n_outsets + 3u) / 4u);
     uint32_t evaluated = 0u;
-    uint8_t running[RB_KB_N_BEHAVIOURS];
-    for (uint32_t b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+    uint8_t running[RB_CFG_MAX_BEHAVIOURS];
+    for (uint32_t b = 0; b < n_beh; b++) {
         /* winner takes all: the losers' rules are not evaluated */
         running[b] = (uint8_t)(eng->active[b] != 0u &&
                                (kb->arbitration != (uint8_t)RB_ARB_COMPETITIVE || b == winner));
@@ -663,14 +737,15 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
     out->rules_evaluated = (uint16_t)evaluated;
 
     st = RB_OK;
-    for (uint32_t o = 0; o < RB_KB_N_OUTPUTS; o++) {
+    const uint32_t n_outvars = kb->n_outvars;
+    for (uint32_t o = 0; o < n_outvars; o++) {
         out->out_status[o] = rb_defuzz_output(eng, (uint16_t)o, &out->value[o]);
         if (out->out_status[o] != RB_OUT_FIRED) {
             st = RB_DEFAULTED;
         }
     }
     /* unsure of the direction: then the speed is the safe default too */
-    if (kb->role_direction < RB_KB_N_OUTPUTS && kb->role_speed < RB_KB_N_OUTPUTS &&
+    if (kb->role_direction < n_outvars && kb->role_speed < n_outvars &&
         out->out_status[kb->role_direction] != RB_OUT_FIRED) {
         out->value[kb->role_speed] = kb->outvars[kb->role_speed].default_value;
         out->out_status[kb->role_speed] = RB_OUT_DEFAULT;

@@ -63,7 +63,8 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
 rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm);
 
 /* Check once, at init, that a program only reads existing cells and never
- * over- or underflows the RB_KB_MAX_STACK stack. */
+ * over- or underflows the RB_CFG_MAX_STACK stack: RB_OK, RB_ERR_KB, or
+ * RB_ERR_IMG_MAX_STACK for a well-formed program deeper than that. */
 rb_status_t rb_program_verify(const rb_kb_t *kb, const rb_program_t *prog);
 
 /* Set eng->own_window from the verified tables (at init). */

@@ -12,7 +12,7 @@
 
 #include "rb_trig.h"
 
-#if RB_KB_N_CLASSES > 32
+#if RB_CFG_MAX_CLASSES > 32
 #error "rb_envelope_cfg_t.classes holds 32 object classes"
 #endif
 
@@ -215,7 +215,7 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     }
     const rb_robot_t *robot = e->robot;
     const rb_envelope_cfg_t *c = &robot->envelope;
-    if (!twist_ok(robot, moving) || !twist_ok(robot, target) || snap->count > RB_KB_MAX_OBJECTS) {
+    if (!twist_ok(robot, moving) || !twist_ok(robot, target) || snap->count > RB_CFG_MAX_OBJECTS) {
         e->vlim = 0;
         return RB_ERR_ARG;
     }
@@ -236,8 +236,8 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     /* x = distance - radius - reserve < reach: one compare against the
      * class's bound (INT32_MIN for a class that is no obstacle, which no
      * distance - radius >= -100 m reaches) */
-    int32_t bound[RB_KB_N_CLASSES];
-    for (uint32_t cl = 0u; cl < RB_KB_N_CLASSES; cl++) {
+    int32_t bound[RB_CFG_MAX_CLASSES]; /* the bits of classes past the base's own are 0 */
+    for (uint32_t cl = 0u; cl < RB_CFG_MAX_CLASSES; cl++) {
         bound[cl] = ((c->classes >> cl) & 1u) != 0u ? reach + c->reserve : INT32_MIN;
     }
     /* 1. which objects are near: a loop without calls, in registers */
@@ -245,7 +245,7 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint32_t n = 0u;
     const rb_object_t *o = snap->obj;
     for (uint32_t i = 0u; i < count; i++, o++) {
-        if (o->cls < RB_KB_N_CLASSES && o->distance - o->radius < bound[o->cls]) {
+        if (o->cls < RB_CFG_MAX_CLASSES && o->distance - o->radius < bound[o->cls]) {
             e->near[n].obj = (uint16_t)i;
             n++;
         }

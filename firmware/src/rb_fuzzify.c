@@ -212,7 +212,7 @@ static inline uint32_t terms_by_mask(const rb_kb_t *kb, const axis_t *ax, int32_
 {
     uint64_t m = region_mask(kb, ax->var, x) & ax->uses;
     uint32_t n = 0u;
-    for (uint8_t k = 0; k < RB_KB_MAX_REGION_SETS && m != 0u; k++) { /* one pass per set bit */
+    for (uint8_t k = 0; k < RB_CFG_MAX_REGION_SETS && m != 0u; k++) { /* one pass per set bit */
         uint32_t mf = (uint32_t)__builtin_ctzll(m);
         m &= m - 1u;
         rb_q15_t d = degree(kb, (uint16_t)mf, x);
@@ -257,8 +257,8 @@ RB_HOT_INLINE void map_grid(rb_engine_t *eng, const uint16_t *grid, uint32_t kin
                             uint8_t tnorm, uint8_t tconorm)
 {
     const rb_kb_t *kb = eng->kb;
-    grid_term_t ta[RB_KB_MAX_REGION_SETS];
-    grid_term_t tb[RB_KB_MAX_REGION_SETS];
+    grid_term_t ta[RB_CFG_MAX_REGION_SETS];
+    grid_term_t tb[RB_CFG_MAX_REGION_SETS];
     uint32_t nb = 0u;
     if (b != NULL) {
         nb = axis_terms(kb, b, k_b, source_value(src_b, b->var->min, b->var->max, obj), tb);
@@ -389,7 +389,7 @@ static void map_generic(rb_engine_t *eng, const rb_class_t *cls, const rb_object
     const uint8_t tconorm = kb->tconorm;
     /* which sets are above 0 for this object, and their degrees */
     uint64_t nz = 0u;
-    for (uint16_t v = 0; v < RB_KB_N_INVARS; v++) {
+    for (uint16_t v = 0; v < kb->n_invars; v++) {
         const rb_invar_t *var = &kb->invars[v];
         int32_t x = source_of(var, obj);
         nz |= degrees(kb, deg, region_mask(kb, var, x) & cls->uses, x);
@@ -431,7 +431,7 @@ static void axis_plan(axis_t *ax, const rb_kb_t *kb, const rb_class_t *cls, uint
 static void map_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    for (uint16_t c = 0; c < kb->n_classes; c++) {
         const rb_class_t *cls = &kb->classes[c];
         rb_map_class_t *m = &eng->map[c];
         if (cls->map != (uint8_t)RB_MAP_GRID) {
@@ -455,7 +455,7 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 {
     const rb_kb_t *kb = eng->kb;
     map_plan(eng);
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    for (uint16_t c = 0; c < kb->n_classes; c++) {
         const rb_class_t *cls = &kb->classes[c];
         rb_gate_t *g = &eng->gate[c];
         g->lo = INT32_MIN; /* mapped whatever its values */
@@ -490,7 +490,7 @@ void rb_fuzzify_plan(rb_engine_t *eng)
         g->lo = cls->gate_lo <= mn ? INT32_MIN : cls->gate_lo;
         g->hi = cls->gate_hi >= mx ? INT32_MAX : cls->gate_hi;
     }
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    for (uint16_t c = 0; c < kb->n_classes; c++) {
         rb_gate_t *g = &eng->gate[c];
         g->span = g->lo <= g->hi ? (uint32_t)g->hi - (uint32_t)g->lo : 0u;
     }
@@ -508,42 +508,44 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 #define SMEAR3(x) (SMEAR2(x) | (SMEAR2(x) >> 8))
 #define DISTANCE_BOUND ((SMEAR3(MAX_DISTANCE) | (SMEAR3(MAX_DISTANCE) >> 16)) >> 1)
 
-#if RB_KB_MAX_OBJECTS > 255
-#error "the object list (rb_fuzzify_cells: todo) holds snapshot indices in 8 bits"
-#endif
+/* The object list (rb_fuzzify_cells: todo) holds snapshot indices in 8
+ * bits: RB_CFG_MAX_OBJECTS <= 255 (rb_engine.h). */
 
 /* The cells before any object: 0 (OR over no object), the sink, and the
  * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). */
-static void cells_clear(rb_engine_t *eng)
+static void cells_clear(rb_engine_t *eng, uint32_t n_cells)
 {
-    rb_clear64(eng->cell4, sizeof eng->cell4 / sizeof eng->cell4[0]);
-    eng->cell[RB_KB_N_CELLS + 1u] = RB_Q15_ONE;
+    /* the words of cell[0, n_cells + 2): those of a smaller base than the
+     * maxima are never read */
+    rb_clear64(eng->cell4, (n_cells + 5u) / 4u);
+    eng->cell[n_cells + 1u] = RB_Q15_ONE;
 }
 
 rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
 {
     const rb_kb_t *kb = eng->kb;
-    if (snap->count > RB_KB_MAX_OBJECTS) {
+    if (snap->count > kb->max_objects) { /* <= RB_CFG_MAX_OBJECTS */
         return RB_ERR_TOO_MANY_OBJECTS;
     }
-    cells_clear(eng);
+    cells_clear(eng, kb->n_cells);
 
     /* One pass checks every object before any is mapped (a bad object
      * anywhere makes the step fail: the caller then outputs the defaults)
      * and lists those inside their class's gate (eng->gate) by snapshot
      * index (a byte each: the stack is the board's scarcest resource). */
-    uint8_t todo[RB_KB_MAX_OBJECTS];
+    uint8_t todo[RB_CFG_MAX_OBJECTS];
     uint32_t n_todo = 0u;
     /* end[c]: class c's listed objects are all in todo[0, end[c]): its
      * loop stops there, not at the end of the list */
-    uint8_t end[RB_KB_N_CLASSES];
-    for (uint16_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    uint8_t end[RB_CFG_MAX_CLASSES];
+    const uint32_t n_classes = kb->n_classes; /* <= RB_CFG_MAX_CLASSES */
+    for (uint32_t c = 0; c < n_classes; c++) {
         end[c] = 0u;
     }
     const uint32_t count = snap->count;
     for (uint32_t k = 0; k < count; k++) {
         const rb_object_t *obj = &snap->obj[k];
-        if (obj->cls >= RB_KB_N_CLASSES) {
+        if (obj->cls >= n_classes) {
             return RB_ERR_BAD_CLASS;
         }
         /* One test for the three limits (the step fails whichever it is):
@@ -568,7 +570,7 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
      * registers. */
     const uint8_t min_max =
         (uint8_t)(kb->tnorm == (uint8_t)RB_TNORM_MIN && kb->tconorm == (uint8_t)RB_TCONORM_MAX);
-    for (uint8_t c = 0; c < RB_KB_N_CLASSES; c++) {
+    for (uint8_t c = 0; c < n_classes; c++) {
         const rb_class_t *cls = &kb->classes[c];
         const uint32_t n = end[c];
         if (n == 0u) {

@@ -234,7 +234,7 @@ static rb_status_t take_names(const char *base, uint32_t end, uint32_t *at, cons
  * stored in *dst unless dst is NULL (bind only checks the section: the
  * board never prints a name, and keeping the pointers would take 108 B of
  * its RAM; the host asks for them with rb_kb_image_names). */
-static rb_status_t walk_names(rb_kb_names_t *dst, const char *names, uint32_t n)
+static rb_status_t walk_names(rb_kb_names_t *dst, const rb_kb_t *kb, const char *names, uint32_t n)
 {
     uint32_t at = 0u;
     rb_status_t st = take_names(names, n, &at, dst != NULL ? &dst->robot : NULL, 1u);
@@ -242,22 +242,22 @@ static rb_status_t walk_names(rb_kb_names_t *dst, const char *names, uint32_t n)
         st = take_names(names, n, &at, dst != NULL ? &dst->rules_file : NULL, 1u);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->cls : NULL, RB_KB_N_CLASSES);
+        st = take_names(names, n, &at, dst != NULL ? dst->cls : NULL, kb->n_classes);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->input : NULL, RB_KB_N_INVARS);
+        st = take_names(names, n, &at, dst != NULL ? dst->input : NULL, kb->n_invars);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->output : NULL, RB_KB_N_OUTPUTS);
+        st = take_names(names, n, &at, dst != NULL ? dst->output : NULL, kb->n_outvars);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->unit : NULL, RB_KB_N_OUTPUTS);
+        st = take_names(names, n, &at, dst != NULL ? dst->unit : NULL, kb->n_outvars);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->behaviour : NULL, RB_KB_N_BEHAVIOURS);
+        st = take_names(names, n, &at, dst != NULL ? dst->behaviour : NULL, kb->n_behaviours);
     }
     if (st == RB_OK) {
-        st = take_names(names, n, &at, dst != NULL ? dst->set : NULL, RB_KB_N_MFS);
+        st = take_names(names, n, &at, dst != NULL ? dst->set : NULL, kb->n_mfs);
     }
     if (st == RB_OK && at != n) {
         st = RB_ERR_IMG_NAMES; /* nothing may follow the last name */
@@ -270,7 +270,7 @@ rb_status_t rb_kb_image_names(const rb_kb_image_t *img, rb_kb_names_t *names)
     if (img == NULL || names == NULL || img->names_sec == NULL) {
         return RB_ERR_NULL;
     }
-    return walk_names(names, img->names_sec, img->names_len);
+    return walk_names(names, &img->kb, img->names_sec, img->names_len);
 }
 
 static void zero(rb_kb_image_t *out)
@@ -426,13 +426,12 @@ rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out
         n[SEC_RULE_LINES] != kb->n_rules) {
         st = RB_ERR_IMG_COUNT;
     }
-    /* The engine's state arrays are sized by this build's counts. */
-    if (st == RB_OK &&
-        (kb->n_classes != RB_KB_N_CLASSES || kb->n_invars != RB_KB_N_INVARS || kb->n_mfs != RB_KB_N_MFS ||
-         kb->n_cells != RB_KB_N_CELLS || kb->n_rules != RB_KB_N_RULES || kb->n_behaviours != RB_KB_N_BEHAVIOURS ||
-         kb->n_outvars != RB_KB_N_OUTPUTS || kb->n_outsets != RB_KB_N_OUTSETS || kb->max_objects != RB_KB_MAX_OBJECTS ||
-         n[SEC_mf_points] != RB_KB_N_MF_POINTS)) {
-        st = RB_ERR_IMG_SHAPE;
+    kb->n_mf_points = (uint16_t)n[SEC_mf_points];
+    /* The engine's state is sized by this build's maxima: a base within
+     * them binds, whatever its shape (the names section is walked by the
+     * counts, so they come first). */
+    if (st == RB_OK) {
+        st = rb_engine_check_max(kb);
     }
     if (st == RB_OK && n[SEC_ROBOT] == 1u) {
         const rb_robot_t *robot = (const rb_robot_t *)(const void *)(image + off[SEC_ROBOT]);
@@ -444,15 +443,17 @@ rb_status_t rb_kb_bind(const uint8_t *image, uint32_t length, rb_kb_image_t *out
     if (st == RB_OK) {
         out->names_sec = (const char *)(image + off[SEC_NAMES]);
         out->names_len = n[SEC_NAMES];
-        st = walk_names(NULL, out->names_sec, out->names_len);
+        st = walk_names(NULL, kb, out->names_sec, out->names_len);
     }
     /* the robot's name is the first string */
     if (st == RB_OK && (out->robot == NULL) != (out->names_sec[0] == '\0')) {
         st = RB_ERR_IMG_NAMES; /* a robot has a name, and only a robot */
     }
     out->rule_lines = (const uint32_t *)(const void *)(image + off[SEC_RULE_LINES]);
-    if (st == RB_OK && rb_engine_check_kb(kb) != RB_OK) {
-        st = RB_ERR_IMG_TABLES;
+    if (st == RB_OK) {
+        st = rb_engine_check_kb(kb);
+        /* a program deeper than the stack is a base too large, the rest bad tables */
+        st = st == RB_OK || st == RB_ERR_IMG_MAX_STACK ? st : RB_ERR_IMG_TABLES;
     }
     if (st != RB_OK) {
         zero(out);
@@ -529,8 +530,38 @@ const char *rb_kb_image_strerror(rb_status_t st)
     case RB_ERR_IMG_ROBOT:
         msg = "the robot section is of another format or knowledge base";
         break;
-    case RB_ERR_IMG_SHAPE:
-        msg = "the knowledge base's counts differ from those this runtime was built for";
+    case RB_ERR_IMG_MAX_CLASSES:
+        msg = "more object classes than this runtime's maximum, RB_CFG_MAX_CLASSES";
+        break;
+    case RB_ERR_IMG_MAX_INVARS:
+        msg = "more input variables than this runtime's maximum, RB_CFG_MAX_INVARS";
+        break;
+    case RB_ERR_IMG_MAX_SETS:
+        msg = "more input sets than this runtime's maximum, RB_CFG_MAX_SETS";
+        break;
+    case RB_ERR_IMG_MAX_CELLS:
+        msg = "more object-map cells than this runtime's maximum, RB_CFG_MAX_CELLS";
+        break;
+    case RB_ERR_IMG_MAX_RULES:
+        msg = "more rules than this runtime's maximum, RB_CFG_MAX_RULES";
+        break;
+    case RB_ERR_IMG_MAX_BEHAVIOURS:
+        msg = "more behaviours than this runtime's maximum, RB_CFG_MAX_BEHAVIOURS";
+        break;
+    case RB_ERR_IMG_MAX_OUTPUTS:
+        msg = "more outputs than this runtime's maximum, RB_CFG_MAX_OUTPUTS";
+        break;
+    case RB_ERR_IMG_MAX_OUTSETS:
+        msg = "more output sets than this runtime's maximum, RB_CFG_MAX_OUTSETS";
+        break;
+    case RB_ERR_IMG_MAX_OBJECTS:
+        msg = "more objects per snapshot than this runtime's maximum, RB_CFG_MAX_OBJECTS";
+        break;
+    case RB_ERR_IMG_MAX_REGION_SETS:
+        msg = "more input sets in one region than this runtime's maximum, RB_CFG_MAX_REGION_SETS";
+        break;
+    case RB_ERR_IMG_MAX_STACK:
+        msg = "rules nested deeper than this runtime's maximum, RB_CFG_MAX_STACK";
         break;
     case RB_ERR_IMG_TABLES:
         msg = "the tables fail the engine's checks";
@@ -542,4 +573,47 @@ const char *rb_kb_image_strerror(rb_status_t st)
         break;
     }
     return msg;
+}
+
+uint32_t rb_kb_image_maximum(rb_status_t st)
+{
+    uint32_t most = 0u;
+    switch (st) {
+    case RB_ERR_IMG_MAX_CLASSES:
+        most = RB_CFG_MAX_CLASSES;
+        break;
+    case RB_ERR_IMG_MAX_INVARS:
+        most = RB_CFG_MAX_INVARS;
+        break;
+    case RB_ERR_IMG_MAX_SETS:
+        most = RB_CFG_MAX_SETS;
+        break;
+    case RB_ERR_IMG_MAX_CELLS:
+        most = RB_CFG_MAX_CELLS;
+        break;
+    case RB_ERR_IMG_MAX_RULES:
+        most = RB_CFG_MAX_RULES;
+        break;
+    case RB_ERR_IMG_MAX_BEHAVIOURS:
+        most = RB_CFG_MAX_BEHAVIOURS;
+        break;
+    case RB_ERR_IMG_MAX_OUTPUTS:
+        most = RB_CFG_MAX_OUTPUTS;
+        break;
+    case RB_ERR_IMG_MAX_OUTSETS:
+        most = RB_CFG_MAX_OUTSETS;
+        break;
+    case RB_ERR_IMG_MAX_OBJECTS:
+        most = RB_CFG_MAX_OBJECTS;
+        break;
+    case RB_ERR_IMG_MAX_REGION_SETS:
+        most = RB_CFG_MAX_REGION_SETS;
+        break;
+    case RB_ERR_IMG_MAX_STACK:
+        most = RB_CFG_MAX_STACK;
+        break;
+    default:
+        break;
+    }
+    return most;
 }

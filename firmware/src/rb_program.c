@@ -22,7 +22,7 @@ rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_
         const rb_q15_t v = operand(eng, code[0]);
         return prog->len == 2u ? (rb_q15_t)(RB_Q15_ONE - v) : v;
     }
-    rb_q15_t st[RB_KB_MAX_STACK] = { 0u };
+    rb_q15_t st[RB_CFG_MAX_STACK] = { 0u };
     uint16_t sp = 0;
     for (uint32_t pc = 0; pc < prog->len; pc++) {
         uint16_t insn = code[pc];
@@ -88,8 +88,8 @@ rb_status_t rb_program_verify(const rb_kb_t *kb, const rb_program_t *prog)
         default:
             return RB_ERR_KB;
         }
-        if (sp > RB_KB_MAX_STACK) {
-            return RB_ERR_KB;
+        if (sp > RB_CFG_MAX_STACK) {
+            return RB_ERR_IMG_MAX_STACK; /* with a stack of its own depth it may be fine */
         }
     }
     return sp == 1 ? RB_OK : RB_ERR_KB;

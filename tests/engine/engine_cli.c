@@ -32,7 +32,7 @@ static int read_env(FILE *in, int *eof)
         *eof = 1;
         return 0;
     }
-    if (count < 0 || count > RB_KB_MAX_OBJECTS + 1) {
+    if (count < 0 || count > RB_CFG_MAX_OBJECTS + 1) {
         return 0;
     }
     snap.count = (uint16_t)count;
@@ -41,7 +41,7 @@ static int read_env(FILE *in, int *eof)
         if (fscanf(in, "%ld %ld %ld %ld", &c, &d, &h, &r) != 4) {
             return 0;
         }
-        if (k < RB_KB_MAX_OBJECTS) {
+        if (k < RB_CFG_MAX_OBJECTS) {
             snap.obj[k].cls = (uint8_t)c;
             snap.obj[k].distance = (int32_t)d;
             snap.obj[k].heading = (int32_t)h;
@@ -69,7 +69,8 @@ int main(int argc, char **argv)
                 fclose(f);
             }
             if (st != RB_OK) {
-                fprintf(stderr, "%s: error: %s\n", argv[a], rb_kb_image_strerror(st));
+                fprintf(stderr, "%s: error: %s (%u)\n", argv[a], rb_kb_image_strerror(st),
+                        (unsigned)rb_kb_image_maximum(st));
                 return 2;
             }
             kb = &bound.kb;
@@ -93,22 +94,22 @@ int main(int argc, char **argv)
         }
         rb_status_t st = rb_engine_step(&eng, &snap, &out);
         printf("%d", (int)st);
-        for (int o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        for (int o = 0; o < kb->n_outvars; o++) {
             printf(" %" PRId32, out.value[o]);
         }
-        for (int o = 0; o < RB_KB_N_OUTPUTS; o++) {
+        for (int o = 0; o < kb->n_outvars; o++) {
             printf(" %u", (unsigned)out.out_status[o]);
         }
-        for (int b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        for (int b = 0; b < kb->n_behaviours; b++) {
             printf(" %u", (unsigned)out.activation[b]);
         }
-        for (int b = 0; b < RB_KB_N_BEHAVIOURS; b++) {
+        for (int b = 0; b < kb->n_behaviours; b++) {
             printf(" %u", (unsigned)out.active[b]);
         }
         printf(" %u", (unsigned)out.rules_evaluated);
 #if RB_CFG_TRACE
         printf(" |");
-        for (int r = 0; r < RB_KB_N_RULES; r++) {
+        for (int r = 0; r < kb->n_rules; r++) {
             printf(" %u", (unsigned)out.rule_strength[r]);
         }
 #endif

@@ -8,6 +8,12 @@ bound image against the compiled-in tables.
 - on several bases the engine gives bit for bit the same outputs through
   the bound image as through the compiled-in tables (engine_cli --image),
   over random environments, stateful (hysteresis) and not;
+- any base within the engine's maxima binds, whatever base the engine was
+  compiled with: a marmot driver with the host's maxima (mk/50-host.mk
+  HOST_MAXIMA) runs every base's image bit for bit as that base's own
+  driver does, and one with the board's (marmot's counts) runs the
+  follower's (other tables, the same state sizes), and refuses the stages
+  base (more cells) naming the maximum;
 - pack's errors: gathered, exit 2, nothing written.
 """
 from __future__ import annotations
@@ -106,14 +112,70 @@ def test_bit_exact(base, stateful):
     assert len({ln.split()[1] for ln in compiled}) > 10  # the outputs vary: the comparison means something
 
 
-def test_other_base_refused_by_shape(tmp_path):
-    """marmot's driver cannot run the stages base: the counts differ."""
+def host_maxima() -> list[str]:
+    """The -D options of robutt-sim's maxima, as mk/50-host.mk has them."""
+    text = (ROOT / "mk" / "50-host.mk").read_text()
+    body = text[text.index("HOST_MAXIMA :="):].split("\n")
+    opts, i = [], 0
+    while True:
+        line = body[i].removeprefix("HOST_MAXIMA :=")
+        opts += [w[2:] for w in line.replace("\\", " ").split() if w.startswith("-DRB_CFG_MAX_")]
+        if not body[i].rstrip().endswith("\\"):
+            break
+        i += 1
+    assert len(opts) == 11, opts
+    return opts
+
+
+@pytest.fixture(scope="module")
+def marmot_host(tmp_path_factory):
+    """marmot compiled in, with robutt-sim's maxima."""
+    return enginelib.build_driver(ROOT / "knowledge/marmot", tmp_path_factory.mktemp("marmot_host"), sanitize=True,
+                                  defines=host_maxima())
+
+
+def env_lines(name, seed=20):
+    kb = enginelib.load(ROOT / name)
+    rng = random.Random(seed)
+    return [enginelib.env_line(enginelib.random_env(rng, kb, rng.randrange(0, min(kb.max_objects, 40))), kb)
+            for _ in range(N_ENVS // 3)]
+
+
+def test_any_shape_within_the_maxima(base, marmot_host):
+    """Another base's image through marmot's driver: its own outputs."""
+    name, exe, img = base
+    lines = env_lines(name)
+    own = enginelib.run_driver(exe, lines, stateful=True)
+    res = subprocess.run([str(marmot_host), "--image", str(img), "--stateful"], input="\n".join(lines) + "\n",
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.splitlines() == own
+
+
+def test_board_maxima_take_a_base_that_fits(tmp_path):
+    """With the board's maxima (marmot's counts), the follower base binds:
+    its tables differ in size (knots, region sets, membership points) but
+    not the engine's state; it runs as its own driver does."""
+    exe = enginelib.build_driver(ROOT / "knowledge/marmot", tmp_path / "m")
+    own = enginelib.build_driver(ROOT / "knowledge/follower", tmp_path / "f")
+    img = tmp_path / "f.rbk"
+    pack(ROOT / "knowledge/follower", img)
+    lines = env_lines("knowledge/follower")
+    res = subprocess.run([str(exe), "--image", str(img), "--stateful"], input="\n".join(lines) + "\n",
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.splitlines() == enginelib.run_driver(own, lines, stateful=True)
+
+
+def test_base_above_a_maximum_refused(tmp_path):
+    """marmot's driver, board maxima: the stages base has 59 cells, 51 fit."""
     exe = enginelib.build_driver(ROOT / "knowledge/marmot", tmp_path / "m")
     img = tmp_path / "s.rbk"
     pack(ROOT / "tests/engine/bases/stages", img)
     res = subprocess.run([str(exe), "--image", str(img)], input="", capture_output=True, text=True)
     assert res.returncode == 2
-    assert "counts differ" in res.stderr
+    assert res.stderr.strip() == (f"{img}: error: more object-map cells than this runtime's maximum, "
+                                  "RB_CFG_MAX_CELLS (51)")
 
 
 def test_pack_errors(tmp_path):
