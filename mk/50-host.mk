@@ -26,10 +26,11 @@ endif
 # The engine's maxima (firmware/include/rb_config.h) for robutt-sim: every
 # base of the project fits (knowledge/candidates/marmot-nav, the largest,
 # has 49 sets, 98 cells, 241 rules, 10 behaviours, 18 output sets, 15 sets
-# in a region, a stack of 9), with room; the step loops over the bound
-# base's own counts, so they cost RAM only (rb_engine_t 12 KB, rb_output_t
-# with the trace 8 KB). The board keeps the compiled-in base's counts.
-HOST_MAXIMA := -DRB_CFG_MAX_CLASSES=32 -DRB_CFG_MAX_INVARS=16 -DRB_CFG_MAX_SETS=64 -DRB_CFG_MAX_CELLS=1024 \
+# in a region, a stack of 9), with room. The step loops over the bound
+# base's own counts, but for the clearing of the output sets' activations,
+# which covers the maximum (0.5 KB a step here). The board keeps the
+# compiled-in base's counts.
+HOST_MAXIMA := -DRB_CFG_MAX_CLASSES=32 -DRB_CFG_MAX_INVARS=16 -DRB_CFG_MAX_SETS=64 -DRB_CFG_MAX_CELLS=512 \
   -DRB_CFG_MAX_RULES=2048 -DRB_CFG_MAX_BEHAVIOURS=64 -DRB_CFG_MAX_OUTPUTS=16 -DRB_CFG_MAX_OUTSETS=255 \
   -DRB_CFG_MAX_OBJECTS=254 -DRB_CFG_MAX_REGION_SETS=64 -DRB_CFG_MAX_STACK=16
 HOST_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -O2 -g \

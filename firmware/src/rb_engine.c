@@ -717,7 +717,10 @@ rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_outpu
             winner = b;
         }
     }
-    rb_clear64(eng->alpha4, ((uint32_t)kb->n_outsets + 3u) / 4u);
+    /* all of alpha, to its maximum: a constant count, which the board's
+     * -Os stores straight (by the base's count it cost 17 instructions a
+     * step more on the Cortex-M4); the sets past the base's are never read */
+    rb_clear64(eng->alpha4, sizeof eng->alpha4 / sizeof eng->alpha4[0]);
     uint32_t evaluated = 0u;
     uint8_t running[RB_CFG_MAX_BEHAVIOURS];
     for (uint32_t b = 0; b < n_beh; b++) {

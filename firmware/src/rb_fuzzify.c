@@ -494,6 +494,15 @@ void rb_fuzzify_plan(rb_engine_t *eng)
         rb_gate_t *g = &eng->gate[c];
         g->span = g->lo <= g->hi ? (uint32_t)g->hi - (uint32_t)g->lo : 0u;
     }
+    /* the classes the base has not: every object listed, so that
+     * rb_fuzzify_cells finds it (and refuses the snapshot) */
+    for (uint32_t c = kb->n_classes; c < RB_CFG_MAX_CLASSES; c++) {
+        rb_gate_t *g = &eng->gate[c];
+        g->lo = 0;
+        g->hi = -1;
+        g->span = UINT32_MAX;
+        g->rmask = 0;
+    }
 }
 
 /* ---- The step: snapshot to cells ----------------------------------------- */
@@ -511,12 +520,27 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 /* The object list (rb_fuzzify_cells: todo) holds snapshot indices in 8
  * bits: RB_CFG_MAX_OBJECTS <= 255 (rb_engine.h). */
 
+/* The status of a snapshot whose object k is out of range: as if each
+ * object were checked in turn, class first: RB_ERR_BAD_CLASS when an
+ * object up to k has a class the base has not, RB_ERR_RANGE otherwise. */
+RB_COLD_PATH rb_status_t first_bad_class(const rb_kb_t *kb, const rb_snapshot_t *snap, uint32_t k)
+{
+    for (uint32_t i = 0; i <= k; i++) {
+        if (snap->obj[i].cls >= kb->n_classes) {
+            return RB_ERR_BAD_CLASS;
+        }
+    }
+    return RB_ERR_RANGE;
+}
+
 /* The cells before any object: 0 (OR over no object), the sink, and the
  * constant 1 (x AND 1 == x: one-cell rules, rb_guarded_t). */
 static void cells_clear(rb_engine_t *eng, uint32_t n_cells)
 {
-    /* the words of cell[0, n_cells + 2): those of a smaller base than the
-     * maxima are never read */
+    /* the words of cell[0, n_cells + 2): a smaller base's cells past them
+     * are never read (clearing to the maximum would save 2 instructions a
+     * step on the board, and cost robutt-sim, whose maximum is 512, 120
+     * stores a step) */
     rb_clear64(eng->cell4, (n_cells + 5u) / 4u);
     eng->cell[n_cells + 1u] = RB_Q15_ONE;
 }
@@ -538,14 +562,17 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
     /* end[c]: class c's listed objects are all in todo[0, end[c]): its
      * loop stops there, not at the end of the list */
     uint8_t end[RB_CFG_MAX_CLASSES];
-    const uint32_t n_classes = kb->n_classes; /* <= RB_CFG_MAX_CLASSES */
-    for (uint32_t c = 0; c < n_classes; c++) {
+    for (uint32_t c = 0; c < RB_CFG_MAX_CLASSES; c++) {
         end[c] = 0u;
     }
+    /* A class the base has not, below RB_CFG_MAX_CLASSES, has a gate that
+     * lists every object (rb_fuzzify_plan): such an object is found after
+     * the loop by its end[]. So the loop compares with a constant and keeps
+     * the base's class count out of its registers. */
     const uint32_t count = snap->count;
     for (uint32_t k = 0; k < count; k++) {
         const rb_object_t *obj = &snap->obj[k];
-        if (obj->cls >= n_classes) {
+        if (obj->cls >= RB_CFG_MAX_CLASSES) {
             return RB_ERR_BAD_CLASS;
         }
         /* One test for the three limits (the step fails whichever it is):
@@ -556,7 +583,7 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         const uint32_t r = (uint32_t)obj->radius;
         if (((d | r) > DISTANCE_BOUND) | ((uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING)) {
             if (d > MAX_DISTANCE || r > MAX_DISTANCE || (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
-                return RB_ERR_RANGE;
+                return first_bad_class(kb, snap, k); /* or RB_ERR_RANGE */
             }
         }
         /* inside the gate: lo <= x <= hi as one unsigned compare */
@@ -566,11 +593,18 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         n_todo += (uint32_t)(x - (uint32_t)g->lo <= g->span);
         end[obj->cls] = (uint8_t)n_todo; /* past its last listed object, or later */
     }
+    const uint32_t n_classes = kb->n_classes; /* <= RB_CFG_MAX_CLASSES */
+    for (uint32_t c = n_classes; c < RB_CFG_MAX_CLASSES; c++) {
+        if (end[c] != 0u) {
+            return RB_ERR_BAD_CLASS; /* an object of class c, listed */
+        }
+    }
     /* Then class by class, so that each class's loop keeps its tables in
      * registers. */
     const uint8_t min_max =
         (uint8_t)(kb->tnorm == (uint8_t)RB_TNORM_MIN && kb->tconorm == (uint8_t)RB_TCONORM_MAX);
-    for (uint8_t c = 0; c < n_classes; c++) {
+    for (uint32_t c = 0; c < n_classes; c++) { /* 32 bits: an 8-bit counter is
+                                                   kept on the stack at -Os */
         const rb_class_t *cls = &kb->classes[c];
         const uint32_t n = end[c];
         if (n == 0u) {
@@ -578,9 +612,9 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
         }
         if (cls->map == (uint8_t)RB_MAP_GRID) {
             if (min_max != 0u) {
-                map_class_min_max(eng, c, snap, todo, n);
+                map_class_min_max(eng, (uint8_t)c, snap, todo, n);
             } else {
-                map_class_any(eng, c, snap, todo, n);
+                map_class_any(eng, (uint8_t)c, snap, todo, n);
             }
         } else {
             for (uint32_t i = 0; i < n; i++) {
