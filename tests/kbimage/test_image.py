@@ -18,6 +18,7 @@ bound image against the compiled-in tables.
 """
 from __future__ import annotations
 
+import dataclasses
 import random
 import shutil
 import struct
@@ -135,10 +136,16 @@ def marmot_host(tmp_path_factory):
 
 
 def env_lines(name, seed=20):
+    """Random environments; the target is the base's first class (the
+    follower's person)."""
     kb = enginelib.load(ROOT / name)
     rng = random.Random(seed)
-    return [enginelib.env_line(enginelib.random_env(rng, kb, rng.randrange(0, min(kb.max_objects, 40))), kb)
-            for _ in range(N_ENVS // 3)]
+    lines = []
+    for _ in range(N_ENVS // 3):
+        objs = enginelib.random_env(rng, kb, rng.randrange(0, min(kb.max_objects, 40)))
+        objs = [dataclasses.replace(o, cls=kb.classes[0]) if o.cls == "target" else o for o in objs]
+        lines.append(enginelib.env_line(objs, kb))
+    return lines
 
 
 def test_any_shape_within_the_maxima(base, marmot_host):

@@ -140,7 +140,7 @@ static void bound_equals_compiled(void **state)
     SAME_COUNT(n_rules); SAME_COUNT(n_behaviours); SAME_COUNT(n_outvars); SAME_COUNT(n_outsets);
     SAME_COUNT(n_knots); SAME_COUNT(n_masks); SAME_COUNT(n_buckets); SAME_COUNT(n_grid);
     SAME_COUNT(n_rsets); SAME_COUNT(n_code); SAME_COUNT(n_cons); SAME_COUNT(n_guarded);
-    SAME_COUNT(n_steps);
+    SAME_COUNT(n_steps); SAME_COUNT(n_mf_points);
 #undef SAME_COUNT
     SAME_ARRAY(invars, RB_KB_N_INVARS);
     SAME_ARRAY(knots, RB_KB_N_KNOTS);
@@ -287,8 +287,9 @@ static void section_fields(void **state)
     fresh(); wr32(entry(find(RB_KB_SEC_PARAMS)) + 8, 2u); fix_crc(); expect(RB_ERR_IMG_COUNT);
     /* counts that disagree: guard_first one short of n_cells + 1 */
     fresh(); k = find(28); wr32(entry(k) + 8, rd32(entry(k) + 8) - 1u); fix_crc(); expect(RB_ERR_IMG_COUNT);
-    /* a class fewer than this runtime's (one more would overlap): the shape */
-    fresh(); k = find(23); wr32(entry(k) + 8, rd32(entry(k) + 8) - 1u); fix_crc(); expect(RB_ERR_IMG_SHAPE);
+    /* a class fewer: within the maxima (no shape is refused), but then the
+     * names section has a name too many */
+    fresh(); k = find(23); wr32(entry(k) + 8, rd32(entry(k) + 8) - 1u); fix_crc(); expect(RB_ERR_IMG_NAMES);
     /* no robot: a name that says there is one */
     fresh(); wr32(entry(find(RB_KB_SEC_ROBOT)) + 8, 0u); fix_crc(); expect(RB_ERR_IMG_NAMES);
     /* empty names section */
@@ -394,6 +395,79 @@ static void same_robot(void **state)
     assert_int_equal(rb_kb_image_same_robot(&a, NULL), 0u);
 }
 
+/* The maxima (rb_config.h; here the board's: the compiled-in base's
+ * counts): each count one above its maximum is refused with its own
+ * status, which names the maximum; at the maximum it passes. */
+static void maxima(void **state)
+{
+    (void)state;
+    rb_kb_t kb = rb_kb;
+    assert_int_equal(rb_engine_check_max(&kb), RB_OK);
+    assert_int_equal(rb_engine_check_kb(&kb), RB_OK);
+#define OVER(field, most, status)                                                  \
+    do {                                                                         \
+        kb = rb_kb;                                                              \
+        kb.field = (uint16_t)((most) + 1);                                       \
+        assert_int_equal(rb_engine_check_max(&kb), (status));                    \
+        assert_int_equal(rb_engine_check_kb(&kb), (status));                     \
+        assert_int_equal(rb_kb_image_maximum(status), (most));                   \
+        assert_non_null(strstr(rb_kb_image_strerror(status), #most));            \
+    } while (0)
+    OVER(n_classes, RB_CFG_MAX_CLASSES, RB_ERR_IMG_MAX_CLASSES);
+    OVER(n_invars, RB_CFG_MAX_INVARS, RB_ERR_IMG_MAX_INVARS);
+    OVER(n_mfs, RB_CFG_MAX_SETS, RB_ERR_IMG_MAX_SETS);
+    OVER(n_cells, RB_CFG_MAX_CELLS, RB_ERR_IMG_MAX_CELLS);
+    OVER(n_rules, RB_CFG_MAX_RULES, RB_ERR_IMG_MAX_RULES);
+    OVER(n_behaviours, RB_CFG_MAX_BEHAVIOURS, RB_ERR_IMG_MAX_BEHAVIOURS);
+    OVER(n_outvars, RB_CFG_MAX_OUTPUTS, RB_ERR_IMG_MAX_OUTPUTS);
+    OVER(n_outsets, RB_CFG_MAX_OUTSETS, RB_ERR_IMG_MAX_OUTSETS);
+    OVER(max_objects, RB_CFG_MAX_OBJECTS, RB_ERR_IMG_MAX_OBJECTS);
+#undef OVER
+    /* a region with one set more than any of the base's */
+    static uint64_t masks[RB_KB_N_MASKS];
+    memcpy(masks, rb_kb.masks, sizeof masks);
+    masks[0] = ((uint64_t)1 << (RB_CFG_MAX_REGION_SETS + 1)) - 1u;
+    kb = rb_kb;
+    kb.masks = masks;
+    assert_int_equal(rb_engine_check_max(&kb), RB_ERR_IMG_MAX_REGION_SETS);
+    masks[0] >>= 1; /* RB_CFG_MAX_REGION_SETS sets: fits */
+    assert_int_equal(rb_engine_check_max(&kb), RB_OK);
+    /* a fast class with more region sets per region */
+    static rb_class_t classes[RB_KB_N_CLASSES];
+    memcpy(classes, rb_kb.classes, sizeof classes);
+    kb = rb_kb;
+    kb.classes = classes;
+    for (unsigned c = 0; c < RB_KB_N_CLASSES; c++) {
+        if (classes[c].map == (uint8_t)RB_MAP_GRID && classes[c].fast != 0u) {
+            classes[c].k_a = (uint8_t)(RB_CFG_MAX_REGION_SETS + 1);
+            assert_int_equal(rb_engine_check_max(&kb), RB_ERR_IMG_MAX_REGION_SETS);
+            classes[c].k_a = rb_kb.classes[c].k_a;
+        }
+    }
+    assert_int_equal(rb_engine_check_max(&kb), RB_OK);
+    /* a triggering condition one deeper than the stack: cells 0 .. MAX
+     * pushed, then one AND of them all */
+    static uint16_t code[RB_KB_N_CODE + RB_CFG_MAX_STACK + 2];
+    memcpy(code, rb_kb.code, sizeof rb_kb.code[0] * RB_KB_N_CODE);
+    static rb_behaviour_t beh[RB_KB_N_BEHAVIOURS];
+    memcpy(beh, rb_kb.behaviours, sizeof beh);
+    for (unsigned i = 0; i <= RB_CFG_MAX_STACK; i++) {
+        code[RB_KB_N_CODE + i] = RB_OP(RB_OP_CELL, i);
+    }
+    code[RB_KB_N_CODE + RB_CFG_MAX_STACK + 1] = RB_OP(RB_OP_AND, RB_CFG_MAX_STACK + 1);
+    beh[0].trigger.code = RB_KB_N_CODE;
+    beh[0].trigger.len = RB_CFG_MAX_STACK + 2;
+    kb = rb_kb;
+    kb.code = code;
+    kb.n_code = RB_KB_N_CODE + RB_CFG_MAX_STACK + 2;
+    kb.behaviours = beh;
+    assert_int_equal(rb_engine_check_kb(&kb), RB_ERR_IMG_MAX_STACK);
+    assert_int_equal(rb_kb_image_maximum(RB_ERR_IMG_MAX_STACK), RB_CFG_MAX_STACK);
+    /* any other status names no maximum */
+    assert_int_equal(rb_kb_image_maximum(RB_ERR_IMG_CRC), 0u);
+    assert_int_equal(rb_kb_image_maximum(RB_OK), 0u);
+}
+
 static void messages(void **state)
 {
     (void)state;
@@ -415,6 +489,7 @@ int main(void)
         cmocka_unit_test(truncations_and_flips),
         cmocka_unit_test(alignment),
         cmocka_unit_test(same_robot),
+        cmocka_unit_test(maxima),
         cmocka_unit_test(messages),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -2,12 +2,14 @@
 
 - the compiled-in default, its packed image and its folder give the same
   run, CAN frame for CAN frame;
-- a retuned base (the same shape, another weight) given with --kb drives
-  the robot differently, and exactly as a robutt-sim built with that base
-  does (make host KB=...): binding at run time is the compiled path;
+- a base of another shape (knowledge/candidates/marmot-nav: more sets,
+  cells, rules, behaviours) given with --kb drives the robot differently,
+  and exactly as a robutt-sim built with that base does (make host
+  KB=...): binding at run time is the compiled path, whatever base
+  robutt-sim was compiled with (its maxima, mk/50-host.mk HOST_MAXIMA);
 - replay takes --kb too;
-- a bad image, a missing file, a folder that does not compile, a base of
-  another shape: `FILE: error: ...`, exit 2, and no CAN frame at all (the
+- a bad image, a missing file, a folder that does not compile, a base
+  above one of robutt-sim's maxima: `FILE: error: ...`, exit 2, and no CAN frame at all (the
   --can-log file is never even created: the robot never moves).
 """
 from __future__ import annotations
@@ -15,8 +17,10 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import struct
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 import pytest
@@ -71,18 +75,19 @@ def test_default_image_and_folder_agree(sim, tmp_path):
         assert outcome(result) == outcome(base_res)
 
 
-def test_retuned_base_as_if_built_with_it(sim, tmp_path):
-    kb = retuned(tmp_path, "kbimage_retuned")
-    res, log, result = sim_run(sim, tmp_path, "retuned", "--kb", kb)
+def test_other_shape_as_if_built_with_it(sim, tmp_path):
+    kb = ROOT / "knowledge" / "candidates" / "marmot-nav"
+    res, log, result = sim_run(sim, tmp_path, "nav", "--kb", kb)
     assert res.returncode == 0, res.stderr
     _, base_log, base_res = sim_run(sim, tmp_path, "default")
+    assert outcome(result)["kb"] == "marmot_nav" and outcome(base_res)["kb"] == "marmot"
     assert outcome(result)["path_length_mm"] != outcome(base_res)["path_length_mm"]
     assert log.read_bytes() != base_log.read_bytes()
-    # a robutt-sim compiled with the retuned base, as before this issue
+    # a robutt-sim compiled with that base, as before this issue
     mk = subprocess.run(["make", "--no-print-directory", "host", f"KB={kb}"], cwd=ROOT, capture_output=True,
                         text=True, timeout=600)
     assert mk.returncode == 0, mk.stderr
-    built = ROOT / "build" / "host-kbimage_retuned" / "robutt-sim"
+    built = ROOT / "build" / "host-marmot-nav" / "robutt-sim"
     res2, log2, result2 = sim_run(built, tmp_path, "built")
     assert res2.returncode == 0, res2.stderr
     assert log2.read_bytes() == log.read_bytes()
@@ -114,8 +119,13 @@ def _bad_images(tmp: Path) -> dict:
     put("corrupted.rbk", bytes(flipped))
     put("not_an_image.rbk", b"hello, robot\n" * 20)
     put("empty.rbk", b"")
-    cases["stages.rbk"] = tmp / "stages.rbk"
-    pack(ROOT / "tests" / "engine" / "bases" / "stages", cases["stages.rbk"])
+    # max_objects (the params section, the first, at its byte 10) above
+    # robutt-sim's RB_CFG_MAX_OBJECTS (254), the CRC made good again
+    params = struct.unpack_from("<I", good, 96 + 4)[0]
+    big = bytearray(good)
+    struct.pack_into("<H", big, params + 10, 255)
+    struct.pack_into("<I", big, 12, zlib.crc32(bytes(big[16:])) & 0xFFFFFFFF)
+    put("too_many_objects.rbk", bytes(big))
     return cases
 
 
@@ -124,8 +134,8 @@ MESSAGES = {
     "corrupted.rbk": "not a usable knowledge image: CRC-32 mismatch: the image is corrupted",
     "not_an_image.rbk": "not a usable knowledge image: not a knowledge image (bad magic)",
     "empty.rbk": "not a usable knowledge image: truncated: fewer bytes than the image header says",
-    "stages.rbk": "not a usable knowledge image: the knowledge base's counts differ from those this "
-                  "runtime was built for",
+    "too_many_objects.rbk": "not a usable knowledge image: more objects per snapshot than this runtime's "
+                            "maximum, RB_CFG_MAX_OBJECTS (254 in this robutt-sim)",
 }
 
 
