@@ -36,7 +36,13 @@ test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 # variants of MARMOT packed by robutt-gen, one with every "fast" rule made
 # "slow" (another knowledge base, same robot), one with another centre
 # distance (another robot description).
-DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk
+# Two more of another shape (issue 18 part 2): the first rule removed (80
+# rules: fits the board's maxima, rb_config.h, which are MARMOT's counts),
+# and repeated (82 rules: one above RB_CFG_MAX_RULES).
+DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk $(DL_BUILD)/kb-fewer.rbk $(DL_BUILD)/kb-more.rbk
+DL_FIRST_RULE := import re, sys; p = sys.argv[2]; s = open(p).read(); \
+  r = re.search(r"<rule>.*?</rule>\s*", s, re.S); \
+  open(p, "w").write(s[:r.start()] + s[r.end():] if sys.argv[1] == "drop" else s[:r.end()] + r.group(0) + s[r.end():])
 DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
 # MARMOT with CANopen supervision loose enough for an emulated guest (TCG
 # stalls it for tens of ms): what test-download-vcan's robutt-sim runs by
@@ -54,6 +60,12 @@ DL_REAL_INC := -Ifirmware/include -Ifirmware/src -I$(GEN) -Itests/canopen -Itest
 $(DL_BUILD)/kb-slow/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
+$(DL_BUILD)/kb-fewer/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@$(PY) -c '$(DL_FIRST_RULE)' drop $(@D)/rules.xml
+$(DL_BUILD)/kb-more/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
+	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
+	@$(PY) -c '$(DL_FIRST_RULE)' repeat $(@D)/rules.xml
 $(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml

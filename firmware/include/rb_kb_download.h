@@ -63,6 +63,13 @@
 #define RB_KB_FLASH_ADDRESS 6u      /* does not fit the slot */
 #define RB_KB_FLASH_ROBOT 64u       /* image for a different robot description */
 #define RB_KB_FLASH_BUSY 65u        /* activation pending */
+#define RB_KB_FLASH_TOO_LARGE 66u   /* a valid image of a base larger than this firmware's
+                                       maxima (rb_config.h): bits 8..15 say which count */
+
+/* The SDO abort for a base larger than the firmware's maxima (CiA 301:
+ * "general internal incompatibility in the device"): the image is fine,
+ * this build cannot hold it; a firmware built with larger maxima can. */
+#define RB_KB_AB_TOO_LARGE 0x06040047u
 
 typedef struct {
     rb_kb_store_t *store;

@@ -570,7 +570,9 @@ static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
                                    uint8_t tc, uint8_t des_form)
 {
     const rb_kb_t *kb = eng->kb;
-    uint8_t tnorm[RB_CFG_MAX_BEHAVIOURS];
+    uint8_t tnorm[RB_CFG_MAX_BEHAVIOURS] = { 0u }; /* past n_behaviours never read (the
+                                                     guarded rules' behaviours are checked
+                                                     at init), which gcc cannot see */
     const uint32_t n_beh = kb->n_behaviours;
     for (uint32_t b = 0; b < n_beh; b++) {
         tnorm[b] = kb->behaviours[b].tnorm;

@@ -89,6 +89,10 @@ static uint32_t store_abort(rb_kb_download_t *dl, rb_status_t st)
         outcome(dl, RB_KB_FLASH_WRITE, st);
         return RB_SDO_AB_HARDWARE;
     default: /* the bind's refusal (RB_ERR_KB, RB_ERR_IMG_*): kept in bits 8..15 */
+        if (st >= RB_ERR_IMG_MAX_CLASSES && st <= RB_ERR_IMG_MAX_STACK) {
+            outcome(dl, RB_KB_FLASH_TOO_LARGE, st); /* a count above its maximum */
+            return RB_KB_AB_TOO_LARGE;
+        }
         outcome(dl, RB_KB_FLASH_FORMAT, st);
         return RB_SDO_AB_STORE;
     }

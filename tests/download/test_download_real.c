@@ -6,6 +6,10 @@
  *                           (same robot, another knowledge base)
  *   argv[2]  kb-robot2.rbk  MARMOT with centre_distance 210 mm, not 200:
  *                           another robot description
+ *   argv[3]  kb-fewer.rbk   MARMOT without its first rule: another shape
+ *                           (80 rules), within the board's maxima
+ *   argv[4]  kb-more.rbk    MARMOT with its first rule twice: 82 rules, one
+ *                           above RB_CFG_MAX_RULES (the board's: MARMOT's 81)
  * The default knowledge is the compiled-in build/gen tables.
  */
 #include <setjmp.h>
@@ -27,12 +31,16 @@
 
 #define IMG_MAX 65536u
 
-static const char *g_paths[2];
+static const char *g_paths[4];
 static uint8_t g_slow[IMG_MAX];
 static uint32_t g_slow_len;
 static uint8_t g_robot2[IMG_MAX];
 static uint32_t g_robot2_len;
 static uint8_t g_bad[IMG_MAX];
+static uint8_t g_fewer[IMG_MAX];
+static uint32_t g_fewer_len;
+static uint8_t g_more[IMG_MAX];
+static uint32_t g_more_len;
 static rig_t g_rig;
 static rb_kb_binder_t g_binder;
 
@@ -52,6 +60,8 @@ static int setup(void **state)
     (void)state;
     g_slow_len = load(g_paths[0], g_slow);
     g_robot2_len = load(g_paths[1], g_robot2);
+    g_fewer_len = load(g_paths[2], g_fewer);
+    g_more_len = load(g_paths[3], g_more);
     return 0;
 }
 
@@ -152,18 +162,61 @@ static void test_other_robot_refused(void **state)
     assert_int_equal(read_u32(r, 0x1F56u), rb_kb.fingerprint);
 }
 
+/* A base of another shape that fits the maxima is downloaded, activated
+ * and driven by, as any other; its engine state is the same rb_engine_t. */
+static void test_other_shape_within_the_maxima(void **state)
+{
+    (void)state;
+    rig_t *r = fresh();
+    uint32_t want = get32(&g_fewer[24]);
+    blk_opts_t o = { 0 };
+    assert_int_equal(blk_download(r, g_fewer, g_fewer_len, &o), 0u);
+    uint8_t slot = boundary(r);
+    assert_int_equal(slot, RB_KB_SLOT_A);
+    assert_int_equal(read_u32(r, 0x1F56u), want);
+    const rb_kb_t *kb = rb_kb_binder_activate(&g_binder, &r->store, slot, &rb_kb);
+    assert_non_null(kb);
+    assert_int_equal(kb->n_rules, RB_KB_N_RULES - 1u);
+    assert_true(kb->n_code < RB_KB_N_CODE);
+    /* the first rule (stop at the target) is gone: far from the target
+     * it drives as MARMOT does */
+    assert_int_equal(speed_far_ahead(kb), speed_far_ahead(&rb_kb));
+}
+
+/* A base above a maximum: refused with its own abort code, the reason in
+ * 0x1F57, and the old knowledge keeps driving. */
+static void test_base_above_a_maximum_refused(void **state)
+{
+    (void)state;
+    rig_t *r = fresh();
+    blk_opts_t o = { 0 };
+    assert_int_equal(blk_download(r, g_more, g_more_len, &o), RB_KB_AB_TOO_LARGE);
+    uint32_t fs = read_u32(r, 0x1F57u);
+    assert_int_equal((fs >> 1) & 0x7Fu, RB_KB_FLASH_TOO_LARGE);
+    assert_int_equal((fs >> 8) & 0xFFu, RB_ERR_IMG_MAX_RULES);
+    assert_int_equal(g_binder.last, RB_ERR_IMG_MAX_RULES);
+    assert_int_equal(boundary(r), 0xEEu);
+    assert_int_equal(read_u32(r, 0x1F56u), rb_kb.fingerprint);
+    assert_int_equal(seg_download(r, g_more, g_more_len, 0u), RB_KB_AB_TOO_LARGE); /* segmented too */
+    rig_boot(r);
+    assert_int_equal(r->store.active, RB_KB_SLOT_DEFAULT);
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: %s KB-SLOW.rbk KB-ROBOT2.rbk\n", argv[0]);
+    if (argc != 5) {
+        fprintf(stderr, "usage: %s KB-SLOW.rbk KB-ROBOT2.rbk KB-FEWER.rbk KB-MORE.rbk\n", argv[0]);
         return 2;
     }
-    g_paths[0] = argv[1];
-    g_paths[1] = argv[2];
+    for (int i = 0; i < 4; i++) {
+        g_paths[i] = argv[i + 1];
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_other_knowledge_runs_after_boundary),
         cmocka_unit_test(test_corrupted_image_refused),
         cmocka_unit_test(test_other_robot_refused),
+        cmocka_unit_test(test_other_shape_within_the_maxima),
+        cmocka_unit_test(test_base_above_a_maximum_refused),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

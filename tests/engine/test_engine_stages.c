@@ -409,8 +409,8 @@ static void test_init_rejects_bad_fast_tables(void **state)
     rsets[r0].base = RB_KB_N_MF_POINTS; /* reads past the degrees */
     assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
     rsets[r0] = rb_kb.rsets[r0];
-    classes[fast].k_a = RB_KB_MAX_REGION_SETS + 1u;
-    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
+    classes[fast].k_a = RB_CFG_MAX_REGION_SETS + 1u; /* more than the maps' arrays hold */
+    assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_IMG_MAX_REGION_SETS);
     classes[fast] = rb_kb.classes[fast];
     grid[classes[fast].first_grid] = RB_KB_N_CELLS + 1u; /* the constant 1, never a map cell */
     assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
@@ -421,7 +421,9 @@ static void test_init_rejects_bad_fast_tables(void **state)
     outsets[0].len++;
     assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
     outsets[0] = rb_kb.outsets[0];
-    copy.n_guarded = RB_KB_N_GUARDED + 1u; /* more rule shortcuts than the array holds */
+    /* n_guarded is the table's length (an image's section count): the
+     * cells' lists must end inside it */
+    copy.n_guarded = (uint16_t)(rb_kb.guard_first[RB_KB_N_CELLS] - 1u);
     assert_int_equal(rb_engine_init(&e2, &copy), RB_ERR_KB);
     copy.n_guarded = RB_KB_N_GUARDED;
     assert_int_equal(rb_engine_init(&e2, &copy), RB_OK); /* all restored */
