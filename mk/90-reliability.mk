@@ -34,7 +34,9 @@ FZ_SRC_engine := firmware/src/rb_engine.c firmware/src/rb_fuzzify.c firmware/src
   firmware/src/rb_defuzz.c $(GEN)/robutt_kb.c
 # kbbind (issue 18): rb_kb_bind on any bytes, then the engine on what bound
 FZ_SRC_kbbind := firmware/src/rb_kb_image.c $(FZ_SRC_engine)
-FZ_INC_kbbind := $(FZ_CORE_INC)
+# with robutt-sim's maxima (mk/50-host.mk): images of other shapes bind
+# and the engine runs them, as in robutt-sim --kb
+FZ_INC_kbbind := $(FZ_CORE_INC) $(HOST_MAXIMA)
 # sdoserver (issue 18 part 3): the SDO server, the 302-3 objects and the slots on a fake flash
 FZ_SRC_sdoserver := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_store.c \
   firmware/src/rb_co_frames.c firmware/src/rb_co_master.c firmware/src/rb_co_sdo.c tests/download/fake_flash.c \
@@ -84,7 +86,9 @@ $(FZ_DIR)/work/kbbind/default-image: $(GEN_STAMP)
 	@$(GEN_TOOL) pack $(KB) -o $(@D)/.default.rbk >/dev/null
 	@printf '\000' | cat - $(@D)/.default.rbk > $@
 	@printf '\001' | cat - $(@D)/.default.rbk > $(@D)/default-image-crc
-	@rm -f $(@D)/.default.rbk
+	@$(GEN_TOOL) pack knowledge/candidates/marmot-nav -o $(@D)/.nav.rbk >/dev/null
+	@printf '\000' | cat - $(@D)/.nav.rbk > $(@D)/nav-image
+	@rm -f $(@D)/.default.rbk $(@D)/.nav.rbk
 # closedloop links all of host_sim, the workbench's recorder too: its two
 # generated headers (mk/55-workbench.mk)
 $(FZ_DIR)/fuzz_closedloop: $(WB_GEN)/hs_wb_assets.h $(GEN)/robutt_kb_desc.h

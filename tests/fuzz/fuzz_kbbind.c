@@ -63,15 +63,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FZ_CHECK(g_img.header != NULL && g_img.header->length <= n);
         FZ_CHECK(inside(kb->invars, kb->n_invars * sizeof kb->invars[0], img, n));
         FZ_CHECK(inside(kb->outsets, kb->n_outsets * sizeof kb->outsets[0], img, n));
-        FZ_CHECK(inside(kb->mf_points, RB_KB_N_MF_POINTS * sizeof kb->mf_points[0], img, n));
+        FZ_CHECK(inside(kb->mf_points, kb->n_mf_points * sizeof kb->mf_points[0], img, n));
+        /* a base of any shape binds, within the maxima */
+        FZ_CHECK(kb->n_classes <= RB_CFG_MAX_CLASSES && kb->n_invars <= RB_CFG_MAX_INVARS &&
+                 kb->n_mfs <= RB_CFG_MAX_SETS && kb->n_cells <= RB_CFG_MAX_CELLS && kb->n_rules <= RB_CFG_MAX_RULES &&
+                 kb->n_behaviours <= RB_CFG_MAX_BEHAVIOURS && kb->n_outvars <= RB_CFG_MAX_OUTPUTS &&
+                 kb->n_outsets <= RB_CFG_MAX_OUTSETS && kb->max_objects <= RB_CFG_MAX_OBJECTS);
         FZ_CHECK(g_img.robot == NULL || inside(g_img.robot, sizeof *g_img.robot, img, n));
         FZ_CHECK(rb_engine_init(&g_eng, kb) == RB_OK);
         memset(&g_snap, 0, sizeof g_snap);
         rb_status_t s1 = rb_engine_step(&g_eng, &g_snap, &g_out);
         FZ_CHECK(s1 == RB_OK || s1 == RB_DEFAULTED);
-        g_snap.count = RB_KB_MAX_OBJECTS;
-        for (uint16_t k = 0; k < RB_KB_MAX_OBJECTS; k++) {
-            g_snap.obj[k].cls = (uint8_t)(k % RB_KB_N_CLASSES);
+        g_snap.count = kb->max_objects;
+        for (uint16_t k = 0; k < kb->max_objects; k++) {
+            g_snap.obj[k].cls = (uint8_t)(k % kb->n_classes);
             g_snap.obj[k].distance = (int32_t)(k * 997 % 40000);
             g_snap.obj[k].heading = (int32_t)(k * 331 % 5760);
             g_snap.obj[k].radius = (int32_t)(k * 13 % 2000);
@@ -80,10 +85,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FZ_CHECK(s1 == RB_OK || s1 == RB_DEFAULTED);
         rb_kb_names_t names;
         FZ_CHECK(rb_kb_image_names(&g_img, &names) == RB_OK);
-        for (uint16_t i = 0; i < RB_KB_N_CLASSES; i++) {
+        for (uint16_t i = 0; i < kb->n_classes; i++) {
             FZ_CHECK(names.cls[i] != NULL && inside(names.cls[i], strlen(names.cls[i]) + 1u, img, n));
         }
-        for (uint16_t i = 0; i < RB_KB_N_MFS; i++) {
+        for (uint16_t i = 0; i < kb->n_mfs; i++) {
             FZ_CHECK(names.set[i] != NULL && inside(names.set[i], strlen(names.set[i]) + 1u, img, n));
         }
     } else {
