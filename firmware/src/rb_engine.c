@@ -500,7 +500,7 @@ static inline rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *ru
 
 /* Fold a rule of strength w, from a running behaviour (desirability des),
  * into agg with the T-conorm tc. */
-static inline void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
+RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_t first_cons, uint16_t n_cons, rb_q15_t des,
                              uint8_t des_form, rb_q15_t *agg, uint8_t tc, rb_output_t *out)
 {
 #if RB_CFG_TRACE
@@ -566,7 +566,7 @@ static inline uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
  * aggregation (eng->direct): run them as they are found, straight into
  * alpha. The T-conorm and the desirability form are parameters so that
  * run_direct can pass constants. */
-static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
+RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
                                    uint8_t tc, uint8_t des_form)
 {
     const rb_kb_t *kb = eng->kb;
@@ -616,19 +616,31 @@ static inline void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
     }
 }
 
-/* max, the usual T-conorm, in copies of its own for each desirability
- * form; any other order-free T-conorm shares one. */
+/* Any other order-free aggregation, or the clip form: one copy, with the
+ * operators read from the knowledge base. */
+RB_COLD_PATH void run_direct_any(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
+{
+    run_direct_with(eng, running, des, out, eng->kb->tconorm, eng->kb->desirability);
+}
+
+/* max with the first desirability form (scale), the usual operators (the
+ * paper's, MARMOT's), in a copy of its own inlined here: with them as
+ * constants, each rule's fold is a max and a multiply, without the
+ * operators' tests (gcc's one shared clone kept them as parameters: 10 %
+ * of x86's instructions at target + 9). */
+RB_COLD_PATH void run_direct_max_scale(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des,
+                                       rb_output_t *out)
+{
+    run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
+}
+
 static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
-    if (kb->tconorm == (uint8_t)RB_TCONORM_MAX) {
-        if (kb->desirability == (uint8_t)RB_DES_SCALE) {
-            run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
-        } else {
-            run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_CLIP);
-        }
+    if (kb->tconorm == (uint8_t)RB_TCONORM_MAX && kb->desirability == (uint8_t)RB_DES_SCALE) {
+        run_direct_max_scale(eng, running, des, out);
     } else {
-        run_direct_with(eng, running, des, out, kb->tconorm, kb->desirability);
+        run_direct_any(eng, running, des, out);
     }
 }
 
