@@ -17,7 +17,9 @@
  * rb_engine.c, the maps' region search and generic paths) cost 4.7 KB of
  * the board's flash, which the knowledge download needs, for 3 % of the
  * instructions at target + 9 (measured with make bench-target and make
- * size, 2026-12-17); gcc decides for those. */
+ * size, 2026-12-17); gcc decides for those, but for fold_rule in the
+ * rule stage's max + scale copy (rb_engine.c: run_direct_max_scale),
+ * which measured 130 instructions fewer at target + 9 for 330 B. */
 #if defined(__GNUC__)
 #define RB_HOT_INLINE static inline __attribute__((always_inline))
 /* ... and the object loops keep their one rare heavy path out of line, so
