@@ -664,7 +664,8 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
     }
     for (uint16_t b = 0; b < kb->n_behaviours; b++) {
         const rb_behaviour_t *beh = &kb->behaviours[b];
-        if (running[b] == 0u || beh->n_rules == 0u) {
+        /* running[0, n_behaviours) is written by rb_engine_step */
+        if (running[b] == 0u || beh->n_rules == 0u) { /* NOLINT(clang-analyzer-core.UndefinedBinaryOperatorResult) */
             continue;
         }
         for (uint16_t s = 0; s < kb->n_outsets; s++) {

@@ -606,7 +606,8 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
     for (uint32_t c = 0; c < n_classes; c++) { /* 32 bits: an 8-bit counter is
                                                    kept on the stack at -Os */
         const rb_class_t *cls = &kb->classes[c];
-        const uint32_t n = end[c];
+        /* end[] is cleared to RB_CFG_MAX_CLASSES >= n_classes above */
+        const uint32_t n = end[c]; /* NOLINT(clang-analyzer-core.uninitialized.Assign) */
         if (n == 0u) {
             continue; /* nothing listed: not even the class's set-up */
         }

@@ -577,43 +577,11 @@ const char *rb_kb_image_strerror(rb_status_t st)
 
 uint32_t rb_kb_image_maximum(rb_status_t st)
 {
-    uint32_t most = 0u;
-    switch (st) {
-    case RB_ERR_IMG_MAX_CLASSES:
-        most = RB_CFG_MAX_CLASSES;
-        break;
-    case RB_ERR_IMG_MAX_INVARS:
-        most = RB_CFG_MAX_INVARS;
-        break;
-    case RB_ERR_IMG_MAX_SETS:
-        most = RB_CFG_MAX_SETS;
-        break;
-    case RB_ERR_IMG_MAX_CELLS:
-        most = RB_CFG_MAX_CELLS;
-        break;
-    case RB_ERR_IMG_MAX_RULES:
-        most = RB_CFG_MAX_RULES;
-        break;
-    case RB_ERR_IMG_MAX_BEHAVIOURS:
-        most = RB_CFG_MAX_BEHAVIOURS;
-        break;
-    case RB_ERR_IMG_MAX_OUTPUTS:
-        most = RB_CFG_MAX_OUTPUTS;
-        break;
-    case RB_ERR_IMG_MAX_OUTSETS:
-        most = RB_CFG_MAX_OUTSETS;
-        break;
-    case RB_ERR_IMG_MAX_OBJECTS:
-        most = RB_CFG_MAX_OBJECTS;
-        break;
-    case RB_ERR_IMG_MAX_REGION_SETS:
-        most = RB_CFG_MAX_REGION_SETS;
-        break;
-    case RB_ERR_IMG_MAX_STACK:
-        most = RB_CFG_MAX_STACK;
-        break;
-    default:
-        break;
-    }
-    return most;
+    /* by status, from RB_ERR_IMG_MAX_CLASSES on (rb_status.h's order) */
+    static const uint16_t most[] = { RB_CFG_MAX_CLASSES, RB_CFG_MAX_INVARS, RB_CFG_MAX_SETS,
+                                     RB_CFG_MAX_CELLS, RB_CFG_MAX_RULES, RB_CFG_MAX_BEHAVIOURS,
+                                     RB_CFG_MAX_OUTPUTS, RB_CFG_MAX_OUTSETS, RB_CFG_MAX_OBJECTS,
+                                     RB_CFG_MAX_REGION_SETS, RB_CFG_MAX_STACK };
+    const uint32_t i = (uint32_t)st - (uint32_t)RB_ERR_IMG_MAX_CLASSES; /* below: wraps past the table */
+    return i < sizeof most / sizeof most[0] ? most[i] : 0u;
 }
