@@ -288,10 +288,12 @@ def kbimages(tmp: Path) -> list[Produced]:
         f = tmp / f"kb-{name}.rbk"
         f.write_bytes(data)
         out += parse("kbimage", name, run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", f]))
-    shape = tmp / "kb-shape.rbk"
-    subprocess.run([PY, "-m", "robutt_gen", "pack", ROOT / "tests" / "engine" / "bases" / "stages", "-o", shape],
-                   check=True, capture_output=True)
-    out += parse("kbimage", "shape", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", shape]))
+    # a base above one of robutt-sim's maxima: max_objects (the params
+    # section's bytes 10..11) 255, above RB_CFG_MAX_OBJECTS (254)
+    big = tmp / "kb-max-objects.rbk"
+    params = int.from_bytes(good[_entry(good, 1) + 4:_entry(good, 1) + 8], "little")
+    big.write_bytes(edit(lambda b: b.__setitem__(slice(params + 10, params + 12), bytes([255, 0]))))
+    out += parse("kbimage", "max objects", run([sim_path(), "replay", TABLE1, "--out", "-", "--kb", big]))
     # a base of MARMOT's shape without a robot description
     norobot = tmp / "kb-norobot"
     shutil.copytree(marmot, norobot)

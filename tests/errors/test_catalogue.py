@@ -69,6 +69,14 @@ def test_every_produced_message_is_catalogued(produced):
 
 # Rows no bad input can reach: test_sources.py still checks that the code
 # prints each of them. Every entry says why there is no case.
+# robutt-sim's maxima (mk/50-host.mk HOST_MAXIMA) are above every count a
+# base of the project reaches, and a count of an image cannot be raised in
+# place (its sections would overlap: RB_ERR_IMG_RANGE comes first); each
+# refusal is met by tests/kbimage (the maxima test, by rb_engine_check_max
+# on tables one above, and by engine drivers with the board's maxima), and
+# max_objects, a parameter, is met here (case "max objects").
+ROBUTT_SIM_MAXIMA = "robutt-sim's maxima are above every base's counts (tests/kbimage refuses each)"
+
 NO_CASE = {
     "file is too large": "an environment file past 2 GiB (INT32_MAX)",
     ("the knowledge base has no object class 'target' for the goal: "
@@ -97,6 +105,26 @@ NO_CASE = {
     "image section {name}: a value does not fit its field ({detail})": "the lowered tables fit their C fields (a generator bug)",
     "not a usable knowledge image: no image": "robutt-sim always hands bind its buffer",
     "not a usable knowledge image: refused": "a status rb_kb_bind never returns",
+    "not a usable knowledge image: more object classes than this runtime's maximum, RB_CFG_MAX_CLASSES ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more input variables than this runtime's maximum, RB_CFG_MAX_INVARS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more input sets than this runtime's maximum, RB_CFG_MAX_SETS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more object-map cells than this runtime's maximum, RB_CFG_MAX_CELLS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more rules than this runtime's maximum, RB_CFG_MAX_RULES ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more behaviours than this runtime's maximum, RB_CFG_MAX_BEHAVIOURS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more outputs than this runtime's maximum, RB_CFG_MAX_OUTPUTS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more output sets than this runtime's maximum, RB_CFG_MAX_OUTSETS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: more input sets in one region than this runtime's maximum, RB_CFG_MAX_REGION_SETS ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
+    "not a usable knowledge image: rules nested deeper than this runtime's maximum, RB_CFG_MAX_STACK ({n} in this robutt-sim)":
+        ROBUTT_SIM_MAXIMA,
 }
 
 
