@@ -17,7 +17,9 @@
  * rb_engine.c, the maps' region search and generic paths) cost 4.7 KB of
  * the board's flash, which the knowledge download needs, for 3 % of the
  * instructions at target + 9 (measured with make bench-target and make
- * size, 2026-12-17); gcc decides for those. */
+ * size, 2026-12-17); gcc decides for those, but for fold_rule in the
+ * rule stage's max + scale copy (rb_engine.c: run_direct_max_scale),
+ * which measured 130 instructions fewer at target + 9 for 330 B. */
 #if defined(__GNUC__)
 #define RB_HOT_INLINE static inline __attribute__((always_inline))
 /* ... and the object loops keep their one rare heavy path out of line, so
@@ -63,7 +65,8 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
 rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm);
 
 /* Check once, at init, that a program only reads existing cells and never
- * over- or underflows the RB_KB_MAX_STACK stack. */
+ * over- or underflows the RB_CFG_MAX_STACK stack: RB_OK, RB_ERR_KB, or
+ * RB_ERR_IMG_MAX_STACK for a well-formed program deeper than that. */
 rb_status_t rb_program_verify(const rb_kb_t *kb, const rb_program_t *prog);
 
 /* Set eng->own_window from the verified tables (at init). */
