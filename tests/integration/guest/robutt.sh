@@ -22,16 +22,17 @@
 # checks run on the last attempt and figures.json lists every attempt.
 SIM=$ROBUTT_SIM
 # The recording: target-ahead.xml's snapshot (target 2 m ahead, still),
-# held for 6 s. The 3 s of the file itself left too little slack: under a
+# held for 10 s. The 3 s of the file itself left too little slack: under a
 # loaded host the poll below saw node 1's RUN_PERIODS TPDOs late, the kill
 # came ~1 s after they were reached, and the recording ended before the
-# master could detect the loss (robutt-sim exit 0, capture too short).
+# master could detect the loss (robutt-sim exit 0, capture too short); at
+# load 2 the poll, which runs below the real-time processes, once took 5 s.
 # Only the run's length differs (the master keeps the robot stopped to the
 # end of the recording, so the suite takes a few seconds more).
-ENV_XML=$RBVM_TMP/target-ahead-6s.xml
+ENV_XML=$RBVM_TMP/target-ahead-10s.xml
 grep -m 1 '<object t="0.00">' "$ROBUTT_ROOT/tests/replay/envs/target-ahead.xml" |
     awk '{ print "<?xml version=\"1.0\"?>"; print "<recording>"
-           for (i = 0; i <= 600; i++) { l = $0; sub(/t="0.00"/, sprintf("t=\"%d.%02d\"", i / 100, i % 100), l); print l }
+           for (i = 0; i <= 1000; i++) { l = $0; sub(/t="0.00"/, sprintf("t=\"%d.%02d\"", i / 100, i % 100), l); print l }
            print "</recording>" }' > "$ENV_XML"
 # MARMOT with looser CANopen supervision (mk/60-socketcan.mk says why)
 KB_IMAGE=$ROBUTT_BUILD/socketcan-kb.rbk
