@@ -9,6 +9,10 @@ lies in) and turned to each of the 8 target sectors. Edit this script, run
 it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
+The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
+GO_ON_W, JOG, KEEP_TRIG) hold the committed values; the others tried on the
+tuning fields, and why they were left, are in docs/navigation.md.
+
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/candidates/marmot-nav; the 16-direction layout needs
 limits@min_activation 0.13 in OUT_DIR/kb.xml, docs/navigation.md)
@@ -39,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # A cone's ramp must not cross north (a circular set's non-constant part
 # cannot wrap), so each ramp lies within one step between directions.
 LAYOUTS = {
-    12: dict(S=12, TARGET_SECTORS=6, STEP=0.25, MAX_OFFSET=4, BLOCK=[
+    12: dict(S=12, TARGET_SECTORS=6, STEP=0.25, MAX_OFFSET=3, BLOCK=[
         ("o_near", 600, 800, 30, 40),
         ("o_close", 400, 500, 50, 60),
         ("o_touch", 300, 380, 70, 90),
@@ -66,7 +70,15 @@ def use(n: int):
 use(12)
 DESIRABILITY = "clip"
 THRESHOLD = 0.1
+HYST = 0
 KEEP_W = 0.2
+NEAR_T = False  # near the target (t_close) only an obstacle about to touch blocks reach_target
+CLOSE_IN_W = 0   # weight of close_in (the last 300 mm to the target), 0: no such behaviour
+FAST = 500       # the fast speed's peak, mm/s (the set runs 150 below it to 100 above)
+FLOOR = 0.1      # the widest detours weigh FLOOR plus 0.02 a step short of behind
+GO_ON_W = 0.7    # weight of go_on (keep heading for the front), 0: no such behaviour
+JOG = 40         # deg/s the front turns towards the direction driven, 0: never
+KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -83,6 +95,11 @@ SPEED_SETS = [  # creep: the paper's slow, for the last 300 mm to the target
 ]
 
 
+def speed_sets():
+    """SPEED_SETS with fast peaking at FAST"""
+    return SPEED_SETS[:-1] + [("fast", "trapeze", (FAST - 150, FAST, FAST + 100, FAST + 100))]
+
+
 def candidates():
     """Directions tried, as offsets (steps of W degrees) from the target's
     sector, with the weight that says how much MARMOT prefers each: straight
@@ -90,7 +107,7 @@ def candidates():
     anticlockwise, so that a mirror-image tie is not a coin toss."""
     out = [(0, 1.0)]
     for m in range(1, MAX_OFFSET + 1):
-        w = max(1.0 - STEP * m, 0.1 + 0.02 * (S // 2 - m))
+        w = max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m))
         out.append((m, round(w, 2)))
         if m != S // 2:
             out.append((-m, round(w - 0.01, 2)))
@@ -171,12 +188,17 @@ def robot_input() -> str:
 
 def robot_output() -> str:
     out = HEAD + ["<robot_output>", "  <speed>"]
-    for name, kind, pts in SPEED_SETS:
+    for name, kind, pts in speed_sets():
         out += set_xml(name, kind, pts)
     out += ["  </speed>", f"  <!-- {S} directions, {W:g} degrees apart -->", "  <phy>"]
     out += sectors(S)
     out += ["  </phy>", "  <jog>"]
-    out += set_xml("zero", "triangle", (-30, 0, 30))
+    if JOG:
+        out += set_xml("ccw", "triangle", (-2 * JOG, -JOG, 0))
+        out += set_xml("zero", "triangle", (-JOG, 0, JOG))
+        out += set_xml("cw", "triangle", (0, JOG, 2 * JOG))
+    else:
+        out += set_xml("zero", "triangle", (-30, 0, 30))
     out += ["  </jog>", "</robot_output>", ""]
     return "\n".join(out)
 
@@ -208,11 +230,36 @@ def free(k: int) -> str:
     return NOT(blocked(k))
 
 
+def way(k: int, m: int) -> str:
+    """how free direction k is for candidate m: reach_target, with NEAR_T,
+    heeds only an obstacle about to touch once the target is t_close"""
+    if m == 0 and NEAR_T:
+        return OR(free(k), AND("<target>t_close</target>", NOT(cell("o_touch", k, 2))))
+    return free(k)
+
+
 def rule(lines: list, outs: dict, ante: str):
     lines.append("    <rule>")
     lines.append("      " + "".join(f"<{k}>{v}</{k}>" for k, v in outs.items()))
     lines.append("      " + ante)
     lines.append("    </rule>")
+
+
+def turn(k: int) -> str:
+    """the jog that turns the front towards direction k"""
+    k %= S
+    if not JOG or k == 0:
+        return "zero"
+    return "cw" if k <= S // 2 else "ccw"
+
+
+def speed_rules(L: list, k: int, far: list):
+    """speed from the clearance ahead in direction k"""
+    near = cell("o_near", k, 1)
+    close = cell("o_close", k, 2)
+    rule(L, {"speed": "fast"}, AND(*far, NOT(near)) if far else NOT(near))
+    rule(L, {"speed": "medium"}, AND(*far, near, NOT(close)))
+    rule(L, {"speed": "slow"}, AND(*far, close) if far else close)
 
 
 def behaviour_name(m: int) -> str:
@@ -228,20 +275,23 @@ def rules() -> str:
         "     form. Direction k is *blocked* when one obstacle is within o_near and",
         f"     in k's {BLOCK[0][4]:g}-degree cone, within o_close and in its {BLOCK[1][4]:g}-degree cone, or",
         f"     within o_touch and in its {BLOCK[2][4]:g}-degree cone; *free* is NOT blocked.",
-        "     Each behaviour but keep_clear is one candidate direction, an offset",
+        "     Each behaviour but go_on and keep_clear is one candidate direction, an offset",
         "     from the target's sector: its trigger is how free that direction is,",
         "     its weight how much MARMOT prefers it. Arbitration is competitive:",
         "     the candidate with the highest weight x freedom alone drives, so two",
         "     ways round an obstacle are never averaged into the way through it.",
-        "     Speed drops with the clearance ahead in the chosen direction. -->",
+        "     Speed drops with the clearance ahead in the chosen direction. The",
+        "     front turns towards the direction driven (jog), and go_on keeps",
+        "     heading for the front while it is free: that holds a detour once",
+        "     chosen instead of dithering between two. -->",
         "<rules>",
         f'  <blending desirability="{DESIRABILITY}" arbitration="competitive"/>']
     for m, w in candidates():
         what = "head for the target" if m == 0 else f"go {abs(m) * W:g} degrees {'clockwise' if m > 0 else 'anticlockwise'} of the target"
         L.append(f"  <!-- {behaviour_name(m)}: {what} while that way is free -->")
         L.append(f'  <behaviour name="{behaviour_name(m)}" weight="{w:g}">')
-        L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
-        L.append("      " + OR(*[AND(f"<target>{target_sector(t)}</target>", free(t * S // TARGET_SECTORS + m))
+        L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="{HYST:g}">')
+        L.append("      " + OR(*[AND(f"<target>{target_sector(t)}</target>", way(t * S // TARGET_SECTORS + m, m))
                                  for t in range(TARGET_SECTORS)]))
         L.append("    </trigger>")
         if m == 0:
@@ -249,18 +299,41 @@ def rules() -> str:
         for t in range(TARGET_SECTORS):
             T = f"<target>{target_sector(t)}</target>"
             k = t * S // TARGET_SECTORS + m
-            rule(L, {"phy": NAMES[k % S], "jog": "zero"}, AND(T, free(k)))
-            near = cell("o_near", k, 1)
-            close = cell("o_close", k, 2)
+            rule(L, {"phy": NAMES[k % S], "jog": turn(k)}, AND(T, way(k, m)))
             if m == 0:
                 rule(L, {"speed": "creep"}, AND("<target>t_close</target>", T, NOT("<target>touch</target>")))
                 rule(L, {"speed": "medium"}, AND("<target>t_near</target>", T))
                 far = ["<target>t_far</target>", T]
             else:
                 far = [T]
-            rule(L, {"speed": "fast"}, AND(*far, NOT(near)))
-            rule(L, {"speed": "medium"}, AND(*far, near, NOT(close)))
-            rule(L, {"speed": "slow"}, AND(*far, close))
+            speed_rules(L, k, far)
+        L.append("  </behaviour>")
+    if CLOSE_IN_W:
+        L.append("  <!-- close_in: once the target is t_close, head for it unless an obstacle")
+        L.append("       is about to touch that way (one beyond the target blocks nothing) -->")
+        L.append(f'  <behaviour name="close_in" weight="{CLOSE_IN_W:g}">')
+        L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="{HYST:g}">')
+        L.append("      " + OR(*[AND(f"<target>{target_sector(t)}</target>", "<target>t_close</target>",
+                                     NOT(cell("o_touch", t * S // TARGET_SECTORS, 2))) for t in range(TARGET_SECTORS)]))
+        L.append("    </trigger>")
+        rule(L, {"speed": "stop"}, "<target>touch</target>")
+        for t in range(TARGET_SECTORS):
+            k = t * S // TARGET_SECTORS
+            T = f"<target>{target_sector(t)}</target>"
+            rule(L, {"phy": NAMES[k], "jog": "zero"}, AND(T, NOT(cell("o_touch", k, 2))))
+            rule(L, {"speed": "creep"}, AND(T, NOT("<target>touch</target>")))
+        L.append("  </behaviour>")
+    if GO_ON_W:
+        ahead = [f"<target>{target_sector(t)}</target>" for t in (-1, 0, 1)]
+        L.append("  <!-- go_on: keep heading for the front while it is free and the target")
+        L.append("       lies within 120 degrees of it: the front turns towards the way")
+        L.append("       driven, so it remembers a detour chosen and holds it -->")
+        L.append(f'  <behaviour name="go_on" weight="{GO_ON_W:g}">')
+        L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="{HYST:g}">')
+        L.append("      " + AND(OR(*ahead), free(0)))
+        L.append("    </trigger>")
+        rule(L, {"phy": NAMES[0], "jog": "zero"}, free(0))
+        speed_rules(L, 0, [])
         L.append("  </behaviour>")
     L.append("  <!-- keep_clear: when nothing better is free, an obstacle about to touch")
     L.append("       pushes MARMOT straight away from it, if that way is free: pushes")
@@ -268,7 +341,10 @@ def rules() -> str:
     L.append("       gives (then no rule fires, and MARMOT, unsure, stops) -->")
     L.append(f'  <behaviour name="keep_clear" weight="{KEEP_W:g}">')
     L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
-    L.append("      <obstacle>o_touch</obstacle>")
+    if KEEP_TRIG == "push":
+        L.append("      " + OR(*[AND(cell("o_touch", j, 0), free(j + S // 2)) for j in range(S)]))
+    else:
+        L.append("      <obstacle>o_touch</obstacle>")
     L.append("    </trigger>")
     for j in range(S):
         rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},

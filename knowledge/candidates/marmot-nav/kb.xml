@@ -11,7 +11,10 @@
        a centroid grows with the longest program (each candidate's trigger
        ORs six target sectors) over min_activation; 0.1 keeps every
        output's bound under 0.5 % of its range (docs/navigation.md) -->
-  <limits max_objects="64" min_activation="0.1"/>
+  <!-- max_objects 32: a clutter field holds at most 28 obstacles and the
+       target; 64 needs 1.75 KB more RAM than the board has beside the
+       knowledge download (docs/navigation.md, *Cost*) -->
+  <limits max_objects="32" min_activation="0.1"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>
@@ -28,7 +31,7 @@
          centred on 0: its centroid is then exactly 0 mm/s. -->
     <variable name="speed" min="-50" max="600" unit="mm/s" role="speed" default="0" defuzzifier="centroid"/>
     <variable name="phy" min="0" max="360" unit="deg" circular="true" role="direction" default="0" defuzzifier="centroid"/>
-    <variable name="jog" min="-30" max="30" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
+    <variable name="jog" min="-80" max="80" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
   </outputs>
   <rules file="rules.xml"/>
   <robot file="robot.xml"/>

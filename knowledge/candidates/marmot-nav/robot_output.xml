@@ -111,11 +111,23 @@
     </h330>
   </phy>
   <jog>
+    <ccw>
+      <type>triangle</type>
+      <a>-80</a>
+      <b>-40</b>
+      <c>0</c>
+    </ccw>
     <zero>
       <type>triangle</type>
-      <a>-30</a>
+      <a>-40</a>
       <b>0</b>
-      <c>30</c>
+      <c>40</c>
     </zero>
+    <cw>
+      <type>triangle</type>
+      <a>0</a>
+      <b>40</b>
+      <c>80</c>
+    </cw>
   </jog>
 </robot_output>

@@ -4,12 +4,15 @@
      form. Direction k is *blocked* when one obstacle is within o_near and
      in k's 40-degree cone, within o_close and in its 60-degree cone, or
      within o_touch and in its 90-degree cone; *free* is NOT blocked.
-     Each behaviour but keep_clear is one candidate direction, an offset
+     Each behaviour but go_on and keep_clear is one candidate direction, an offset
      from the target's sector: its trigger is how free that direction is,
      its weight how much MARMOT prefers it. Arbitration is competitive:
      the candidate with the highest weight x freedom alone drives, so two
      ways round an obstacle are never averaged into the way through it.
-     Speed drops with the clearance ahead in the chosen direction. -->
+     Speed drops with the clearance ahead in the chosen direction. The
+     front turns towards the direction driven (jog), and go_on keeps
+     heading for the front while it is free: that holds a detour once
+     chosen instead of dithering between two. -->
 <rules>
   <blending desirability="clip" arbitration="competitive"/>
   <!-- reach_target: head for the target while that way is free -->
@@ -46,7 +49,7 @@
       <and><target>t_far</target><target>N</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h060</phy><jog>zero</jog>
+      <phy>h060</phy><jog>cw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -70,7 +73,7 @@
       <and><target>t_far</target><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h120</phy><jog>zero</jog>
+      <phy>h120</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -94,7 +97,7 @@
       <and><target>t_far</target><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h180</phy><jog>zero</jog>
+      <phy>h180</phy><jog>cw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -118,7 +121,7 @@
       <and><target>t_far</target><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h240</phy><jog>zero</jog>
+      <phy>h240</phy><jog>ccw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -142,7 +145,7 @@
       <and><target>t_far</target><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h300</phy><jog>zero</jog>
+      <phy>h300</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -172,7 +175,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h030</phy><jog>zero</jog>
+      <phy>h030</phy><jog>cw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -188,7 +191,7 @@
       <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h090</phy><jog>zero</jog>
+      <phy>h090</phy><jog>cw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -204,7 +207,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h150</phy><jog>zero</jog>
+      <phy>h150</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -220,7 +223,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h210</phy><jog>zero</jog>
+      <phy>h210</phy><jog>ccw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -236,7 +239,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h270</phy><jog>zero</jog>
+      <phy>h270</phy><jog>ccw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -252,7 +255,7 @@
       <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h330</phy><jog>zero</jog>
+      <phy>h330</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -274,7 +277,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h330</phy><jog>zero</jog>
+      <phy>h330</phy><jog>ccw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -290,7 +293,7 @@
       <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h030</phy><jog>zero</jog>
+      <phy>h030</phy><jog>cw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -306,7 +309,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h090</phy><jog>zero</jog>
+      <phy>h090</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -322,7 +325,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h150</phy><jog>zero</jog>
+      <phy>h150</phy><jog>cw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -338,7 +341,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h210</phy><jog>zero</jog>
+      <phy>h210</phy><jog>ccw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -354,7 +357,7 @@
       <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h270</phy><jog>zero</jog>
+      <phy>h270</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -376,7 +379,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h060</phy><jog>zero</jog>
+      <phy>h060</phy><jog>cw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -392,7 +395,7 @@
       <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h120</phy><jog>zero</jog>
+      <phy>h120</phy><jog>cw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -408,7 +411,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h180</phy><jog>zero</jog>
+      <phy>h180</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -424,7 +427,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h240</phy><jog>zero</jog>
+      <phy>h240</phy><jog>ccw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -440,7 +443,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h300</phy><jog>zero</jog>
+      <phy>h300</phy><jog>ccw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -478,7 +481,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h300</phy><jog>zero</jog>
+      <phy>h300</phy><jog>ccw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -510,7 +513,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h060</phy><jog>zero</jog>
+      <phy>h060</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -526,7 +529,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h120</phy><jog>zero</jog>
+      <phy>h120</phy><jog>cw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -542,7 +545,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h180</phy><jog>zero</jog>
+      <phy>h180</phy><jog>cw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -558,7 +561,7 @@
       <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h240</phy><jog>zero</jog>
+      <phy>h240</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -580,7 +583,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h090</phy><jog>zero</jog>
+      <phy>h090</phy><jog>cw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -596,7 +599,7 @@
       <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h150</phy><jog>zero</jog>
+      <phy>h150</phy><jog>cw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -612,7 +615,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h210</phy><jog>zero</jog>
+      <phy>h210</phy><jog>ccw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -628,7 +631,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h270</phy><jog>zero</jog>
+      <phy>h270</phy><jog>ccw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -644,7 +647,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h330</phy><jog>zero</jog>
+      <phy>h330</phy><jog>ccw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -660,7 +663,7 @@
       <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h030</phy><jog>zero</jog>
+      <phy>h030</phy><jog>cw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -682,7 +685,7 @@
       <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and></or>
     </trigger>
     <rule>
-      <phy>h270</phy><jog>zero</jog>
+      <phy>h270</phy><jog>ccw</jog>
       <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -698,7 +701,7 @@
       <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h270_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h330</phy><jog>zero</jog>
+      <phy>h330</phy><jog>ccw</jog>
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -714,7 +717,7 @@
       <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h330_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h030</phy><jog>zero</jog>
+      <phy>h030</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -730,7 +733,7 @@
       <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h030_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h090</phy><jog>zero</jog>
+      <phy>h090</phy><jog>cw</jog>
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -746,7 +749,7 @@
       <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h090_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h150</phy><jog>zero</jog>
+      <phy>h150</phy><jog>cw</jog>
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -762,7 +765,7 @@
       <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h150_90</obstacle></and></and>
     </rule>
     <rule>
-      <phy>h210</phy><jog>zero</jog>
+      <phy>h210</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
     </rule>
     <rule>
@@ -778,208 +781,28 @@
       <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h210_90</obstacle></and></and>
     </rule>
   </behaviour>
-  <!-- detour_cw_120: go 120 degrees clockwise of the target while that way is free -->
-  <behaviour name="detour_cw_120" weight="0.14">
+  <!-- go_on: keep heading for the front while it is free and the target
+       lies within 120 degrees of it: the front turns towards the way
+       driven, so it remembers a detour chosen and holds it -->
+  <behaviour name="go_on" weight="0.7">
     <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and></or>
+      <and><or><target>h300</target><target>N</target><target>h060</target></or><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </trigger>
     <rule>
-      <phy>h120</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h180</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h240</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h300</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
-    </rule>
-    <rule>
       <phy>N</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not>
     </rule>
     <rule>
       <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
+      <not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h060</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
-    </rule>
-  </behaviour>
-  <!-- detour_ccw_120: go 120 degrees anticlockwise of the target while that way is free -->
-  <behaviour name="detour_ccw_120" weight="0.13">
-    <trigger threshold="0.1" hysteresis="0">
-      <or><and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and><and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and><and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and><and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and><and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and><and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and></or>
-    </trigger>
-    <rule>
-      <phy>h240</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>N</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>N</target><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>N</target><and><obstacle>o_close</obstacle><obstacle>h240_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h300</phy><jog>zero</jog>
-      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h060</target><and><obstacle>o_near</obstacle><obstacle>h300_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h060</target><and><obstacle>o_close</obstacle><obstacle>h300_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>N</phy><jog>zero</jog>
-      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h120</target><not><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h120</target><and><obstacle>o_near</obstacle><obstacle>N_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h120</target><and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h060</phy><jog>zero</jog>
-      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h180</target><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h180</target><and><obstacle>o_close</obstacle><obstacle>h060_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h120</phy><jog>zero</jog>
-      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h240</target><and><obstacle>o_near</obstacle><obstacle>h120_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h240</target><and><obstacle>o_close</obstacle><obstacle>h120_90</obstacle></and></and>
-    </rule>
-    <rule>
-      <phy>h180</phy><jog>zero</jog>
-      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>fast</speed>
-      <and><target>h300</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>h300</target><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and><not><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></not></and>
-    </rule>
-    <rule>
-      <speed>slow</speed>
-      <and><target>h300</target><and><obstacle>o_close</obstacle><obstacle>h180_90</obstacle></and></and>
+      <and><obstacle>o_close</obstacle><obstacle>N_90</obstacle></and>
     </rule>
   </behaviour>
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
