@@ -11,10 +11,10 @@
        a centroid grows with the longest program (each candidate's trigger
        ORs six target sectors) over min_activation; 0.1 keeps every
        output's bound under 0.5 % of its range (docs/navigation.md) -->
-  <!-- max_objects 32: a clutter field holds at most 28 obstacles and the
-       target; 64 needs 1.75 KB more RAM than the board has beside the
-       knowledge download (docs/navigation.md, *Cost*) -->
-  <limits max_objects="32" min_activation="0.1"/>
+  <!-- max_objects 56, not 64: 8 objects fewer free 456 B of RAM, which the
+       board lacks beside the knowledge download (docs/navigation.md, *Cost*);
+       the agreement test's environments hold up to 51 objects -->
+  <limits max_objects="56" min_activation="0.1"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>
