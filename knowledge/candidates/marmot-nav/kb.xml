@@ -11,7 +11,10 @@
        a centroid grows with the longest program (each candidate's trigger
        ORs six target sectors) over min_activation; 0.1 keeps every
        output's bound under 0.5 % of its range (docs/navigation.md) -->
-  <limits max_objects="64" min_activation="0.1"/>
+  <!-- max_objects 56, not 64: 8 objects fewer free 456 B of RAM, which the
+       board lacks beside the knowledge download (docs/navigation.md, *Cost*);
+       the agreement test's environments hold up to 51 objects -->
+  <limits max_objects="56" min_activation="0.1"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>
@@ -28,7 +31,7 @@
          centred on 0: its centroid is then exactly 0 mm/s. -->
     <variable name="speed" min="-50" max="600" unit="mm/s" role="speed" default="0" defuzzifier="centroid"/>
     <variable name="phy" min="0" max="360" unit="deg" circular="true" role="direction" default="0" defuzzifier="centroid"/>
-    <variable name="jog" min="-30" max="30" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
+    <variable name="jog" min="-80" max="80" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
   </outputs>
   <rules file="rules.xml"/>
   <robot file="robot.xml"/>
