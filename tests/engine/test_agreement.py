@@ -1,5 +1,6 @@
 """The fixed-point C runtime agrees with the float reference (robutt-gen's
-evaluator, exact centroids) on 100,000 random environments per base, within
+evaluator, exact centroids) on 100,000 random environments for MARMOT and
+40,000 for each other base (RB_AGREE_ENVS=N for N each), within
 the bound the generator reports, and that bound is at most 0.5 % of each
 output's range. Environments where a decision (a threshold, the minimum
 activation, the circular window) lies within rounding of its edge are
@@ -18,7 +19,14 @@ import enginelib as L
 from robutt_gen import bounds, pipeline, reference
 from robutt_gen.diag import Diagnostics
 
-N_ENVS = int(os.environ.get("RB_AGREE_ENVS", "100000"))
+# Environments per base: 100,000 for the shipped base, 40,000 for each of
+# the engine's operator and map-path bases (the float reference in Python
+# is most of make test-engine's time); RB_AGREE_ENVS=N sets every base.
+N_ENVS = {"marmot": 100000}
+N_ENVS_OTHER = 40000
+if "RB_AGREE_ENVS" in os.environ:
+    N_ENVS = {}
+    N_ENVS_OTHER = int(os.environ["RB_AGREE_ENVS"])
 BASES = {
     "marmot": L.ROOT / "knowledge" / "marmot",
     "product": L.ROOT / "tests" / "engine" / "bases" / "product",
@@ -59,7 +67,7 @@ def test_fixed_point_agrees_with_float_reference(name, tmp_path_factory):
         assert bound[v.name] <= 0.005 * (v.hi - v.lo), f"{v.name}: reported bound above 0.5 % of range"
     exe = L.build_driver(kb_dir, tmp_path_factory.mktemp(name))
     chunks = 8
-    per = N_ENVS // chunks
+    per = N_ENVS.get(name, N_ENVS_OTHER) // chunks
     seeds = [(str(kb_dir), 1000 + c, per) for c in range(chunks)]
     with ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1)) as pool:
         refs = [r for part in pool.map(_ref_chunk, seeds) for r in part]
