@@ -26,6 +26,8 @@
  * Abort codes of a download that fails (docs/knowledge-download.md):
  *   0x08000020  not a valid image (header, CRC, version, offsets, tables)
  *   0x06040043  a valid image of a different robot description
+ *   0x06040047  a valid image of a base above this build's maxima
+ *               (RB_CFG_MAX_*, rb_config.h; 0x1F57 bits 8..15 say which)
  *   0x08000022  an activation is still pending (try again after a step), or
  *               the free slot needs an erase that would stall the CPU
  *               (flash->erase_stalls_cpu) while the robot drives: clear it

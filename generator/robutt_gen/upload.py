@@ -36,6 +36,8 @@ ABORTS = {
     0x05040003: "invalid block sequence number",
     0x05040004: "block CRC error (the image was damaged on the bus)",
     0x06040043: "the image is for a different robot description (a different robot needs a reflash)",
+    0x06040047: "the base needs more than this controller's build reserves (a count above one of its "
+                "RB_CFG_MAX_* maxima; 0x1F57 says which): a build with larger maxima needs a reflash",
     0x06060000: "the controller's flash failed",
     0x06070010: "length not as announced",
     0x06070012: "the image is larger than a flash slot",
