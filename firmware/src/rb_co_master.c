@@ -120,7 +120,14 @@ static void flush(rb_co_master_t *m, uint32_t now_ms)
 {
     unsigned i;
     for (i = 0u; i < RB_CO_TXQ_LEN && m->txq_len > 0u; i++) {
-        rb_status_t st = m->port->send(m->port->ctx, &m->txq[m->txq_head]);
+        rb_can_frame_t *q = &m->txq[m->txq_head];
+        rb_status_t st;
+        if (q->id == RB_CO_COB_HB + m->robot->master_node_id && q->data[0] != RB_NMT_BOOTUP) {
+            /* a heartbeat held back by busy mailboxes tells the state it
+             * goes out in (CiA 301), not the one it was queued in */
+            q->data[0] = m->nmt;
+        }
+        st = m->port->send(m->port->ctx, q);
         if (st == RB_ERR_BUSY) {
             m->cnt.tx_busy++;
             return; /* keep order: retry this frame on the next call */

@@ -571,6 +571,63 @@ static void test_failed_start_up_master_heartbeat_stays_preoperational(void **st
     }
 }
 
+/* A heartbeat queued while the master is pre-operational but held back by
+ * busy mailboxes until it is operational says 05: the state it goes out
+ * in (CiA 301), not 7F. Found by fuzz_master (corpus
+ * regress_heartbeat_queued_preop); before the fix it said 7F. */
+static unsigned started_drives(const bench_t *b)
+{
+    unsigned k, started = 0u;
+    for (k = 0u; k < RB_ROBOT_N_WHEELS; k++) {
+        started += b->m.node[k].state == RB_CO_NODE_STARTED;
+    }
+    return started;
+}
+
+static void test_heartbeat_held_back_says_the_state_it_goes_out_in(void **state)
+{
+    bench_t *b = fresh();
+    uint32_t from, i, t_started;
+    unsigned hb = 0u;
+    (void)state;
+    /* a first run finds the millisecond the last drive is started in (the
+     * bench is deterministic) */
+    for (i = 0u; i < 1000u && started_drives(b) < RB_ROBOT_N_WHEELS; i++) {
+        bench_step(b);
+    }
+    assert_int_equal(started_drives(b), RB_ROBOT_N_WHEELS);
+    t_started = b->now - 1u;
+    /* the second run: mailboxes busy from that millisecond on, and a
+     * heartbeat due in it, before the period that makes the master
+     * operational */
+    b = fresh();
+    while (b->now < t_started) {
+        bench_step(b);
+    }
+    b->m.next_hb_ms = t_started;
+    b->fp.busy_sends = 100000u;
+    from = b->fp.n_log;
+    bench_step(b);
+    assert_int_equal(started_drives(b), RB_ROBOT_N_WHEELS);
+    assert_int_equal(b->m.phase, RB_CO_PHASE_BOOT);
+    assert_int_equal(b->m.nmt, RB_NMT_PREOP); /* the heartbeat was queued as 7F */
+    assert_true(b->m.txq_len >= 2u);          /* NMT start and the heartbeat */
+    assert_true(bench_run_until_phase(b, RB_CO_PHASE_ENABLE, 20u));
+    assert_int_equal(b->m.nmt, RB_NMT_OPERATIONAL);
+    assert_int_equal(b->fp.n_log, from); /* nothing went out meanwhile */
+    b->fp.busy_sends = 0u;
+    bench_step(b);
+    for (i = from; i < b->fp.n_log; i++) {
+        const fp_log_t *e = &b->fp.log[i];
+        if (e->dir == FP_TX && e->f.id == 0x77Fu) {
+            hb++;
+            assert_int_equal(e->f.data[0], RB_NMT_OPERATIONAL);
+        }
+    }
+    assert_true(hb >= 1u);
+    assert_int_equal(b->m.fault, RB_CO_FAULT_NONE);
+}
+
 static void test_bus_off_stops_and_recovers_without_motion(void **state)
 {
     bench_t *b = fresh();
@@ -1071,6 +1128,7 @@ int main(void)
         cmocka_unit_test(test_corrupted_statusword_stops),
         cmocka_unit_test(test_delayed_tpdos_stop),
         cmocka_unit_test(test_busy_mailboxes_delay_then_stop),
+        cmocka_unit_test(test_heartbeat_held_back_says_the_state_it_goes_out_in),
         cmocka_unit_test(test_sdo_abort_fails_that_drive_and_stops),
         cmocka_unit_test(test_sdo_never_answered_retries_then_aborts),
         cmocka_unit_test(test_no_bootup_times_out),
