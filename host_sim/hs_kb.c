@@ -82,9 +82,9 @@ rb_status_t hs_kb_use(const uint8_t *image, uint32_t len, const char *what)
     if (st != RB_OK) {
         if (st == RB_ERR_IMG_ROBOT && img.robot == NULL && img.header != NULL)
             hs_diag_error(what, 0, "the knowledge image has no robot description: robutt-sim drives a robot");
-        else if (rb_kb_image_maximum(st) != 0u)
+        else if (rb_engine_maximum(st) != 0u)
             hs_diag_error(what, 0, "not a usable knowledge image: %s (%u in this robutt-sim)", rb_kb_image_strerror(st),
-                          (unsigned)rb_kb_image_maximum(st));
+                          (unsigned)rb_engine_maximum(st));
         else
             hs_diag_error(what, 0, "not a usable knowledge image: %s", rb_kb_image_strerror(st));
         return st;

@@ -153,6 +153,10 @@ rb_status_t rb_engine_check_kb(const rb_kb_t *kb);
  * above its maximum. The tables must hold their counts' records. */
 rb_status_t rb_engine_check_max(const rb_kb_t *kb);
 
+/* The maximum an RB_ERR_IMG_MAX_* status names (RB_CFG_MAX_*, of this
+ * build), 0 for any other status: for "N above the maximum M" messages. */
+uint32_t rb_engine_maximum(rb_status_t st);
+
 /* Forget hysteresis state (all behaviours off). */
 rb_status_t rb_engine_reset(rb_engine_t *eng);
 

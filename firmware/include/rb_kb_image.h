@@ -170,8 +170,4 @@ uint32_t rb_kb_image_crc32(uint32_t crc, const uint8_t *data, uint32_t n);
  * for tools' "FILE: error: ..." messages; never NULL. */
 const char *rb_kb_image_strerror(rb_status_t st);
 
-/* The maximum an RB_ERR_IMG_MAX_* status names (RB_CFG_MAX_*, of this
- * build), 0 for any other status. */
-uint32_t rb_kb_image_maximum(rb_status_t st);
-
 #endif /* RB_KB_IMAGE_H */

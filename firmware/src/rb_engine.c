@@ -140,29 +140,31 @@ static uint32_t sets_in(uint64_t m)
     return n;
 }
 
+/* The build's maxima by status, from RB_ERR_IMG_MAX_CLASSES on in
+ * rb_status.h's order (that of rb_config.h): the one list both the check
+ * and rb_engine_maximum read. */
+static const uint16_t k_maxima[] = {
+    RB_CFG_MAX_CLASSES, RB_CFG_MAX_INVARS, RB_CFG_MAX_SETS,    RB_CFG_MAX_CELLS,
+    RB_CFG_MAX_RULES,   RB_CFG_MAX_BEHAVIOURS, RB_CFG_MAX_OUTPUTS, RB_CFG_MAX_OUTSETS,
+    RB_CFG_MAX_OBJECTS, RB_CFG_MAX_REGION_SETS, RB_CFG_MAX_STACK,
+};
+
+uint32_t rb_engine_maximum(rb_status_t st)
+{
+    const uint32_t i = (uint32_t)st - (uint32_t)RB_ERR_IMG_MAX_CLASSES; /* below: wraps past the table */
+    return i < sizeof k_maxima / sizeof k_maxima[0] ? k_maxima[i] : 0u;
+}
+
 rb_status_t rb_engine_check_max(const rb_kb_t *kb)
 {
-    /* in the order of rb_config.h; the records are all in their tables
-     * (the compiled-in ones, or rb_kb_bind checked the image's sections) */
-    static const struct {
-        uint16_t most;
-        uint8_t st;
-    } maxima[] = {
-        { RB_CFG_MAX_CLASSES, (uint8_t)RB_ERR_IMG_MAX_CLASSES },
-        { RB_CFG_MAX_INVARS, (uint8_t)RB_ERR_IMG_MAX_INVARS },
-        { RB_CFG_MAX_SETS, (uint8_t)RB_ERR_IMG_MAX_SETS },
-        { RB_CFG_MAX_CELLS, (uint8_t)RB_ERR_IMG_MAX_CELLS },
-        { RB_CFG_MAX_RULES, (uint8_t)RB_ERR_IMG_MAX_RULES },
-        { RB_CFG_MAX_BEHAVIOURS, (uint8_t)RB_ERR_IMG_MAX_BEHAVIOURS },
-        { RB_CFG_MAX_OUTPUTS, (uint8_t)RB_ERR_IMG_MAX_OUTPUTS },
-        { RB_CFG_MAX_OUTSETS, (uint8_t)RB_ERR_IMG_MAX_OUTSETS },
-        { RB_CFG_MAX_OBJECTS, (uint8_t)RB_ERR_IMG_MAX_OBJECTS },
-    };
+    /* the first nine maxima against the counts (the records are all in
+     * their tables: the compiled-in ones, or rb_kb_bind checked the
+     * image's sections) */
     const uint16_t count[] = { kb->n_classes, kb->n_invars, kb->n_mfs, kb->n_cells, kb->n_rules,
                                kb->n_behaviours, kb->n_outvars, kb->n_outsets, kb->max_objects };
-    for (uint32_t i = 0; i < sizeof maxima / sizeof maxima[0]; i++) {
-        if (count[i] > maxima[i].most) {
-            return (rb_status_t)maxima[i].st;
+    for (uint32_t i = 0; i < sizeof count / sizeof count[0]; i++) {
+        if (count[i] > k_maxima[i]) {
+            return (rb_status_t)((uint32_t)RB_ERR_IMG_MAX_CLASSES + i);
         }
     }
     /* the object maps hold one region's sets (and a fast class's region

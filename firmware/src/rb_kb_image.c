@@ -574,14 +574,3 @@ const char *rb_kb_image_strerror(rb_status_t st)
     }
     return msg;
 }
-
-uint32_t rb_kb_image_maximum(rb_status_t st)
-{
-    /* by status, from RB_ERR_IMG_MAX_CLASSES on (rb_status.h's order) */
-    static const uint16_t most[] = { RB_CFG_MAX_CLASSES, RB_CFG_MAX_INVARS, RB_CFG_MAX_SETS,
-                                     RB_CFG_MAX_CELLS, RB_CFG_MAX_RULES, RB_CFG_MAX_BEHAVIOURS,
-                                     RB_CFG_MAX_OUTPUTS, RB_CFG_MAX_OUTSETS, RB_CFG_MAX_OBJECTS,
-                                     RB_CFG_MAX_REGION_SETS, RB_CFG_MAX_STACK };
-    const uint32_t i = (uint32_t)st - (uint32_t)RB_ERR_IMG_MAX_CLASSES; /* below: wraps past the table */
-    return i < sizeof most / sizeof most[0] ? most[i] : 0u;
-}

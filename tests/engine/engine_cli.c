@@ -70,7 +70,7 @@ int main(int argc, char **argv)
             }
             if (st != RB_OK) {
                 fprintf(stderr, "%s: error: %s (%u)\n", argv[a], rb_kb_image_strerror(st),
-                        (unsigned)rb_kb_image_maximum(st));
+                        (unsigned)rb_engine_maximum(st));
                 return 2;
             }
             kb = &bound.kb;

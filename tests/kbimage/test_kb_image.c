@@ -410,7 +410,7 @@ static void maxima(void **state)
         kb.field = (uint16_t)((most) + 1);                                       \
         assert_int_equal(rb_engine_check_max(&kb), (status));                    \
         assert_int_equal(rb_engine_check_kb(&kb), (status));                     \
-        assert_int_equal(rb_kb_image_maximum(status), (most));                   \
+        assert_int_equal(rb_engine_maximum(status), (most));                   \
         assert_non_null(strstr(rb_kb_image_strerror(status), #most));            \
     } while (0)
     OVER(n_classes, RB_CFG_MAX_CLASSES, RB_ERR_IMG_MAX_CLASSES);
@@ -462,10 +462,10 @@ static void maxima(void **state)
     kb.n_code = RB_KB_N_CODE + RB_CFG_MAX_STACK + 2;
     kb.behaviours = beh;
     assert_int_equal(rb_engine_check_kb(&kb), RB_ERR_IMG_MAX_STACK);
-    assert_int_equal(rb_kb_image_maximum(RB_ERR_IMG_MAX_STACK), RB_CFG_MAX_STACK);
+    assert_int_equal(rb_engine_maximum(RB_ERR_IMG_MAX_STACK), RB_CFG_MAX_STACK);
     /* any other status names no maximum */
-    assert_int_equal(rb_kb_image_maximum(RB_ERR_IMG_CRC), 0u);
-    assert_int_equal(rb_kb_image_maximum(RB_OK), 0u);
+    assert_int_equal(rb_engine_maximum(RB_ERR_IMG_CRC), 0u);
+    assert_int_equal(rb_engine_maximum(RB_OK), 0u);
 }
 
 static void messages(void **state)
