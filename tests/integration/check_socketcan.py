@@ -188,6 +188,59 @@ def squeeze(seq):
     return [x for i, x in enumerate(seq) if i == 0 or x != seq[i - 1]]
 
 
+def bus_setpoints(fr, nodes):
+    """What a CiA 402 drive on this bus decodes, from the frames alone (the
+    reference for the simulated drives): per node, the (controlword, target)
+    of the last RPDO1 before each SYNC while it is operational (NMT start
+    makes it so; stop, pre-operational and the resets end it)."""
+    op, pend = set(), {}
+    out = {n: [] for n in nodes}
+    for f in fr:
+        if f.id == 0x000 and len(f.data) == 2:
+            for n in (nodes if f.data[1] == 0 else [f.data[1]]):
+                if n not in out:
+                    continue
+                if f.data[0] == 0x01:
+                    op.add(n)
+                elif f.data[0] in (0x02, 0x80, 0x81, 0x82):
+                    op.discard(n)
+                    pend.pop(n, None)
+        elif f.id == 0x080:
+            for n in nodes:
+                if n in op and n in pend:
+                    out[n].append(pend.pop(n))
+        elif 0x201 <= f.id <= 0x27F and f.id - 0x200 in op and len(f.data) >= 6:
+            pend[f.id - 0x200] = rpdo(f)
+    return out
+
+
+def first_difference(a, b):
+    """Index of the first element where a and b differ (None if equal)."""
+    for i, (x, y) in enumerate(zip(a, b)):
+        if x != y:
+            return i
+    return None if len(a) == len(b) else min(len(a), len(b))
+
+
+def kernel_drops():
+    """What the guest's kernel says it dropped, for the messages: each drive
+    process's socket (sim_drives' summary) and the receive backlog (the
+    second column of /proc/net/softnet_stat, per CPU)."""
+    out = []
+    for name in ("robutt-drives.err", "robutt-replay-drives.err"):
+        if os.path.exists(res(name)):
+            with open(res(name)) as f:
+                out += [line.strip() for line in f if line.startswith("sim_drives: ")]
+    if os.path.exists(res("softnet_stat")):
+        with open(res("softnet_stat")) as f:
+            out.append("softnet backlog drops: " + " ".join(str(int(line.split()[1], 16)) for line in f))
+    return "; ".join(out)
+
+
+def master_frames(fr):
+    return [(f.id, f.data) for f in fr if not canlog.is_drive_frame(f, set(NODES))]
+
+
 class TestRobuttMaster:
     def test_robutt_sim_ran(self):
         ph = phases()
@@ -316,6 +369,30 @@ class TestRobuttMaster:
         live = {KILLED: seq(res("robutt-n1-setpoints.jsonl"), KILLED)}
         for n in OTHERS:
             live[n] = seq(res("robutt-n23-setpoints.jsonl"), n)
+        # where a difference comes from, stream by stream: what the master
+        # sent (its own --can-log) against the capture canplayer played,
+        # that against what canplayer put on the bus, and each set of drives
+        # against the reference decode of its own bus
+        sent, cap, played = (master_frames(load(n)) for n in
+                             ("robutt-master.log", "robutt.log", "robutt-replay.log"))
+        i = first_difference(sent, cap)
+        assert i is None, (f"the live capture differs from what robutt-sim sent at its master frame {i} "
+                           f"(sent {len(sent)}, captured {len(cap)}): candump lost or added frames ({kernel_drops()})")
+        i = first_difference(cap, played)
+        assert i is None, (f"canplayer's replay differs from the capture it played at master frame {i} "
+                           f"(captured {len(cap)}, replayed {len(played)}; {kernel_drops()})")
+        ref_live = bus_setpoints(load("robutt.log"), ROBOT.node_ids)
+        ref_replay = bus_setpoints(load("robutt-replay.log"), ROBOT.node_ids)
+        for n in ROBOT.node_ids:
+            again = seq(res("robutt-replay-setpoints.jsonl"), n)
+            i = first_difference(again, ref_replay[n])
+            assert i is None, (f"node {n}: the replay's drives decoded {again[i:i + 3]} at setpoint {i} where "
+                               f"their bus carried {ref_replay[n][i:i + 3]} ({len(again)} of "
+                               f"{len(ref_replay[n])} decoded): the drive process missed frames ({kernel_drops()})")
+            i = first_difference(live[n], ref_live[n])
+            assert i is None or (n == KILLED and i == len(live[n])), (
+                f"node {n}: the live drives decoded {live[n][i:i + 3]} at setpoint {i} where the bus "
+                f"carried {ref_live[n][i:i + 3]} ({len(live[n])} of {len(ref_live[n])} decoded; {kernel_drops()})")
         for n in ROBOT.node_ids:
             again = seq(res("robutt-replay-setpoints.jsonl"), n)
             assert len(live[n]) >= 100, f"node {n} decoded only {len(live[n])} setpoints live"

@@ -37,7 +37,12 @@ Modes:
 
 --setpoints FILE writes one JSON line per SYNC and node with the actuated
 controlword and target velocity, and the state: what the drive "decoded".
-SIGTERM / SIGINT end the socketcan mode cleanly (summary on stderr).
+SIGTERM / SIGINT end the socketcan mode cleanly (summary on stderr, with
+the frames the kernel dropped for want of room in the socket); so does
+--idle-exit S once the bus has been quiet for S s. The socketcan mode hands
+each frame to the drives at the time the kernel received it (SO_TIMESTAMPNS),
+with the timers due before it first, so a process that reads its socket late
+(starved under TCG) acts as the bus had it, as the log mode does.
 """
 import argparse
 import heapq
@@ -578,6 +583,15 @@ class DriveSet:
             out += d.on_frame(t, fr)
         return out
 
+    def on_frame_at(self, t, fr):
+        """A frame at its bus time t: the timers due up to t first, then the
+        frame, as on a real drive. A process that reads its socket late (a
+        starved one under TCG) still acts as the bus had it: a drive reset
+        20 ms before an SDO request has booted when it reads the request,
+        and the heartbeats queued in the socket are seen before the
+        consumer's timeout is judged."""
+        return self.on_time(t) + self.on_frame(t, fr)
+
     def setpoints(self):
         return sorted((s for d in self.drives.values() for s in d.setpoints),
                       key=lambda s: (s["t"], s["node"]))
@@ -600,8 +614,7 @@ def run_log(cfg):
         else:
             if tm is None:
                 break
-            out += ds.on_time(tm)
-            out += ds.on_frame(tm, master[i])
+            out += ds.on_frame_at(tm, master[i])
             i += 1
     else:
         raise SystemExit(f"{ME}: error: log mode did not finish (event loop bound)")
@@ -633,6 +646,16 @@ class RawBus:
         self.sock = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
         flt = b"".join(struct.pack("=II", f["can_id"], f["can_mask"]) for f in filters)
         self.sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, flt)
+        # the kernel's receive time of each frame (SO_TIMESTAMPNS, 35 on
+        # Linux if this Python does not name it), as CLOCK_REALTIME
+        self.ts_opt = getattr(socket, "SO_TIMESTAMPNS", 35)
+        self.sock.setsockopt(socket.SOL_SOCKET, self.ts_opt, 1)
+        # and the count of frames the kernel dropped for want of room in
+        # this socket (SO_RXQ_OVFL, 40 on Linux), for the closing summary
+        self.ovfl_opt = getattr(socket, "SO_RXQ_OVFL", 40)
+        self.sock.setsockopt(socket.SOL_SOCKET, self.ovfl_opt, 1)
+        self.dropped = 0
+        self.anc = socket.CMSG_SPACE(16) + socket.CMSG_SPACE(4)
         self.sock.bind((iface,))
         self.sock.setblocking(False)
 
@@ -640,22 +663,30 @@ class RawBus:
         self.sock.send(struct.pack(self.FMT, cid, len(data), bytes(data).ljust(8, b"\0")))
 
     def recv(self, timeout):
-        """(id, data, rtr, ext) or None."""
+        """(id, data, rtr, ext, wall time the kernel received it or None) or None."""
         import select
+        import socket
         try:
-            raw = self.sock.recv(16)
+            raw, anc, _, _ = self.sock.recvmsg(16, self.anc)
         except BlockingIOError:
             if timeout <= 0 or not select.select([self.sock], [], [], timeout)[0]:
                 return None
             try:
-                raw = self.sock.recv(16)
+                raw, anc, _, _ = self.sock.recvmsg(16, self.anc)
             except BlockingIOError:
                 return None
         cid, dlc, data = struct.unpack(self.FMT, raw)
         if cid & 0x20000000:                       # CAN_ERR_FLAG
             return None
+        wall = None
+        for level, kind, val in anc:
+            if level == socket.SOL_SOCKET and kind == self.ts_opt and len(val) >= 16:
+                sec, nsec = struct.unpack("=qq", val[:16])
+                wall = sec + nsec * 1e-9
+            elif level == socket.SOL_SOCKET and kind == self.ovfl_opt and len(val) >= 4:
+                self.dropped = struct.unpack("=I", val[:4])[0]
         ext = bool(cid & 0x80000000)
-        return (cid & (0x1FFFFFFF if ext else 0x7FF), data[:min(dlc, 8)], bool(cid & 0x40000000), ext)
+        return (cid & (0x1FFFFFFF if ext else 0x7FF), data[:min(dlc, 8)], bool(cid & 0x40000000), ext, wall)
 
     def shutdown(self):
         self.sock.close()
@@ -669,6 +700,7 @@ class PythonCanBus:
         self.can = can
         self.bus = can.Bus(interface="socketcan", channel=iface, receive_own_messages=False,
                            can_filters=filters)
+        self.dropped = None     # python-can does not report the socket's drops
 
     def send(self, cid, data):
         self.bus.send(self.can.Message(arbitration_id=cid, data=data, is_extended_id=False))
@@ -677,7 +709,7 @@ class PythonCanBus:
         m = self.bus.recv(timeout=timeout)
         if m is None or m.is_error_frame:
             return None
-        return (m.arbitration_id, bytes(m.data), m.is_remote_frame, m.is_extended_id)
+        return (m.arbitration_id, bytes(m.data), m.is_remote_frame, m.is_extended_id, m.timestamp or None)
 
     def shutdown(self):
         self.bus.shutdown()
@@ -744,13 +776,38 @@ def run_socketcan(cfg):
         with open(cfg.ready_file, "w") as f:
             f.write(f"{os.getpid()}\n")
     sent = rx = 0
+    # wall clock (the kernel's receive stamps) to this loop's monotonic one;
+    # the guest runs no clock adjustment, so the offset holds
+    wall_off = time.time() - time.monotonic()
+    last_t = t0   # bus times handed to the drives never go back
+    last_rx = t0
+    msg = None
     try:
         for _ in range(1 << 40):       # bound: SIGTERM / --duration end it long before
             if stop["now"]:
                 break
+            # what is already queued first (bounded), each frame at its bus
+            # time with the timers due before it: a late read still sees the
+            # bus as it was (DriveSet.on_frame_at)
+            for _ in range(64):
+                if msg is None:
+                    msg = bus.recv(0.0)
+                if msg is None:
+                    break
+                rx += 1
+                now = last_rx = time.monotonic()
+                tb = now if msg[4] is None else min(now, msg[4] - wall_off)
+                last_t = max(last_t, tb)
+                for due, o in ds.on_frame_at(last_t, Frame(last_t, msg[0], msg[1], msg[2], msg[3])):
+                    heapq.heappush(pending, (due, seq, o))
+                    seq += 1
+                msg = None
             now = time.monotonic()
             if end is not None and now >= end:
                 break
+            if cfg.idle_exit and rx and now - last_rx >= cfg.idle_exit:
+                break       # the bus has gone quiet, and all of it is read
+            last_t = max(last_t, now)
             for due, fr in ds.on_time(now):
                 heapq.heappush(pending, (due, seq, fr))
                 seq += 1
@@ -766,27 +823,20 @@ def run_socketcan(cfg):
                 waits.append(pending[0][0] - now)
             if end is not None:
                 waits.append(end - now)
+            if cfg.idle_exit and rx:
+                waits.append(last_rx + cfg.idle_exit - now)
             msg = bus.recv(max(0.0, min(waits)))
-            # take everything already queued before answering (bounded)
-            for _ in range(64):
-                if msg is None:
-                    break
-                rx += 1
-                fr = Frame(time.monotonic(), msg[0], msg[1], msg[2], msg[3])
-                for due, o in ds.on_frame(fr.t, fr):
-                    heapq.heappush(pending, (due, seq, o))
-                    seq += 1
-                msg = bus.recv(0.0)
     finally:
         bus.shutdown()
-    print(f"sim_drives: nodes {','.join(map(str, cfg.nodes))}: rx {rx} frames, tx {sent}, "
+    drops = "" if bus.dropped is None else f", dropped {bus.dropped}"
+    print(f"sim_drives: nodes {','.join(map(str, cfg.nodes))}: rx {rx} frames{drops}, tx {sent}, "
           + ", ".join(f"node {n} {d.nmt}/{canlog.cia402_state(d.statusword())} "
                       f"rpdo {d.rx_rpdo} tpdo {d.tx_tpdo}" for n, d in ds.drives.items()),
           file=sys.stderr)
     return ds
 
 
-def main(argv=None):
+def _parse(argv):
     p = argparse.ArgumentParser(description="simulated CiA 402 drives (profile velocity)")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--can", help="SocketCAN interface (socket.AF_CAN; --python-can for python-can)")
@@ -815,9 +865,19 @@ def main(argv=None):
     p.add_argument("--start", type=float, help="log mode: power-on time stamp (default: first master frame)")
     p.add_argument("--tail-ms", type=float, default=0.0, help="log mode: keep running after the last master frame")
     p.add_argument("--duration", type=float, default=0.0, help="socketcan: stop after N s (0: on SIGTERM)")
+    p.add_argument("--idle-exit", type=float, default=0.0, metavar="S",
+                   help="socketcan: stop once no frame came for S s after the first (0: never); "
+                        "a process that reads late still reads all it was sent")
     p.add_argument("--ready-file", help="socketcan: write the pid here once the bus is open")
     p.add_argument("--setpoints", help="write decoded setpoints, one JSON line per SYNC and node")
     cfg = p.parse_args(argv)
+    return p, cfg
+
+
+def parse_config(argv=None):
+    """The command line as the drive set's configuration (exits 2 on bad
+    arguments, as argparse does)."""
+    p, cfg = _parse(argv)
     try:
         cfg.nodes = [int(x) for x in cfg.nodes.split(",")]
     except ValueError:
@@ -827,10 +887,16 @@ def main(argv=None):
     cfg.aborts = [parse_abort(s) for s in cfg.abort]
     if cfg.latency_us is None:
         cfg.latency_us = 300.0 if cfg.log_in else -1.0
-    cfg.stream = open(cfg.setpoints, "w") if cfg.setpoints and cfg.can else None
+    cfg.stream = None
     if cfg.log_in and not cfg.log_out:
         p.error("--log-in needs --log-out")
+    return cfg
+
+
+def main(argv=None):
+    cfg = parse_config(argv)
     try:
+        cfg.stream = open(cfg.setpoints, "w") if cfg.setpoints and cfg.can else None
         ds = run_log(cfg) if cfg.log_in else run_socketcan(cfg)
     except canlog.LogError as e:
         print(e, file=sys.stderr)

@@ -177,3 +177,25 @@ def test_quick_stop_option_6_stays_in_quick_stop_active(tmp_path):
 def test_quick_stop_option_0_switches_the_power_stage_off(tmp_path):
     tp = quick_stop_run(tmp_path, 0)
     assert tp[0] == "181#400200000000"  # at once: switch on disabled, velocity 0
+
+
+def test_a_late_read_still_sees_the_bus_as_it_was():
+    """The socketcan loop can read its socket late (a starved process under
+    TCG); it hands each frame over at the bus time the kernel stamped it
+    with (DriveSet.on_frame_at). A reset and the SDO request the master
+    sent 25 ms after it, once the drive had booted (20 ms), read together:
+    the request is answered. Handed over at the read time instead, the
+    request met a drive still in its reset and went unanswered."""
+    cfg = sim_drives.parse_config(["--log-in", "unused", "--log-out", "unused", "--nodes", "1",
+                                   "--heartbeat-ms", "0", "--latency-us", "300"])
+    reset = canlog.Frame(10.0, 0x000, bytes([0x81, 1]))
+    sdo = canlog.Frame(10.025, 0x601, bytes.fromhex("2F60600003000000"))
+
+    def answers(out):
+        return [canlog.format_line(f).split(" ", 2)[2] for _, f in out if f.id == 0x581]
+    ds = sim_drives.DriveSet(cfg, 10.0)
+    ds.on_time(10.0)
+    assert answers(ds.on_frame_at(10.0, reset) + ds.on_frame_at(10.025, sdo)) == ["581#6060600000000000"]
+    late = sim_drives.DriveSet(cfg, 10.0)
+    late.on_time(10.0)
+    assert answers(late.on_frame(10.03, reset) + late.on_frame(10.03, sdo)) == []

@@ -14,6 +14,17 @@ wait_file() {
     done
 }
 
+# finish_job PID S: let a job that ends by itself (sim_drives.py
+# --idle-exit) end, up to S s, then stop_job it.
+finish_job() {
+    n=0
+    while kill -0 "$1" 2>/dev/null && [ "$n" -lt $(($2 * 10)) ]; do
+        n=$((n + 1))
+        sleep 0.1
+    done
+    stop_job "$1"
+}
+
 # stop_job PID: SIGTERM, up to 5 s, then SIGKILL; returns the job's status.
 stop_job() {
     kill -TERM "$1" 2>/dev/null

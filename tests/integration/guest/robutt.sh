@@ -50,6 +50,8 @@ else
     # room for a burst in every socket (robutt-sim reads its socket once a period)
     echo 4194304 > /proc/sys/net/core/rmem_default
     echo 4194304 > /proc/sys/net/core/rmem_max
+    # and in the kernel's receive backlog (a stalled guest catches up in a burst)
+    echo 100000 > /proc/sys/net/core/netdev_max_backlog
     # warm-up: the same binary, the same input, log mode (no bus)
     "$SIM" replay "$ENV_XML" --kb "$KB_IMAGE" --out $RBVM_TMP/warm-out --quiet > /dev/null 2>&1
     echo "$(now) warm-up done" >> "$EV"
@@ -68,6 +70,7 @@ else
             nodes=1; [ "$g" = b ] && nodes=2,3
             rm -f "$RBVM_TMP/$g.ready"
             chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes "$nodes" --ready-file "$RBVM_TMP/$g.ready" \
+                --idle-exit 2 \
                 --setpoints "$RBVM_TMP/rs/setpoints-$g.jsonl" 2> "$RBVM_TMP/rs/drives-$g.err" &
             eval "PID_$g=\$!"
         done
@@ -102,8 +105,8 @@ else
         done
         wait "$SIM_PID"; simrc=$?
         echo "$(now) attempt $k: robutt-sim exit $simrc" >> "$EV"
-        sleep 0.2
-        stop_job "$PID_b"
+        # nodes 2 and 3 end once they have read the whole run (bounded: 20 s)
+        finish_job "$PID_b" 20
         wait "$PID_a" 2>/dev/null
         stop_job "$CAPTURE_PID"
         echo "$k $ok $simrc $(head -n 1 $RBVM_TMP/rs/sim.err) $why" >> "$RESULTS/robutt-attempts"
@@ -133,7 +136,7 @@ canlog.write_log('$RBVM_TMP/master-only.log', fr)
     CAPTURE_PID=$!
     sleep 0.2
     rm -f $RBVM_TMP/r.ready
-    chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file $RBVM_TMP/r.ready \
+    chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file $RBVM_TMP/r.ready --idle-exit 2 \
         --setpoints $RBVM_TMP/rs/replay-setpoints.jsonl 2> "$RESULTS/robutt-replay-drives.err" &
     DRIVES_PID=$!
     if wait_file $RBVM_TMP/r.ready 30; then
@@ -143,9 +146,9 @@ canlog.write_log('$RBVM_TMP/master-only.log', fr)
     else
         rc=97
     fi
-    sleep 0.3
-    stop_job "$DRIVES_PID"
+    finish_job "$DRIVES_PID" 20
     stop_job "$CAPTURE_PID"
+    cp /proc/net/softnet_stat "$RESULTS/softnet_stat"
     cp $RBVM_TMP/rs/replay.log "$RESULTS/robutt-replay.log"
     cp $RBVM_TMP/rs/replay-setpoints.jsonl "$RESULTS/robutt-replay-setpoints.jsonl" 2>/dev/null
     phase robutt-replay "$rc"
