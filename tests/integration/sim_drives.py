@@ -781,6 +781,7 @@ def run_socketcan(cfg):
     wall_off = time.time() - time.monotonic()
     last_t = t0   # bus times handed to the drives never go back
     last_rx = t0
+    late = [0.0, 0, 0.0]   # the latest read: how late, which frame, when
     msg = None
     try:
         for _ in range(1 << 40):       # bound: SIGTERM / --duration end it long before
@@ -797,6 +798,8 @@ def run_socketcan(cfg):
                 rx += 1
                 now = last_rx = time.monotonic()
                 tb = now if msg[4] is None else min(now, msg[4] - wall_off)
+                if now - tb > late[0]:      # for the summary: how far behind the bus
+                    late[:] = [now - tb, msg[0], tb - t0]
                 last_t = max(last_t, tb)
                 for due, o in ds.on_frame_at(last_t, Frame(last_t, msg[0], msg[1], msg[2], msg[3])):
                     heapq.heappush(pending, (due, seq, o))
@@ -829,6 +832,7 @@ def run_socketcan(cfg):
     finally:
         bus.shutdown()
     drops = "" if bus.dropped is None else f", dropped {bus.dropped}"
+    drops += f", read up to {late[0] * 1e3:.0f} ms late ({late[1]:03X} at {late[2]:.2f} s)"
     print(f"sim_drives: nodes {','.join(map(str, cfg.nodes))}: rx {rx} frames{drops}, tx {sent}, "
           + ", ".join(f"node {n} {d.nmt}/{canlog.cia402_state(d.statusword())} "
                       f"rpdo {d.rx_rpdo} tpdo {d.tx_tpdo}" for n, d in ds.drives.items()),

@@ -115,6 +115,7 @@ else
         fi
         # keep the failed attempt's capture for the report, then try again
         cp $RBVM_TMP/rs/bus.log "$RESULTS/robutt-attempt$k.log"
+        cat $RBVM_TMP/rs/drives-a.err $RBVM_TMP/rs/drives-b.err > "$RESULTS/robutt-attempt$k-drives.err" 2>/dev/null
     done
     cp $RBVM_TMP/rs/bus.log "$RESULTS/robutt.log"
     cp $RBVM_TMP/rs/master.log "$RESULTS/robutt-master.log" 2>/dev/null
