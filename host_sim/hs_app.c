@@ -236,6 +236,18 @@ static rb_snapshot_t g_snap;
 static replay_t g_rp;
 static hs_wb_rec_t g_wb; /* --html */
 
+/* A step's outputs to the motion chain (replay and closed loop alike): the
+ * snapshot the envelope reads, then the roles' speed, direction and
+ * rotation (hs_motion_command stops the robot on an invalid step). */
+static void drive_step(hs_motion_t *m, const rb_output_t *out, int valid)
+{
+    const rb_kb_t *kb = hs_kb_tables();
+    if (valid)
+        (void)hs_motion_snapshot(m, &g_snap);
+    (void)hs_motion_command(m, hs_kb_role(out, kb->role_speed), hs_kb_role(out, kb->role_direction),
+                            hs_kb_role(out, kb->role_rotation), valid, &g_snap);
+}
+
 static void emit_env(replay_t *r, const rb_snapshot_t *snap, uint32_t at_ms)
 {
     rb_can_frame_t frames[RB_ENVLINK_MAX_FRAMES];
@@ -334,10 +346,7 @@ static int on_snapshot(void *ctx, const hs_env_t *env, rb_status_t st)
     int valid = est == RB_OK || est == RB_DEFAULTED;
     if (!valid)
         r->n_bad++;
-    if (valid)
-        (void)hs_motion_snapshot(m, &g_snap);
-    (void)hs_motion_command(m, hs_kb_role(&out, hs_kb_tables()->role_speed), hs_kb_role(&out, hs_kb_tables()->role_direction),
-                            hs_kb_role(&out, hs_kb_tables()->role_rotation), valid, &g_snap);
+    drive_step(m, &out, valid);
     r->tm.cur[TM_KINCAN] += now_ns() - t4;
     tm_close_step(&r->tm);
     if (r->emit && valid)
@@ -636,10 +645,7 @@ int hs_run(const hs_opts_t *o, const char *scenario)
         tm.cur[TM_LISTS] += t2 - t1;
         tm.cur[TM_INFER] += t3 - t2;
         /* 4. kinematics + CAN, while the world moves */
-        if (valid)
-            (void)hs_motion_snapshot(&m, &g_snap);
-        (void)hs_motion_command(&m, hs_kb_role(&out, hs_kb_tables()->role_speed), hs_kb_role(&out, hs_kb_tables()->role_direction),
-                                hs_kb_role(&out, hs_kb_tables()->role_rotation), valid, &g_snap);
+        drive_step(&m, &out, valid);
         tm.cur[TM_KINCAN] += now_ns() - t3;
         int32_t wheel[RB_ROBOT_N_WHEELS] = { 0, 0, 0 };
         double loop_t0 = w->t;

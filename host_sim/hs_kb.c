@@ -126,7 +126,7 @@ void hs_kb_safe_output(rb_output_t *out)
 
 int32_t hs_kb_role(const rb_output_t *out, uint8_t role)
 {
-    return role < hs_kb_tables()->n_outvars ? out->value[role] : 0;
+    return rb_output_role(hs_kb_tables(), out, role);
 }
 
 void hs_kb_role_set(rb_output_t *out, uint8_t role, int32_t value)

@@ -180,14 +180,6 @@ static void zero_wheels(rb_app_t *app)
     (void)rb_ramp_reset(&app->ramp, NULL); /* the next start ramps up from rest */
 }
 
-/* The crisp value of a motion role of the running knowledge (a downloaded
- * base may order its outputs otherwise than the compiled-in one), 0 for a
- * role it has not. */
-static int32_t role_value(const rb_app_t *app, uint8_t role)
-{
-    return role < app->eng.kb->n_outvars ? app->out.value[role] : 0;
-}
-
 static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
 {
     /* 1. newest snapshot */
@@ -213,8 +205,9 @@ static rb_status_t control_step(rb_app_t *app, uint32_t now_ms)
     }
     /* 3. kinematics: polar command -> reachable twist -> ramp -> wheels */
     rb_twist_t tw;
-    st = rb_kin_body(role_value(app, app->eng.kb->role_speed), role_value(app, app->eng.kb->role_direction),
-                     role_value(app, app->eng.kb->role_rotation), &tw);
+    st = rb_kin_body(rb_output_role(app->eng.kb, &app->out, app->eng.kb->role_speed),
+                     rb_output_role(app->eng.kb, &app->out, app->eng.kb->role_direction),
+                     rb_output_role(app->eng.kb, &app->out, app->eng.kb->role_rotation), &tw);
     if (st == RB_OK) {
         st = rb_kin_limit(app->robot, &tw, NULL);
     }

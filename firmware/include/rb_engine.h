@@ -168,4 +168,12 @@ rb_status_t rb_engine_reset(rb_engine_t *eng);
  */
 rb_status_t rb_engine_step(rb_engine_t *eng, const rb_snapshot_t *snap, rb_output_t *out);
 
+/* The crisp value of a motion role (kb->role_speed, _direction, _rotation:
+ * an output index of this base, which a downloaded base may order otherwise
+ * than the compiled-in one), 0 for a role the base has not (RB_NO_ROLE). */
+static inline int32_t rb_output_role(const rb_kb_t *kb, const rb_output_t *out, uint8_t role)
+{
+    return role < kb->n_outvars ? out->value[role] : 0;
+}
+
 #endif /* RB_ENGINE_H */
