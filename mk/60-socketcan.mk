@@ -18,22 +18,31 @@ vm: deps ## fetch Debian's kernel (cached in build/vm/) and build the guest init
 
 # The knowledge robutt-sim runs in the guest (by --kb): MARMOT with the
 # master's CANopen supervision loosened to what an emulated CPU needs (TPDO1
-# 400 ms instead of 30, the drives' heartbeats 600 instead of 120, the
-# drives' watch on the master 500 instead of 50, an SDO answer 200 instead
-# of 50, start-up 5 s and enabling 2 s instead of 2 and 0.5). TCG stalls the one emulated CPU when the host is busy: measured
-# on 2026-12-17, TPDO1 gaps of node 1 reached 107 ms on a quiet host and
-# 300-600 ms (once 2.3 s) beside two compiling engineers, and the first
-# loosening (100 / 300 / 200 ms) lost runs at both. MARMOT's own timing is
-# checked frame by frame, deterministically, in test-canopen and
-# test-replay; here the checks read the limits from this robot.xml (KB=...).
+# 1 s instead of 30 ms, the drives' heartbeats 1.5 s instead of 120 ms, the
+# drives' watch on the master 1 s instead of 50 ms, an SDO answer 500 ms
+# instead of 50, start-up 10 s and enabling 5 s instead of 2 and 0.5, the
+# environment 1 s instead of 100 ms), and
+# half the frame rate (a 20 ms control period, heartbeats every 40 and
+# 100 ms). TCG stalls the one emulated CPU when the host is busy, and the
+# drives' Python (about 3 ms a frame then) falls behind: measured on
+# 2026-12-17, node 1's TPDO1 gaps reached 107 ms on a quiet host and
+# 300-850 ms (once 2.3 s) beside two engineers' builds; looser limits of
+# 100 / 300 / 200 ms and then 400 / 600 / 500 ms lost whole runs. MARMOT's
+# own timing is checked frame by frame, deterministically, in test-canopen
+# and test-replay; here the checks read the limits from this robot.xml
+# (KB=...), so what they assert (the boot sequence, one SYNC and three
+# RPDOs a period, the kinematics, the stop within two periods of the
+# detection) is unchanged.
 SC_KB := $(BUILD)/socketcan-kb
-SC_SED := -e 's\#<pdo_timeout>30<\#<pdo_timeout>400<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>600<\#' \
-  -e 's\#<master_timeout>50<\#<master_timeout>500<\#' -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' \
-  -e 's\#<boot_timeout>2000<\#<boot_timeout>5000<\#' -e 's\#<enable_timeout>500<\#<enable_timeout>2000<\#'
+SC_SED := -e 's\#<pdo_timeout>30<\#<pdo_timeout>1000<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>1500<\#' \
+  -e 's\#<master_timeout>50<\#<master_timeout>1000<\#' -e 's\#<sdo_timeout>50<\#<sdo_timeout>500<\#' \
+  -e 's\#<boot_timeout>2000<\#<boot_timeout>10000<\#' -e 's\#<enable_timeout>500<\#<enable_timeout>5000<\#' \
+  -e 's\#<control_period>10<\#<control_period>20<\#' -e 's\#<master_period>20<\#<master_period>40<\#' \
+  -e 's\#<drive_period>50<\#<drive_period>100<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#'
 $(SC_KB)/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/60-socketcan.mk
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i $(SC_SED) $(@D)/robot.xml
-	@grep -q '<pdo_timeout>400<' $(@D)/robot.xml && grep -q '<sdo_timeout>200<' $(@D)/robot.xml || { echo "mk/60-socketcan.mk: error: knowledge/marmot/robot.xml no longer has the timeouts SC_SED loosens" >&2; exit 2; }
+	@grep -q '<pdo_timeout>1000<' $(@D)/robot.xml && grep -q '<sdo_timeout>500<' $(@D)/robot.xml && grep -q '<control_period>20<' $(@D)/robot.xml || { echo "mk/60-socketcan.mk: error: knowledge/marmot/robot.xml no longer has the timeouts SC_SED loosens" >&2; exit 2; }
 $(SC_KB).rbk: $(SC_KB)/kb.xml $(wildcard generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(SC_KB) -o $@ > /dev/null
 

@@ -552,6 +552,7 @@ class DriveSet:
                     raise SystemExit(f"{ME}: error: --{kind} {s}: node {n} is not simulated")
                 self.events.append((t0 + when, len(self.events), kind, n, code))
         heapq.heapify(self.events)
+        self.due = float("-inf")   # no timer is due before this (on_frame_at)
 
     def next_deadline(self):
         ds = [d.next_deadline() for d in self.drives.values()]
@@ -575,6 +576,8 @@ class DriveSet:
                 out += d.warn(t, code if code is not None else 0x4210)
         for d in self.drives.values():
             out += d.on_time(t)
+        dl = self.next_deadline()
+        self.due = float("inf") if dl is None else dl
         return out
 
     def on_frame(self, t, fr):
@@ -590,7 +593,15 @@ class DriveSet:
         20 ms before an SDO request has booted when it reads the request,
         and the heartbeats queued in the socket are seen before the
         consumer's timeout is judged."""
-        return self.on_time(t) + self.on_frame(t, fr)
+        out = self.on_time(t) if t >= self.due else []
+        out += self.on_frame(t, fr)
+        if fr.id == 0x000 or 0x600 <= fr.id <= 0x67F:
+            # a reset arms the boot-up, an SDO may change a timer: the one
+            # kind of frame that can bring a deadline forward (SYNC, RPDO
+            # and heartbeats only push them back), so the one that costs a
+            # new look (the drives' Python is the bottleneck under TCG)
+            self.due = min(self.due, self.next_deadline() or float("inf"))
+        return out
 
     def setpoints(self):
         return sorted((s for d in self.drives.values() for s in d.setpoints),
