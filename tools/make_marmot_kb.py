@@ -78,6 +78,8 @@ FAST = 500       # the fast speed's peak, mm/s (the set runs 150 below it to 100
 FLOOR = 0.1      # the widest detours weigh FLOOR plus 0.02 a step short of behind
 GO_ON_W = 0.7    # weight of go_on (keep heading for the front), 0: no such behaviour
 JOG = 40         # deg/s the front turns towards the direction driven, 0: never
+KEEP_FREE = "free"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
+KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 
 TARGET_SETS = [  # the target's grades (name, type, points)
@@ -295,14 +297,16 @@ def rules() -> str:
                                  for t in range(TARGET_SECTORS)]))
         L.append("    </trigger>")
         if m == 0:
+            # the target's distance alone sets these speeds, whichever its
+            # sector (one rule each, not one a sector: the board's flash)
             rule(L, {"speed": "stop"}, "<target>touch</target>")
+            rule(L, {"speed": "creep"}, AND("<target>t_close</target>", NOT("<target>touch</target>")))
+            rule(L, {"speed": "medium"}, "<target>t_near</target>")
         for t in range(TARGET_SECTORS):
             T = f"<target>{target_sector(t)}</target>"
             k = t * S // TARGET_SECTORS + m
             rule(L, {"phy": NAMES[k % S], "jog": turn(k)}, AND(T, way(k, m)))
             if m == 0:
-                rule(L, {"speed": "creep"}, AND("<target>t_close</target>", T, NOT("<target>touch</target>")))
-                rule(L, {"speed": "medium"}, AND("<target>t_near</target>", T))
                 far = ["<target>t_far</target>", T]
             else:
                 far = [T]
@@ -346,9 +350,13 @@ def rules() -> str:
     else:
         L.append("      <obstacle>o_touch</obstacle>")
     L.append("    </trigger>")
+    if KEEP_SPIN:
+        # turning the front changes what go_on sees: a way out it can take
+        rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
+        way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
         rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-             AND(cell("o_touch", j, 0), free(j + S // 2)))
+             AND(cell("o_touch", j, 0), way_out))
     L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)

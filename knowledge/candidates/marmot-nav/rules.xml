@@ -25,16 +25,16 @@
       <target>touch</target>
     </rule>
     <rule>
-      <phy>N</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>N</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>N</target></and>
+      <target>t_near</target>
+    </rule>
+    <rule>
+      <phy>N</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
@@ -53,14 +53,6 @@
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h060</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h060</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
@@ -75,14 +67,6 @@
     <rule>
       <phy>h120</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h120</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h120</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
@@ -101,14 +85,6 @@
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h180</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h180</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
@@ -125,14 +101,6 @@
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h240</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h240</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
@@ -147,14 +115,6 @@
     <rule>
       <phy>h300</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h300</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h300</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
