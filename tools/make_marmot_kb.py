@@ -78,7 +78,9 @@ FAST = 500       # the fast speed's peak, mm/s (the set runs 150 below it to 100
 FLOOR = 0.1      # the widest detours weigh FLOOR plus 0.02 a step short of behind
 GO_ON_W = 0.7    # weight of go_on (keep heading for the front), 0: no such behaviour
 JOG = 40         # deg/s the front turns towards the direction driven, 0: never
-KEEP_FREE = "free"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
+KEEP_FREE = "touch"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
+OFFSETS = None   # the detours tried (steps from the target's sector), None: 1 to MAX_OFFSET
+WEIGHTS = {}     # a detour's weight by its offset, where not the rule below
 KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 
@@ -108,8 +110,8 @@ def candidates():
     at the target first, then ever wider detours; clockwise a little before
     anticlockwise, so that a mirror-image tie is not a coin toss."""
     out = [(0, 1.0)]
-    for m in range(1, MAX_OFFSET + 1):
-        w = max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m))
+    for m in OFFSETS or range(1, MAX_OFFSET + 1):
+        w = WEIGHTS.get(m, max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m)))
         out.append((m, round(w, 2)))
         if m != S // 2:
             out.append((-m, round(w - 0.01, 2)))
@@ -340,7 +342,8 @@ def rules() -> str:
         speed_rules(L, 0, [])
         L.append("  </behaviour>")
     L.append("  <!-- keep_clear: when nothing better is free, an obstacle about to touch")
-    L.append("       pushes MARMOT straight away from it, if that way is free: pushes")
+    L.append("       pushes MARMOT straight away from it, if " + ("that way is free" if KEEP_FREE == "free" else
+             "no other obstacle is about to touch that way") + ": pushes")
     L.append("       from all sides would average to a direction that none of them")
     L.append("       gives (then no rule fires, and MARMOT, unsure, stops) -->")
     L.append(f'  <behaviour name="keep_clear" weight="{KEEP_W:g}">')

@@ -766,7 +766,7 @@
     </rule>
   </behaviour>
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
-       pushes MARMOT straight away from it, if that way is free: pushes
+       pushes MARMOT straight away from it, if no other obstacle is about to touch that way: pushes
        from all sides would average to a direction that none of them
        gives (then no rule fires, and MARMOT, unsure, stops) -->
   <behaviour name="keep_clear" weight="0.2">
@@ -775,51 +775,51 @@
     </trigger>
     <rule>
       <speed>slow</speed><phy>h180</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h240</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h300</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h060</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h120</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
   </behaviour>
 </rules>
