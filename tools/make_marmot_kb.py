@@ -10,8 +10,9 @@ it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
-GO_ON_W, JOG, KEEP_TRIG) hold the committed values; the others tried on the
-tuning fields, and why they were left, are in docs/navigation.md.
+GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
+KEEP_TRIG) hold the committed values; the others tried on the tuning fields,
+and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/candidates/marmot-nav; the 16-direction layout needs
@@ -81,6 +82,8 @@ JOG = 40         # deg/s the front turns towards the direction driven, 0: never
 KEEP_FREE = "touch"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
 OFFSETS = None   # the detours tried (steps from the target's sector), None: 1 to MAX_OFFSET
 WEIGHTS = {}     # a detour's weight by its offset, where not the rule below
+KEEP_DIST = "o_touch"  # how near an obstacle must be for keep_clear to push away from it
+CLOSE_SPEED = "creep"  # reach_target's speed once the target is t_close
 KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 
@@ -302,7 +305,7 @@ def rules() -> str:
             # the target's distance alone sets these speeds, whichever its
             # sector (one rule each, not one a sector: the board's flash)
             rule(L, {"speed": "stop"}, "<target>touch</target>")
-            rule(L, {"speed": "creep"}, AND("<target>t_close</target>", NOT("<target>touch</target>")))
+            rule(L, {"speed": CLOSE_SPEED}, AND("<target>t_close</target>", NOT("<target>touch</target>")))
             rule(L, {"speed": "medium"}, "<target>t_near</target>")
         for t in range(TARGET_SECTORS):
             T = f"<target>{target_sector(t)}</target>"
@@ -351,15 +354,15 @@ def rules() -> str:
     if KEEP_TRIG == "push":
         L.append("      " + OR(*[AND(cell("o_touch", j, 0), free(j + S // 2)) for j in range(S)]))
     else:
-        L.append("      <obstacle>o_touch</obstacle>")
+        L.append(f"      <obstacle>{KEEP_DIST}</obstacle>")
     L.append("    </trigger>")
-    if KEEP_SPIN:
+    if KEEP_SPIN and JOG:
         # turning the front changes what go_on sees: a way out it can take
         rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
         way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
         rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-             AND(cell("o_touch", j, 0), way_out))
+             AND(cell(KEEP_DIST, j, 0), way_out))
     L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)
