@@ -10,8 +10,9 @@ it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
-GO_ON_W, JOG, KEEP_TRIG) hold the committed values; the others tried on the
-tuning fields, and why they were left, are in docs/navigation.md.
+GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
+KEEP_TRIG) hold the committed values; the others tried on the tuning fields,
+and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/candidates/marmot-nav; the 16-direction layout needs
@@ -78,6 +79,12 @@ FAST = 500       # the fast speed's peak, mm/s (the set runs 150 below it to 100
 FLOOR = 0.1      # the widest detours weigh FLOOR plus 0.02 a step short of behind
 GO_ON_W = 0.7    # weight of go_on (keep heading for the front), 0: no such behaviour
 JOG = 40         # deg/s the front turns towards the direction driven, 0: never
+KEEP_FREE = "touch"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
+OFFSETS = None   # the detours tried (steps from the target's sector), None: 1 to MAX_OFFSET
+WEIGHTS = {}     # a detour's weight by its offset, where not the rule below
+KEEP_DIST = "o_touch"  # how near an obstacle must be for keep_clear to push away from it
+CLOSE_SPEED = "creep"  # reach_target's speed once the target is t_close
+KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 
 TARGET_SETS = [  # the target's grades (name, type, points)
@@ -106,8 +113,8 @@ def candidates():
     at the target first, then ever wider detours; clockwise a little before
     anticlockwise, so that a mirror-image tie is not a coin toss."""
     out = [(0, 1.0)]
-    for m in range(1, MAX_OFFSET + 1):
-        w = max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m))
+    for m in OFFSETS or range(1, MAX_OFFSET + 1):
+        w = WEIGHTS.get(m, max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m)))
         out.append((m, round(w, 2)))
         if m != S // 2:
             out.append((-m, round(w - 0.01, 2)))
@@ -295,14 +302,16 @@ def rules() -> str:
                                  for t in range(TARGET_SECTORS)]))
         L.append("    </trigger>")
         if m == 0:
+            # the target's distance alone sets these speeds, whichever its
+            # sector (one rule each, not one a sector: the board's flash)
             rule(L, {"speed": "stop"}, "<target>touch</target>")
+            rule(L, {"speed": CLOSE_SPEED}, AND("<target>t_close</target>", NOT("<target>touch</target>")))
+            rule(L, {"speed": "medium"}, "<target>t_near</target>")
         for t in range(TARGET_SECTORS):
             T = f"<target>{target_sector(t)}</target>"
             k = t * S // TARGET_SECTORS + m
             rule(L, {"phy": NAMES[k % S], "jog": turn(k)}, AND(T, way(k, m)))
             if m == 0:
-                rule(L, {"speed": "creep"}, AND("<target>t_close</target>", T, NOT("<target>touch</target>")))
-                rule(L, {"speed": "medium"}, AND("<target>t_near</target>", T))
                 far = ["<target>t_far</target>", T]
             else:
                 far = [T]
@@ -336,7 +345,8 @@ def rules() -> str:
         speed_rules(L, 0, [])
         L.append("  </behaviour>")
     L.append("  <!-- keep_clear: when nothing better is free, an obstacle about to touch")
-    L.append("       pushes MARMOT straight away from it, if that way is free: pushes")
+    L.append("       pushes MARMOT straight away from it, if " + ("that way is free" if KEEP_FREE == "free" else
+             "no other obstacle is about to touch that way") + ": pushes")
     L.append("       from all sides would average to a direction that none of them")
     L.append("       gives (then no rule fires, and MARMOT, unsure, stops) -->")
     L.append(f'  <behaviour name="keep_clear" weight="{KEEP_W:g}">')
@@ -344,11 +354,15 @@ def rules() -> str:
     if KEEP_TRIG == "push":
         L.append("      " + OR(*[AND(cell("o_touch", j, 0), free(j + S // 2)) for j in range(S)]))
     else:
-        L.append("      <obstacle>o_touch</obstacle>")
+        L.append(f"      <obstacle>{KEEP_DIST}</obstacle>")
     L.append("    </trigger>")
+    if KEEP_SPIN and JOG:
+        # turning the front changes what go_on sees: a way out it can take
+        rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
+        way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
         rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-             AND(cell("o_touch", j, 0), free(j + S // 2)))
+             AND(cell(KEEP_DIST, j, 0), way_out))
     L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)

@@ -25,16 +25,16 @@
       <target>touch</target>
     </rule>
     <rule>
-      <phy>N</phy><jog>zero</jog>
-      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
       <speed>creep</speed>
-      <and><target>t_close</target><target>N</target><not><target>touch</target></not></and>
+      <and><target>t_close</target><not><target>touch</target></not></and>
     </rule>
     <rule>
       <speed>medium</speed>
-      <and><target>t_near</target><target>N</target></and>
+      <target>t_near</target>
+    </rule>
+    <rule>
+      <phy>N</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
     </rule>
     <rule>
       <speed>fast</speed>
@@ -53,14 +53,6 @@
       <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h060</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h060</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h060</target><not><and><obstacle>o_near</obstacle><obstacle>h060_60</obstacle></and></not></and>
     </rule>
@@ -75,14 +67,6 @@
     <rule>
       <phy>h120</phy><jog>cw</jog>
       <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h120</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h120</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
@@ -101,14 +85,6 @@
       <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h180</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h180</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h180</target><not><and><obstacle>o_near</obstacle><obstacle>h180_60</obstacle></and></not></and>
     </rule>
@@ -125,14 +101,6 @@
       <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
     </rule>
     <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h240</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h240</target></and>
-    </rule>
-    <rule>
       <speed>fast</speed>
       <and><target>t_far</target><target>h240</target><not><and><obstacle>o_near</obstacle><obstacle>h240_60</obstacle></and></not></and>
     </rule>
@@ -147,14 +115,6 @@
     <rule>
       <phy>h300</phy><jog>ccw</jog>
       <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
-    </rule>
-    <rule>
-      <speed>creep</speed>
-      <and><target>t_close</target><target>h300</target><not><target>touch</target></not></and>
-    </rule>
-    <rule>
-      <speed>medium</speed>
-      <and><target>t_near</target><target>h300</target></and>
     </rule>
     <rule>
       <speed>fast</speed>
@@ -806,7 +766,7 @@
     </rule>
   </behaviour>
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
-       pushes MARMOT straight away from it, if that way is free: pushes
+       pushes MARMOT straight away from it, if no other obstacle is about to touch that way: pushes
        from all sides would average to a direction that none of them
        gives (then no rule fires, and MARMOT, unsure, stops) -->
   <behaviour name="keep_clear" weight="0.2">
@@ -815,51 +775,51 @@
     </trigger>
     <rule>
       <speed>slow</speed><phy>h180</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h240</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h300</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h060</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h120</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></or></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
   </behaviour>
 </rules>
