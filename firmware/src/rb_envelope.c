@@ -16,6 +16,20 @@
 #error "rb_envelope_cfg_t.classes holds 32 object classes"
 #endif
 
+/* EV_INLINE: a helper of a few instructions that each near obstacle runs,
+ * and that gcc keeps out of line at -Os: the call costs more than the
+ * work. EV_NOINLINE: a loop over the near obstacles in a function of its
+ * own, so that its values stay in registers (inlined into
+ * rb_envelope_prepare they were spilled to the stack, about 10
+ * instructions per obstacle more; make bench-target, 2026-12-17). */
+#if defined(__GNUC__)
+#define EV_INLINE static inline __attribute__((always_inline))
+#define EV_NOINLINE static __attribute__((noinline))
+#else
+#define EV_INLINE static inline
+#define EV_NOINLINE static
+#endif
+
 /* floor(sqrt(v)) by Newton's method. From any start x > 0 the first
  * integer step lands at or above the floor of the root, and from there the
  * iterates fall monotonically to it; a start near the root (guess: the
@@ -48,15 +62,9 @@ static uint32_t isqrt32(uint32_t v, uint32_t guess)
     }
     uint32_t x = guess;
     if (x == 0u || x > 65535u) {
-        /* 2^ceil(bits / 2) >= sqrt(v), the bit length by halving the search */
-        uint32_t bits = 1u;
-        uint32_t t = v;
-        for (uint32_t step = 16u; step != 0u; step >>= 1) {
-            if ((t >> step) != 0u) {
-                t >>= step;
-                bits += step;
-            }
-        }
+        /* 2^ceil(bits / 2) >= sqrt(v), bits the bit length of v >= 2 (one
+         * instruction on the Cortex-M4; gcc and clang build the runtime) */
+        uint32_t bits = 32u - (uint32_t)__builtin_clz(v);
         x = bits >= 31u ? 65535u : (uint32_t)1u << ((bits + 1u) >> 1);
     }
     uint32_t q = v / x;
@@ -92,7 +100,7 @@ static int32_t way_in_period(const rb_robot_t *robot, int32_t speed)
  * product rounded up, + the trig error rounded up (2 LSB per component of
  * u: 2 (|f| + |r|) / 32768). 0 for (0, 0), so a robot at rest is never
  * "limited". */
-static int32_t trig_error(int32_t f, int32_t r)
+EV_INLINE int32_t trig_error(int32_t f, int32_t r)
 {
     return (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
 }
@@ -108,11 +116,6 @@ static int32_t ceil_q15(int64_t p)
 static int32_t approach_e(int32_t f, int32_t r, int32_t err, const rb_envelope_near_t *n)
 {
     return ceil_q15((int64_t)f * n->ux + (int64_t)r * n->uy) + err;
-}
-
-static int32_t approach(int32_t f, int32_t r, const rb_envelope_near_t *n)
-{
-    return approach_e(f, r, trig_error(f, r), n);
 }
 
 /* cut * u / 32768, rounded away from zero. */
@@ -177,21 +180,53 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
     return RB_OK;
 }
 
-static int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
+static int exceeds_first(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
+EV_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
 
-/* An obstacle that may bind: its line of sight and its usable gap, less
- * the way the robot goes towards it in the period before the command acts;
- * 1 if the motion of now exceeds its cap. */
-static int add_near(const rb_envelope_t *e, rb_envelope_near_t *nr, const rb_object_t *o,
-                    const rb_twist_t *moving)
+/* 1 if o may bind: x = distance - radius - reserve < reach (lim = reach +
+ * reserve), and its class is an obstacle. */
+EV_INLINE int is_near(const rb_object_t *o, int32_t lim, uint32_t classes)
 {
-    (void)rb_trig_sincos(o->heading, &nr->uy, &nr->ux);
-    nr->reserved = 0u;
-    int32_t w = approach(moving->fwd, moving->right, nr);
-    int32_t x = o->distance - o->radius - e->robot->envelope.reserve - way_in_period(e->robot, w);
-    nr->gap = x;
-    nr->cap = x > 0 ? -1 : 0;
-    return w > 0 && exceeds(e->robot, nr, w);
+    if (o->distance - o->radius >= lim) {
+        return 0;
+    }
+    uint32_t cl = o->cls;
+    return cl < RB_CFG_MAX_CLASSES && ((classes >> cl) & 1u) != 0u;
+}
+
+/* Each near obstacle's line of sight and usable gap. */
+EV_NOINLINE void near_sight(rb_envelope_near_t *nr, const rb_envelope_near_t *end, const rb_object_t *obj,
+                            int32_t reserve)
+{
+    for (; nr != end; nr++) {
+        const rb_object_t *o = &obj[nr->obj];
+        rb_trig_sincos_inline(o->heading, &nr->uy, &nr->ux);
+        nr->reserved = 0u;
+        int32_t x = o->distance - o->radius - reserve;
+        nr->gap = x;
+        nr->cap = -(int32_t)(x > 0); /* -1: not known yet; 0: inside the reserve */
+    }
+}
+
+/* The gaps less the way the robot goes towards each obstacle in the
+ * period before the command acts (moving, not (0, 0)); 1 if that motion
+ * exceeds a cap. */
+EV_NOINLINE uint32_t near_moving(const rb_robot_t *robot, rb_envelope_near_t *nr, const rb_envelope_near_t *end,
+                                 const rb_twist_t *moving)
+{
+    int32_t mf = moving->fwd, mr = moving->right;
+    int32_t merr = trig_error(mf, mr);
+    uint32_t over = 0u;
+    for (; nr != end; nr++) {
+        int32_t w = approach_e(mf, mr, merr, nr);
+        if (w > 0) {
+            int32_t x = nr->gap - way_in_period(robot, w);
+            nr->gap = x;
+            nr->cap = -(int32_t)(x > 0);
+            over |= (uint32_t)exceeds(robot, nr, w);
+        }
+    }
+    return over;
 }
 
 static int twist_ok(const rb_robot_t *robot, const rb_twist_t *t)
@@ -233,29 +268,49 @@ rb_status_t rb_envelope_prepare(rb_envelope_t *e, const rb_snapshot_t *snap, con
     uint32_t k = (uint32_t)c->brake;
     uint32_t a = (uint32_t)c->brake2;
     int32_t reach = way_in_period(robot, (int32_t)vr) + (int32_t)((vr * vr + 2u * k * vr + a - 1u) / a);
-    /* x = distance - radius - reserve < reach: one compare against the
-     * class's bound (INT32_MIN for a class that is no obstacle, which no
-     * distance - radius >= -100 m reaches) */
-    int32_t bound[RB_CFG_MAX_CLASSES]; /* the bits of classes past the base's own are 0 */
-    for (uint32_t cl = 0u; cl < RB_CFG_MAX_CLASSES; cl++) {
-        bound[cl] = ((c->classes >> cl) & 1u) != 0u ? reach + c->reserve : INT32_MIN;
-    }
-    /* 1. which objects are near: a loop without calls, in registers */
+    /* 1. which objects are near: x = distance - radius - reserve < reach,
+     * and of an obstacle class. A loop without calls, in registers, two
+     * objects a turn (half the loop's branches); in a cluttered field most
+     * objects are beyond the reach, so the distance is asked first (two
+     * loads, a subtract, a compare). */
+    int32_t lim = reach + c->reserve;
+    uint32_t classes = c->classes; /* the bits of classes past the base's own are 0 */
+    const rb_object_t *obj = snap->obj;
     uint32_t count = snap->count;
-    uint32_t n = 0u;
-    const rb_object_t *o = snap->obj;
-    for (uint32_t i = 0u; i < count; i++, o++) {
-        if (o->cls < RB_CFG_MAX_CLASSES && o->distance - o->radius < bound[o->cls]) {
-            e->near[n].obj = (uint16_t)i;
-            n++;
+    rb_envelope_near_t *nr = e->near;
+    const rb_object_t *o = obj;
+    const rb_object_t *end = obj + count;
+    if ((count & 1u) != 0u) {
+        if (is_near(o, lim, classes)) {
+            nr->obj = 0u;
+            nr++;
+        }
+        o++;
+    }
+    if (o != end) {
+        do {
+            if (is_near(o, lim, classes)) {
+                nr->obj = (uint16_t)(o - obj);
+                nr++;
+            }
+            if (is_near(o + 1, lim, classes)) {
+                nr->obj = (uint16_t)(o + 1 - obj);
+                nr++;
+            }
+            o += 2;
+        } while (o != end);
+    }
+    uint32_t n = (uint32_t)(nr - e->near);
+    /* 2. their lines of sight and usable gaps; 3. less the way the robot
+     * goes towards each in the period before the command acts */
+    uint32_t over = 0u;
+    if (n != 0u) {
+        near_sight(e->near, e->near + n, obj, c->reserve);
+        if ((moving->fwd | moving->right) != 0) { /* a robot at rest approaches nothing */
+            over = near_moving(robot, e->near, e->near + n, moving);
         }
     }
-    /* 2. their lines of sight and gaps */
-    uint8_t over = 0u;
-    for (uint32_t j = 0u; j < n; j++) {
-        over |= (uint8_t)add_near(e, &e->near[j], &snap->obj[e->near[j].obj], moving);
-    }
-    e->moving_over = over;
+    e->moving_over = (uint8_t)over;
     e->n_near = (uint16_t)n;
     return RB_OK;
 }
@@ -272,20 +327,25 @@ static void note(rb_envelope_t *e, const rb_envelope_near_t *n, int32_t cut)
     }
 }
 
-/* 1 if approach speed w > 0 exceeds n's cap; the cap is computed the
- * first time it is needed. W(x) >= w exactly when K^2 + A x >= (w + K)^2
+/* 1 if approach speed w > 0 exceeds n's cap, not known yet (cap < 0): it
+ * is computed now, if needed. W(x) >= w exactly when K^2 + A x >= (w + K)^2
  * (isqrt floors): two multiplies instead of the root. */
-static int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
+static int exceeds_first(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
 {
-    if (n->cap < 0) {
-        uint32_t k = (uint32_t)robot->envelope.brake;
-        uint32_t wk = (uint32_t)w + k; /* < 2^16 + 2^16: the generator's bound */
-        if (k * k + (uint32_t)robot->envelope.brake2 * (uint32_t)n->gap >= wk * wk) {
-            return 0;
-        }
-        n->cap = rb_envelope_cap(robot, n->gap);
+    uint32_t k = (uint32_t)robot->envelope.brake;
+    uint32_t wk = (uint32_t)w + k; /* < 2^16 + 2^16: the generator's bound */
+    if (k * k + (uint32_t)robot->envelope.brake2 * (uint32_t)n->gap >= wk * wk) {
+        return 0;
     }
+    n->cap = rb_envelope_cap(robot, n->gap);
     return w > n->cap;
+}
+
+/* 1 if approach speed w > 0 exceeds n's cap; the cap is computed the
+ * first time it is needed (the compare inline, the first time a call). */
+EV_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
+{
+    return n->cap >= 0 ? w > n->cap : exceeds_first(robot, n, w);
 }
 
 rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
@@ -307,12 +367,12 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
     }
     const rb_robot_t *robot = e->robot;
     int32_t f = tw->fwd, r = tw->right;
-    uint32_t cuts = 0u; /* 1 + the index of the last cut */
+    rb_envelope_near_t *cuts = e->near; /* one past the last cut */
     /* 1. remove each excess along its line of sight: the tangential part
      * stays, and the speed never grows (the cut is at most the approach) */
     int32_t err = trig_error(f, r); /* of the twist as it is now */
-    for (uint16_t j = 0u; j < e->n_near; j++) {
-        rb_envelope_near_t *n = &e->near[j];
+    rb_envelope_near_t *end = e->near + e->n_near;
+    for (rb_envelope_near_t *n = e->near; n != end; n++) {
         int32_t w = approach_e(f, r, err, n);
         if (w > 0 && exceeds(robot, n, w)) {
             int32_t cut = w - n->cap;
@@ -320,15 +380,14 @@ rb_status_t rb_envelope_limit(rb_envelope_t *e, rb_twist_t *tw)
             r -= away(cut, n->uy);
             err = trig_error(f, r);
             note(e, n, cut);
-            cuts = (uint32_t)j + 1u;
+            cuts = n + 1;
         }
     }
     /* 2. a later cut may have pushed an earlier obstacle's approach up
      * again (two obstacles on opposite sides): scaling (fwd, right) down
      * towards zero keeps every cap that holds (they are >= 0). Those after
      * the last cut saw the final twist already. */
-    for (uint32_t j = 0u; j < cuts; j++) {
-        rb_envelope_near_t *n = &e->near[j];
+    for (rb_envelope_near_t *n = e->near; n != cuts; n++) {
         int32_t w = approach_e(f, r, err, n);
         if (w > 0 && exceeds(robot, n, w)) {
             /* cap < w < 2^16 + 2^16: cap << 15 fits 32 bits */

@@ -8,8 +8,9 @@
 #define QUARTER ((int32_t)(90 * 16))
 
 /* sin(i deg) * 32768, rounded to nearest, i = 0..90 (computed with
- * round(math.sin(math.radians(i)) * 32768); checked by tests/motion). */
-static const int32_t k_sin_deg[91] = {
+ * round(math.sin(math.radians(i)) * 32768); checked by tests/motion), and
+ * 90 deg once more (rb_trig.h). */
+const int32_t rb_trig_quarter[92] = {
     0, 572, 1144, 1715, 2286, 2856, 3425, 3993,
     4560, 5126, 5690, 6252, 6813, 7371, 7927, 8481,
     9032, 9580, 10126, 10668, 11207, 11743, 12275, 12803,
@@ -21,7 +22,7 @@ static const int32_t k_sin_deg[91] = {
     29452, 29698, 29935, 30163, 30382, 30592, 30792, 30983,
     31164, 31336, 31499, 31651, 31795, 31928, 32052, 32166,
     32270, 32365, 32449, 32524, 32588, 32643, 32688, 32723,
-    32748, 32763, 32768,
+    32748, 32763, 32768, 32768,
 };
 
 int32_t rb_trig_wrap(int32_t deg_q4)
@@ -36,18 +37,6 @@ int32_t rb_trig_wrap(int32_t deg_q4)
     return a;
 }
 
-/* sin over the first quadrant, a in [0, QUARTER]. */
-static int32_t sin_quarter(int32_t a)
-{
-    int32_t i = a >> 4;
-    int32_t f = a & 15;
-    if (i >= 90) {
-        return k_sin_deg[90];
-    }
-    /* table is increasing, so the difference is >= 0 and the rounding exact */
-    return k_sin_deg[i] + (((k_sin_deg[i + 1] - k_sin_deg[i]) * f + 8) >> 4);
-}
-
 int32_t rb_trig_sin(int32_t deg_q4)
 {
     int32_t a = rb_trig_wrap(deg_q4);
@@ -55,13 +44,13 @@ int32_t rb_trig_sin(int32_t deg_q4)
     int32_t r = a - q * QUARTER;
     switch (q) {
     case 0:
-        return sin_quarter(r);
+        return rb_trig_quarter_sin(r);
     case 1:
-        return sin_quarter(QUARTER - r);
+        return rb_trig_quarter_sin(QUARTER - r);
     case 2:
-        return -sin_quarter(r);
+        return -rb_trig_quarter_sin(r);
     default:
-        return -sin_quarter(QUARTER - r);
+        return -rb_trig_quarter_sin(QUARTER - r);
     }
 }
 
@@ -76,31 +65,6 @@ rb_status_t rb_trig_sincos(int32_t deg_q4, int32_t *sin_q15, int32_t *cos_q15)
     if (sin_q15 == NULL || cos_q15 == NULL) {
         return RB_ERR_NULL;
     }
-    /* one reduction and two table reads for both, bit for bit what
-     * rb_trig_sin and rb_trig_cos give (cos(x) = sin(x + 90): the next
-     * quadrant, same remainder) */
-    int32_t a = rb_trig_wrap(deg_q4);
-    int32_t q = a / QUARTER;
-    int32_t r = a - q * QUARTER;
-    int32_t up = sin_quarter(r);            /* sin of the remainder */
-    int32_t down = sin_quarter(QUARTER - r); /* its cosine */
-    switch (q) {
-    case 0:
-        *sin_q15 = up;
-        *cos_q15 = down;
-        break;
-    case 1:
-        *sin_q15 = down;
-        *cos_q15 = -up;
-        break;
-    case 2:
-        *sin_q15 = -up;
-        *cos_q15 = -down;
-        break;
-    default:
-        *sin_q15 = -down;
-        *cos_q15 = up;
-        break;
-    }
+    rb_trig_sincos_inline(deg_q4, sin_q15, cos_q15);
     return RB_OK;
 }
