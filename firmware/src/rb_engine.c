@@ -551,10 +551,16 @@ static inline uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
         if (eng->cell4[w] == 0u) { /* cells 4w .. 4w + 3, one load */
             continue;
         }
-        for (uint32_t i = 0; i < 4u; i++) {
-            out[n] = (uint16_t)(4u * w + i);
-            n += cell[4u * w + i] != 0u ? 1u : 0u;
-        }
+        /* the four cells unrolled: gcc keeps the loop of four at -O2 and -Os */
+        const uint32_t c = 4u * w;
+        out[n] = (uint16_t)c;
+        n += cell[c] != 0u ? 1u : 0u;
+        out[n] = (uint16_t)(c + 1u);
+        n += cell[c + 1u] != 0u ? 1u : 0u;
+        out[n] = (uint16_t)(c + 2u);
+        n += cell[c + 2u] != 0u ? 1u : 0u;
+        out[n] = (uint16_t)(c + 3u);
+        n += cell[c + 3u] != 0u ? 1u : 0u;
     }
     for (uint32_t c = 4u * n_words; c < n_cells; c++) {
         out[n] = (uint16_t)c;
