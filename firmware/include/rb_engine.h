@@ -122,7 +122,9 @@ typedef struct {
     };
     uint32_t live_rules[RB_CFG_MAX_RULE_WORDS]; /* bit r: rule r's guard is above 0 (or it has none) */
     uint8_t direct;                             /* every behaviour aggregates by the KB's own
-                                                   order-free T-conorm (set at init) */
+                                                   order-free T-conorm (set at init): 1, 2 if
+                                                   with min in every behaviour, max and the
+                                                   scale form (DIRECT_MIN_MAX_SCALE) */
     union {                                     /* aggregated output-set activation */
         rb_q15_t alpha[RB_CFG_MAX_OUTSETS];
         uint64_t alpha4[(RB_CFG_MAX_OUTSETS + 3) / 4]; /* the same, four at a time, to clear */

@@ -9,6 +9,10 @@
 #include "rb_engine_internal.h"
 #include "rb_q15.h"
 
+/* eng->direct: order-free aggregation (1), and with the operators of
+ * run_direct_max_scale (2) */
+#define DIRECT_MIN_MAX_SCALE 2u
+
 static uint8_t bits_of(uint32_t v)
 {
     uint8_t n = 0;
@@ -442,7 +446,12 @@ rb_status_t rb_engine_init(rb_engine_t *eng, const rb_kb_t *kb)
         uint32_t qmax = (uint32_t)(ov->max - ov->min) * (ov->circular ? 2u : 1u);
         eng->div_bits[o] = (uint8_t)(31u - bits_of(qmax + 1u));
     }
-    eng->direct = direct;
+    /* the operators of run_direct_max_scale: min in every behaviour */
+    uint8_t all_min = kb->tconorm == (uint8_t)RB_TCONORM_MAX && kb->desirability == (uint8_t)RB_DES_SCALE;
+    for (uint16_t b = 0; b < kb->n_behaviours; b++) {
+        all_min = kb->behaviours[b].tnorm == (uint8_t)RB_TNORM_MIN ? all_min : 0u;
+    }
+    eng->direct = direct != 0u && all_min != 0u ? DIRECT_MIN_MAX_SCALE : direct;
     eng->kb = kb;
     rb_fuzzify_plan(eng);
     rb_defuzz_plan(eng);
@@ -524,14 +533,19 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
     }
 }
 
-/* Run rule ri of a running behaviour and fold it into agg. */
+/* The T-norm of every behaviour's rules, when run_direct_with is not
+ * given one (each behaviour's own, from the tables). */
+#define TNORM_OWN 0xFFu
+
+/* Run rule ri of a running behaviour and fold it into agg; tn: the
+ * behaviours' T-norm, or TNORM_OWN for the rule's behaviour's own. */
 static inline void run_rule(rb_engine_t *eng, uint16_t ri, rb_q15_t des, uint8_t des_form, rb_q15_t *agg, uint8_t tc,
-                            rb_output_t *out)
+                            uint8_t tn, rb_output_t *out)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_rule_t *rule = &kb->rules[ri];
     const rb_behaviour_t *beh = &kb->behaviours[rule->beh];
-    rb_q15_t w = rule_strength(eng, rule, beh->tnorm, beh->tconorm);
+    rb_q15_t w = rule_strength(eng, rule, tn != TNORM_OWN ? tn : beh->tnorm, beh->tconorm);
     fold_rule(kb, ri, w, rule->first_cons, rule->n_cons, des, des_form, agg, tc, out);
 }
 
@@ -575,15 +589,17 @@ static inline uint32_t live_cells(const rb_engine_t *eng, uint16_t *out)
  * alpha. The T-conorm and the desirability form are parameters so that
  * run_direct can pass constants. */
 RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out,
-                                   uint8_t tc, uint8_t des_form)
+                                   uint8_t tc, uint8_t des_form, uint8_t tn)
 {
     const rb_kb_t *kb = eng->kb;
     uint8_t tnorm[RB_CFG_MAX_BEHAVIOURS] = { 0u }; /* past n_behaviours never read (the
                                                      guarded rules' behaviours are checked
                                                      at init), which gcc cannot see */
-    const uint32_t n_beh = kb->n_behaviours;
-    for (uint32_t b = 0; b < n_beh; b++) {
-        tnorm[b] = kb->behaviours[b].tnorm;
+    if (tn == TNORM_OWN) {
+        const uint32_t n_beh = kb->n_behaviours;
+        for (uint32_t b = 0; b < n_beh; b++) {
+            tnorm[b] = kb->behaviours[b].tnorm;
+        }
     }
     const uint32_t n_words = ((uint32_t)kb->n_rules + 31u) / 32u;
     for (uint32_t w = 0; w < n_words; w++) {
@@ -593,7 +609,7 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
             bits &= bits - 1u;
             uint8_t b = kb->rules[ri].beh;
             if (running[b] != 0u) {
-                run_rule(eng, ri, des[b], des_form, eng->alpha, tc, out);
+                run_rule(eng, ri, des[b], des_form, eng->alpha, tc, tn, out);
             }
         }
     }
@@ -610,9 +626,9 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
                 continue;
             }
             if (e->other == RB_GUARDED_PROGRAM) {
-                run_rule(eng, e->rule, des[b], des_form, eng->alpha, tc, out);
+                run_rule(eng, e->rule, des[b], des_form, eng->alpha, tc, tn, out);
             } else { /* the guard AND the other cell: all the rule is */
-                rb_q15_t mu = rb_q15_tnorm(tnorm[b], vc, eng->cell[e->other]);
+                rb_q15_t mu = rb_q15_tnorm(tn != TNORM_OWN ? tn : tnorm[b], vc, eng->cell[e->other]);
                 /* most such rules are 0 here (the other cell is empty), and
                  * a rule at 0 adds nothing: skipping it saves more than
                  * the branch costs (about 6 % of a step at target + 9) */
@@ -628,24 +644,24 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
  * operators read from the knowledge base. */
 RB_COLD_PATH void run_direct_any(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
-    run_direct_with(eng, running, des, out, eng->kb->tconorm, eng->kb->desirability);
+    run_direct_with(eng, running, des, out, eng->kb->tconorm, eng->kb->desirability, TNORM_OWN);
 }
 
-/* max with the first desirability form (scale), the usual operators (the
- * paper's, MARMOT's), in a copy of its own inlined here: with them as
- * constants, each rule's fold is a max and a multiply, without the
- * operators' tests (gcc's one shared clone kept them as parameters: 10 %
- * of x86's instructions at target + 9). */
+/* min in every behaviour, max with the first desirability form (scale),
+ * the usual operators (the paper's, MARMOT's), in a copy of its own
+ * inlined here: with them as constants, each rule's fold is a max and a
+ * multiply, without the operators' tests (gcc's one shared clone kept
+ * them as parameters: 10 % of x86's instructions at target + 9; the
+ * T-norm as a constant too: 2 % more on x86, make bench, 2026-12-17). */
 RB_COLD_PATH void run_direct_max_scale(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des,
                                        rb_output_t *out)
 {
-    run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE);
+    run_direct_with(eng, running, des, out, (uint8_t)RB_TCONORM_MAX, (uint8_t)RB_DES_SCALE, (uint8_t)RB_TNORM_MIN);
 }
 
 static void run_direct(rb_engine_t *eng, const uint8_t *running, const rb_q15_t *des, rb_output_t *out)
 {
-    const rb_kb_t *kb = eng->kb;
-    if (kb->tconorm == (uint8_t)RB_TCONORM_MAX && kb->desirability == (uint8_t)RB_DES_SCALE) {
+    if (eng->direct == DIRECT_MIN_MAX_SCALE) {
         run_direct_max_scale(eng, running, des, out);
     } else {
         run_direct_any(eng, running, des, out);
@@ -692,7 +708,7 @@ static void run_ordered(rb_engine_t *eng, const uint8_t *running, const rb_q15_t
             for (uint8_t n = 0; n < 32u && bits != 0u; n++) {
                 uint16_t ri = (uint16_t)(wi * 32u + (uint32_t)__builtin_ctz(bits));
                 bits &= bits - 1u;
-                run_rule(eng, ri, des[b], kb->desirability, eng->beh_alpha, beh->tconorm, out);
+                run_rule(eng, ri, des[b], kb->desirability, eng->beh_alpha, beh->tconorm, TNORM_OWN, out);
             }
         }
         for (uint16_t s = 0; s < kb->n_outsets; s++) {
