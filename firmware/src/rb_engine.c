@@ -618,9 +618,8 @@ RB_HOT_INLINE void run_direct_with(rb_engine_t *eng, const uint8_t *running, con
     for (uint32_t i = 0; i < n_live; i++) {
         const uint32_t c = live[i];
         const rb_q15_t vc = eng->cell[c];
-        const uint32_t g_end = kb->guard_first[c + 1u];
-        for (uint32_t g = kb->guard_first[c]; g < g_end; g++) {
-            const rb_guarded_t *e = &kb->guarded[g];
+        const rb_guarded_t *e_end = &kb->guarded[kb->guard_first[c + 1u]];
+        for (const rb_guarded_t *e = &kb->guarded[kb->guard_first[c]]; e < e_end; e++) {
             uint8_t b = e->beh;
             if (running[b] == 0u) {
                 continue;
