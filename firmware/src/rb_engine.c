@@ -528,8 +528,9 @@ RB_HOT_INLINE void fold_rule(const rb_kb_t *kb, uint16_t ri, rb_q15_t w, uint16_
     out->rule_alpha[ri] = w;
 #endif
     const uint16_t *cons = &kb->cons[first_cons];
-    for (uint32_t c = 0; c < n_cons; c++) {
-        agg[cons[c]] = rb_q15_tconorm(tc, agg[cons[c]], w);
+    const uint16_t *cons_end = cons + n_cons;
+    for (; cons != cons_end; cons++) {
+        agg[*cons] = rb_q15_tconorm(tc, agg[*cons], w);
     }
 }
 
