@@ -231,7 +231,10 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
         uint8_t j = act[k];
         int64_t shift = 0;
         const int32_t delta = set[j].centre - ref;
-        if (delta == turn / 2 || delta == -(turn / 2)) {
+        /* |delta| against half a turn: two compares, where delta against
+         * both ends took four */
+        const uint32_t ad = delta < 0 ? 0u - (uint32_t)delta : (uint32_t)delta;
+        if (ad == (uint32_t)(turn / 2)) {
             /* exactly opposite the window: half a turn either way is
              * equally right, so it counts half at each end, which places
              * it at the window's centre. Any one-sided choice would break
@@ -240,10 +243,8 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
             sum_m += weight[k] * (uint64_t)((int64_t)ref - base);
             continue;
         }
-        if (delta > turn / 2) {
-            shift = -turn;
-        } else if (delta < -(turn / 2)) {
-            shift = turn;
+        if (ad > (uint32_t)(turn / 2)) {
+            shift = delta > 0 ? -turn : turn;
         }
         const uint64_t m = set_moment(&set[j], alpha[j], weight[k], shift, base, centroid);
         sum_w += weight[k];
