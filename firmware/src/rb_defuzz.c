@@ -136,7 +136,7 @@ static inline uint64_t set_moment(const rb_outset_t *set, uint64_t h, uint64_t w
 }
 
 /* A linear output: one pass, moments about the domain's min. */
-static uint8_t defuzz_linear(const rb_engine_t *eng, uint16_t o, int32_t *value)
+RB_COLD_PATH uint8_t defuzz_linear(const rb_engine_t *eng, uint16_t o, int32_t *value)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_outvar_t *ov = &kb->outvars[o];
@@ -177,7 +177,7 @@ static uint8_t defuzz_linear(const rb_engine_t *eng, uint16_t o, int32_t *value)
 
 /* A circular output: the weights first, then the unwrap window, then the
  * moments of the sets unwrapped into it. */
-static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *value)
+RB_COLD_PATH uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *value)
 {
     const rb_kb_t *kb = eng->kb;
     const rb_outvar_t *ov = &kb->outvars[o];
@@ -266,6 +266,10 @@ static uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t *valu
     return RB_OUT_FIRED;
 }
 
+/* defuzz_linear and defuzz_circular are kept out of line (RB_COLD_PATH
+ * is gcc's noinline): inlined here, every output paid the circular one's
+ * register saves (make bench-target and make bench, 2026-12-17: 22 to 41
+ * Cortex-M4 instructions a step, for 64 B of flash). */
 uint8_t rb_defuzz_output(const rb_engine_t *eng, uint16_t o, int32_t *value)
 {
     return eng->kb->outvars[o].circular != 0u ? defuzz_circular(eng, o, value) : defuzz_linear(eng, o, value);
