@@ -48,7 +48,7 @@ help: ## list the targets
 # (tools/run_suites.py). `+` hands make's jobserver on, so `make -j2 test`
 # builds each suite in parallel; the suites themselves run one at a time.
 TEST_LOGS := $(BUILD)/test-logs
-test: setup ## set up, then run every suite (about 26 min on a fresh clone; summary table at the end)
+test: setup ## set up, then run every suite (about 26-28 min on a fresh clone; summary table at the end)
 	+@$(PY) tools/run_suites.py --title "make test" --log-dir $(TEST_LOGS) $(TEST_TARGETS)
 
 check: setup ## the fast suites for the edit loop (under 3 min after `make host`)
