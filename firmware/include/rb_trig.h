@@ -15,6 +15,7 @@
 #define RB_TRIG_H
 
 #include <stdint.h>
+#include "rb_inline.h"
 #include "rb_status.h"
 
 #define RB_TRIG_ONE ((int32_t)32768)     /* 1.0 in the Q15 results */
@@ -35,12 +36,7 @@ int32_t rb_trig_wrap(int32_t deg_q4);
 /* ---- Inline forms, for loops that run them once per object -------------
  * The call costs about as much as the work (the safety envelope takes a
  * sine and a cosine for every near obstacle), so they are always inlined
- * (the runtime is built with gcc or clang). */
-#if defined(__GNUC__)
-#define RB_TRIG_INLINE static inline __attribute__((always_inline))
-#else
-#define RB_TRIG_INLINE static inline
-#endif
+ * (RB_HOT_INLINE). */
 
 /* The quarter-wave table (rb_trig.c): sin(i deg) in Q15 for i = 0..90, and
  * 90 deg once more, a zero slope past the end (no branch at 90 deg). */
@@ -49,7 +45,7 @@ extern const int32_t rb_trig_quarter[92];
 /* sin over the first quadrant, a in [0, 90 deg] (Q4): the table
  * interpolated. It is non-decreasing, so the difference is >= 0 and the
  * rounding exact. */
-RB_TRIG_INLINE int32_t rb_trig_quarter_sin(int32_t a)
+RB_HOT_INLINE int32_t rb_trig_quarter_sin(int32_t a)
 {
     const int32_t *t = &rb_trig_quarter[a >> 4];
     return t[0] + (((t[1] - t[0]) * (a & 15) + 8) >> 4);
@@ -59,7 +55,7 @@ RB_TRIG_INLINE int32_t rb_trig_quarter_sin(int32_t a)
  * reduction and two table reads for both, bit for bit what rb_trig_sin
  * and rb_trig_cos give (cos(x) = sin(x + 90): the next quadrant, same
  * remainder). */
-RB_TRIG_INLINE void rb_trig_sincos_inline(int32_t deg_q4, int32_t *sin_q15, int32_t *cos_q15)
+RB_HOT_INLINE void rb_trig_sincos_inline(int32_t deg_q4, int32_t *sin_q15, int32_t *cos_q15)
 {
     int32_t a = (uint32_t)deg_q4 < (uint32_t)RB_TRIG_TURN ? deg_q4 : rb_trig_wrap(deg_q4);
     int32_t q = a / (90 * 16);

@@ -7,6 +7,7 @@
 #define RB_ENGINE_INTERNAL_H
 
 #include "rb_engine.h"
+#include "rb_inline.h"
 
 /* The step's hot helpers are called from two or three places each, which
  * is enough for gcc to keep them out of line, at -O2 as at -Os (the
@@ -20,15 +21,9 @@
  * size, 2026-12-17); gcc decides for those, but for fold_rule in the
  * rule stage's max + scale copy (rb_engine.c: run_direct_max_scale),
  * which measured 130 instructions fewer at target + 9 for 330 B. */
-#if defined(__GNUC__)
-#define RB_HOT_INLINE static inline __attribute__((always_inline))
-/* ... and the object loops keep their one rare heavy path out of line, so
- * that the loops themselves keep their values in registers */
-#define RB_COLD_PATH static __attribute__((noinline))
-#else
-#define RB_HOT_INLINE static inline
-#define RB_COLD_PATH static
-#endif
+/* (RB_HOT_INLINE, rb_inline.h) ... and the object loops keep their one
+ * rare heavy path out of line (RB_COLD_PATH), so that the loops themselves
+ * keep their values in registers. */
 
 /* Set n 64-bit words to 0: the cells and the activations, four at a time
  * (rb_engine_t). The zero is hidden from the optimiser (an empty asm),

@@ -10,25 +10,19 @@
 
 #include <stddef.h>
 
+#include "rb_inline.h"
 #include "rb_trig.h"
 
 #if RB_CFG_MAX_CLASSES > 32
 #error "rb_envelope_cfg_t.classes holds 32 object classes"
 #endif
 
-/* EV_INLINE: a helper of a few instructions that each near obstacle runs,
- * and that gcc keeps out of line at -Os: the call costs more than the
- * work. EV_NOINLINE: a loop over the near obstacles in a function of its
- * own, so that its values stay in registers (inlined into
- * rb_envelope_prepare they were spilled to the stack, about 10
+/* RB_HOT_INLINE (rb_inline.h): a helper of a few instructions that each
+ * near obstacle runs, and that gcc keeps out of line at -Os: the call
+ * costs more than the work. RB_COLD_PATH: a loop over the near obstacles
+ * in a function of its own, so that its values stay in registers (inlined
+ * into rb_envelope_prepare they were spilled to the stack, about 10
  * instructions per obstacle more; make bench-target, 2026-12-17). */
-#if defined(__GNUC__)
-#define EV_INLINE static inline __attribute__((always_inline))
-#define EV_NOINLINE static __attribute__((noinline))
-#else
-#define EV_INLINE static inline
-#define EV_NOINLINE static
-#endif
 
 /* floor(sqrt(v)) by Newton's method. From any start x > 0 the first
  * integer step lands at or above the floor of the root, and from there the
@@ -100,7 +94,7 @@ static int32_t way_in_period(const rb_robot_t *robot, int32_t speed)
  * product rounded up, + the trig error rounded up (2 LSB per component of
  * u: 2 (|f| + |r|) / 32768). 0 for (0, 0), so a robot at rest is never
  * "limited". */
-EV_INLINE int32_t trig_error(int32_t f, int32_t r)
+RB_HOT_INLINE int32_t trig_error(int32_t f, int32_t r)
 {
     return (int32_t)((mag(f) + mag(r) + 16383u) >> 14);
 }
@@ -181,11 +175,11 @@ rb_status_t rb_envelope_enable(rb_envelope_t *e, uint8_t on)
 }
 
 static int exceeds_first(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
-EV_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
+RB_HOT_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w);
 
 /* 1 if o may bind: x = distance - radius - reserve < reach (lim = reach +
  * reserve), and its class is an obstacle. */
-EV_INLINE int is_near(const rb_object_t *o, int32_t lim, uint32_t classes)
+RB_HOT_INLINE int is_near(const rb_object_t *o, int32_t lim, uint32_t classes)
 {
     if (o->distance - o->radius >= lim) {
         return 0;
@@ -195,7 +189,7 @@ EV_INLINE int is_near(const rb_object_t *o, int32_t lim, uint32_t classes)
 }
 
 /* Each near obstacle's line of sight and usable gap. */
-EV_NOINLINE void near_sight(rb_envelope_near_t *nr, const rb_envelope_near_t *end, const rb_object_t *obj,
+RB_COLD_PATH void near_sight(rb_envelope_near_t *nr, const rb_envelope_near_t *end, const rb_object_t *obj,
                             int32_t reserve)
 {
     for (; nr != end; nr++) {
@@ -211,7 +205,7 @@ EV_NOINLINE void near_sight(rb_envelope_near_t *nr, const rb_envelope_near_t *en
 /* The gaps less the way the robot goes towards each obstacle in the
  * period before the command acts (moving, not (0, 0)); 1 if that motion
  * exceeds a cap. */
-EV_NOINLINE uint32_t near_moving(const rb_robot_t *robot, rb_envelope_near_t *nr, const rb_envelope_near_t *end,
+RB_COLD_PATH uint32_t near_moving(const rb_robot_t *robot, rb_envelope_near_t *nr, const rb_envelope_near_t *end,
                                  const rb_twist_t *moving)
 {
     int32_t mf = moving->fwd, mr = moving->right;
@@ -343,7 +337,7 @@ static int exceeds_first(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t
 
 /* 1 if approach speed w > 0 exceeds n's cap; the cap is computed the
  * first time it is needed (the compare inline, the first time a call). */
-EV_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
+RB_HOT_INLINE int exceeds(const rb_robot_t *robot, rb_envelope_near_t *n, int32_t w)
 {
     return n->cap >= 0 ? w > n->cap : exceeds_first(robot, n, w);
 }
