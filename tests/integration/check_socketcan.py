@@ -373,18 +373,20 @@ class TestRobuttMaster:
         # sent (its own --can-log) against the capture canplayer played,
         # that against what canplayer put on the bus, and each set of drives
         # against the reference decode of its own bus
-        sent, cap, played = (master_frames(load(n)) for n in
-                             ("robutt-master.log", "robutt.log", "robutt-replay.log"))
+        live_bus, replay_bus = load("robutt.log"), load("robutt-replay.log")
+        sent, cap, played = master_frames(load("robutt-master.log")), master_frames(live_bus), \
+            master_frames(replay_bus)
         i = first_difference(sent, cap)
         assert i is None, (f"the live capture differs from what robutt-sim sent at its master frame {i} "
                            f"(sent {len(sent)}, captured {len(cap)}): candump lost or added frames ({kernel_drops()})")
         i = first_difference(cap, played)
         assert i is None, (f"canplayer's replay differs from the capture it played at master frame {i} "
                            f"(captured {len(cap)}, replayed {len(played)}; {kernel_drops()})")
-        ref_live = bus_setpoints(load("robutt.log"), ROBOT.node_ids)
-        ref_replay = bus_setpoints(load("robutt-replay.log"), ROBOT.node_ids)
+        ref_live = bus_setpoints(live_bus, ROBOT.node_ids)
+        ref_replay = bus_setpoints(replay_bus, ROBOT.node_ids)
+        replayed = {n: seq(res("robutt-replay-setpoints.jsonl"), n) for n in ROBOT.node_ids}
         for n in ROBOT.node_ids:
-            again = seq(res("robutt-replay-setpoints.jsonl"), n)
+            again = replayed[n]
             i = first_difference(again, ref_replay[n])
             assert i is None, (f"node {n}: the replay's drives decoded {again[i:i + 3]} at setpoint {i} where "
                                f"their bus carried {ref_replay[n][i:i + 3]} ({len(again)} of "
@@ -394,7 +396,7 @@ class TestRobuttMaster:
                 f"node {n}: the live drives decoded {live[n][i:i + 3]} at setpoint {i} where the bus "
                 f"carried {ref_live[n][i:i + 3]} ({len(live[n])} of {len(ref_live[n])} decoded; {kernel_drops()})")
         for n in ROBOT.node_ids:
-            again = seq(res("robutt-replay-setpoints.jsonl"), n)
+            again = replayed[n]
             assert len(live[n]) >= 100, f"node {n} decoded only {len(live[n])} setpoints live"
             assert any(v != 0 for _, v in live[n])
             if n == KILLED:     # killed: its last lines may not have reached the file
