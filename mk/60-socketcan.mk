@@ -34,15 +34,16 @@ vm: deps ## fetch Debian's kernel (cached in build/vm/) and build the guest init
 # RPDOs a period, the kinematics, the stop within two periods of the
 # detection) is unchanged.
 SC_KB := $(BUILD)/socketcan-kb
-SC_SED := -e 's\#<pdo_timeout>30<\#<pdo_timeout>1000<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>1500<\#' \
-  -e 's\#<master_timeout>50<\#<master_timeout>1000<\#' -e 's\#<sdo_timeout>50<\#<sdo_timeout>500<\#' \
-  -e 's\#<boot_timeout>2000<\#<boot_timeout>10000<\#' -e 's\#<enable_timeout>500<\#<enable_timeout>5000<\#' \
-  -e 's\#<control_period>10<\#<control_period>20<\#' -e 's\#<master_period>20<\#<master_period>40<\#' \
-  -e 's\#<drive_period>50<\#<drive_period>100<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#'
+# tag:MARMOT's value:the guest's value, each applied and then checked
+SC_LOOSE := pdo_timeout:30:1000 drive_timeout:120:1500 master_timeout:50:1000 sdo_timeout:50:500 \
+  boot_timeout:2000:10000 enable_timeout:500:5000 control_period:10:20 master_period:20:40 \
+  drive_period:50:100 environment_timeout:100:1000
+sc_field = $(word $(1),$(subst :, ,$(2)))
+SC_SED := $(foreach l,$(SC_LOOSE),-e 's|<$(call sc_field,1,$l)>$(call sc_field,2,$l)<|<$(call sc_field,1,$l)>$(call sc_field,3,$l)<|')
 $(SC_KB)/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/60-socketcan.mk
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i $(SC_SED) $(@D)/robot.xml
-	@grep -q '<pdo_timeout>1000<' $(@D)/robot.xml && grep -q '<sdo_timeout>500<' $(@D)/robot.xml && grep -q '<control_period>20<' $(@D)/robot.xml || { echo "mk/60-socketcan.mk: error: knowledge/marmot/robot.xml no longer has the timeouts SC_SED loosens" >&2; exit 2; }
+	@$(foreach l,$(SC_LOOSE),grep -q '<$(call sc_field,1,$l)>$(call sc_field,3,$l)<' $(@D)/robot.xml || { echo "mk/60-socketcan.mk: error: knowledge/marmot/robot.xml no longer has <$(call sc_field,1,$l)>$(call sc_field,2,$l)<, which SC_LOOSE loosens" >&2; rm -rf $(@D); exit 2; };) true
 $(SC_KB).rbk: $(SC_KB)/kb.xml $(wildcard generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(SC_KB) -o $@ > /dev/null
 
