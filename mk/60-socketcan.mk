@@ -4,6 +4,7 @@
 
 DEB_PACKAGES += qemu-system-x86 busybox-static can-utils iproute2
 TEST_TARGETS += test-socketcan test-replay
+BESIDE_TARGETS += test-socketcan
 CHECK_TARGETS += test-replay
 
 .PHONY: test-socketcan test-replay replay-case vm
@@ -47,6 +48,7 @@ $(SC_KB)/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/60-socketcan.mk
 $(SC_KB).rbk: $(SC_KB)/kb.xml $(wildcard generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(SC_KB) -o $@ > /dev/null
 
+GUEST_PREP += deps venv $(SC_HOST_DEP) $(SC_KB).rbk vm
 test-socketcan: deps venv $(SC_HOST_DEP) $(SC_KB).rbk ## real SocketCAN: robutt-sim + simulated drives on vcan0 in a QEMU guest
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) KB=$(SC_KB) sh tests/integration/run-suite.sh
 

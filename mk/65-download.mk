@@ -7,8 +7,9 @@
 # rb_co_elapsed) and its MARMOT robot table.
 
 # test-download-vcan (the real-SocketCAN run in the QEMU guest) costs
-# 100 to 110 s of wall time (docs/knowledge-download.md).
+# about 2 minutes of wall time (docs/knowledge-download.md).
 TEST_TARGETS += test-download test-download-vcan
+BESIDE_TARGETS += test-download-vcan
 
 DL_BUILD := $(BUILD)/download
 DL_FW := firmware/src/rb_co_sdo_server.c firmware/src/rb_kb_download.c firmware/src/rb_kb_node.c firmware/src/rb_kb_store.c
@@ -120,6 +121,7 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # block transfers: segmented is tested frame by frame in test-download,
 # and in the guest it would take over 60 s (robutt-sim answers one segment
 # a control period).
-test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (100-110 s): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
+GUEST_PREP += deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG)
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (about 2 min): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
-	  CHECKS=tests/integration/check_download.py VM_TIMEOUT=240 VM_MEM=1G sh tests/integration/run-suite.sh
+	  CHECKS=tests/integration/check_download.py VM_MEM=1G sh tests/integration/run-suite.sh

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""run_suites.py - run test suites one after the other and say how each went.
+"""run_suites.py - run test suites and say how each went.
 
 `make test` and `make check` call it with the suites' make targets. Each
 suite runs as `make --no-print-directory SUITE` with its whole output in
@@ -21,9 +21,19 @@ build error can never pass as a green suite.
 
 Parallel builds: under `make -jN test` this process inherits make's
 jobserver (the recipe line starts with `+`), and hands its file
-descriptors on, so each suite's own build runs in parallel. The suites
-themselves run one at a time: several build the same robutt-sim, and the
-SocketCAN and fuzz suites time things.
+descriptors on, so each suite's own build runs in parallel.
+
+Two lanes: the suites run one at a time, except those named by --beside,
+which run one at a time in a second lane beside the others. They are the
+QEMU guest suites: the guest's clock comes from its instruction count
+(run_vm.py --icount), so a busy host makes them take longer but cannot
+change what they see, and each keeps one core busy with one emulated CPU
+while the other lane uses the rest. Several suites build the same files
+(robutt-sim, the knowledge images), and two makes building one file at
+once would corrupt it: so --prep names a make target that builds every
+prerequisite of the --beside suites, and it is built first, alone; their
+own makes then find everything up to date. Should it fail, the --beside
+suites run in the first lane after the others (and fail there, saying why).
 """
 from __future__ import annotations
 
@@ -33,6 +43,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -160,28 +171,60 @@ def main() -> int:
     ap.add_argument("--log-dir", type=Path, required=True, help="where SUITE.log goes")
     ap.add_argument("--make", default=os.environ.get("MAKE", "make"), help="the make to run the suites with")
     ap.add_argument("--title", default="make test", help="the name in the closing lines")
+    ap.add_argument("--beside", action="append", default=[], metavar="SUITE",
+                    help="a suite of the list that runs in the second lane (repeat for more)")
+    ap.add_argument("--prep", metavar="TARGET", help="built first, alone, when there are --beside suites")
     ap.add_argument("suites", nargs="+", help="make targets, one per suite")
     a = ap.parse_args()
     a.log_dir.mkdir(parents=True, exist_ok=True)
     fds = jobserver_fds()
-    results: list[Result] = []
+    done: dict[str, Result] = {}
+    lock = threading.Lock()
     t0 = time.monotonic()
-    print(f"{a.title}: {len(a.suites)} suites, logs in {a.log_dir}/", flush=True)
+    beside = [s for s in a.suites if s in a.beside]
+    first = [s for s in a.suites if s not in beside]
+    print(f"{a.title}: {len(a.suites)} suites, logs in {a.log_dir}/"
+          + (f"; beside the others: {', '.join(beside)}" if beside else ""), flush=True)
+
+    def report(r: Result) -> None:
+        with lock:
+            done[r.suite] = r
+            verdict = "ok" if r.ok else "FAILED"
+            print(f"  {verdict:<6} {r.suite:<18} {r.passed:>5} passed, {r.failed} failed, {r.skipped} skipped  "
+                  f"({r.seconds:.1f} s)", flush=True)
+            for line in r.shown[:80]:
+                print(f"         | {line}", flush=True)
+
+    prep_failed = None
+    if beside and a.prep:
+        r = run_suite(a.make, a.prep, a.log_dir, fds)
+        if not r.ok:
+            prep_failed = r
+            report(r)
+            first, beside = first + beside, []
+    stop = threading.Event()
+
+    def second_lane() -> None:
+        for suite in beside:
+            if stop.is_set():
+                return
+            report(run_suite(a.make, suite, a.log_dir, fds))
+
+    lane = threading.Thread(target=second_lane, daemon=True)
+    lane.start()
     interrupted = False
-    for suite in a.suites:
-        try:
-            r = run_suite(a.make, suite, a.log_dir, fds)
-        except KeyboardInterrupt:
-            interrupted = True
-            print(f"{a.title}: interrupted in {suite}; the suites done so far:", flush=True)
-            break
-        results.append(r)
-        verdict = "ok" if r.ok else "FAILED"
-        print(f"  {verdict:<6} {suite:<18} {r.passed:>5} passed, {r.failed} failed, {r.skipped} skipped  "
-              f"({r.seconds:.1f} s)", flush=True)
-        for line in r.shown[:80]:
-            print(f"         | {line}", flush=True)
+    try:
+        for suite in first:
+            report(run_suite(a.make, suite, a.log_dir, fds))
+        lane.join()
+    except KeyboardInterrupt:
+        # the suites' makes got the same SIGINT from the terminal
+        interrupted = True
+        stop.set()
+        print(f"{a.title}: interrupted; the suites done so far:", flush=True)
     wall = time.monotonic() - t0
+    with lock:
+        results = ([prep_failed] if prep_failed else []) + [done[s] for s in a.suites if s in done]
     print()
     print(table(results, wall))
     bad = [r for r in results if not r.ok]

@@ -4,7 +4,9 @@
 # once (guest/suite.sh), then make the assertions on its results with
 # pytest (check_socketcan.py). Run from the repository root; `make
 # test-socketcan` calls it. Env: BUILD (build), PY (.venv/bin/python),
-# VM_TIMEOUT (seconds, default 170), VM_BOOT_TIMEOUT (default 60),
+# VM_TIMEOUT (seconds of host time, default 600), VM_BOOT_TIMEOUT (default
+# 120), VM_ICOUNT (the guest's clock from its instruction count, 2**N ns an
+# instruction, default 0; empty: the host's clock, docs/socketcan.md),
 # VM_NICE (qemu's nice value when run as root, default -10), VM_MEM
 # (guest memory, default 512M).
 # Another suite on the same guest: SUITE (results in $BUILD/$SUITE/,
@@ -39,12 +41,13 @@ mkdir -p "$RES"
     echo "ROBUTT_BUILD=$ROOT/$BUILD"
     echo "RBVM_PY=$PY"
 } > "$RES/env.sh"
+VM_ICOUNT=${VM_ICOUNT-0}
 rc=0
 "$PY" tests/integration/run_vm.py --kernel "$kdir/boot/vmlinuz-$kver" --initrd "$initrd" \
     --kmods "$kdir/lib/modules/$kver" --results "$RES" \
     --script "$ROOT/$GUEST_SCRIPT" --quiet \
-    --boot-timeout "${VM_BOOT_TIMEOUT:-60}" --timeout "${VM_TIMEOUT:-170}" --nice "${VM_NICE:--10}" \
-    --mem "${VM_MEM:-512M}" || rc=$?
+    --boot-timeout "${VM_BOOT_TIMEOUT:-120}" --timeout "${VM_TIMEOUT:-600}" --nice "${VM_NICE:--10}" \
+    --mem "${VM_MEM:-512M}" ${VM_ICOUNT:+--icount "$VM_ICOUNT"} || rc=$?
 if [ "$rc" != 0 ]; then
     echo "$me:${LINENO:-0}: error: the guest run failed (rc $rc); console: $RES/console.log" >&2
     tail -n 30 "$RES/console.log" >&2 || true

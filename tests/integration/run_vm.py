@@ -9,6 +9,11 @@ results folder is shared read-write and receives the guest's exit code
   --boot-timeout  the guest must print "RBVM: guest ready" by then, or the
                   run fails with "guest did not start" (and the console tail);
   --timeout       qemu is killed after this many seconds in all.
+  --icount N      the guest's clock from its instruction count (-icount
+                  shift=N,sleep=off: 2**N ns an instruction, idle time
+                  skipped), so that a busy host cannot make the guest's
+                  deadlines late (docs/socketcan.md); both timeouts above
+                  stay in host time.
 
 Writes RESULTS/console.log (time-stamped serial console) and
 RESULTS/vm-times.json (boot and total seconds). Standard library only.
@@ -37,6 +42,7 @@ def qemu_command(a):
     ] + ([f"rbvm.arg={a.arg}"] if a.arg else []))
     return [
         a.qemu, "-M", "pc", "-accel", "tcg", "-cpu", a.cpu, "-smp", "1",
+    ] + (["-icount", f"shift={a.icount},sleep=off"] if a.icount is not None else []) + [
         "-m", a.mem, "-nodefaults", "-no-user-config", "-display", "none",
         "-serial", "stdio", "-no-reboot",
         "-kernel", a.kernel, "-initrd", a.initrd, "-append", append,
@@ -58,6 +64,8 @@ def main():
     p.add_argument("--qemu", default="qemu-system-x86_64")
     p.add_argument("--mem", default="512M")
     p.add_argument("--cpu", default="max", help="qemu -cpu model")
+    p.add_argument("--icount", type=int, default=None,
+                   help="guest time from the instruction count: 2**N ns an instruction")
     p.add_argument("--nice", type=int, default=0, help="negative: raise qemu's priority (root only)")
     p.add_argument("--boot-timeout", type=float, default=60.0)
     p.add_argument("--timeout", type=float, default=240.0)

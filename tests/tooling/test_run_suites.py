@@ -85,3 +85,52 @@ def test_check_sh_passes_the_exit_status_on(tmp_path):
     bad = subprocess.run(["sh", str(CHECK), "b", "sh", "-c", "exit 3"], capture_output=True, text=True)
     assert (ok.returncode, ok.stdout) == (0, "check passed: a\n")
     assert (bad.returncode, bad.stdout) == (3, "check failed: b (exit 3)\n")
+
+
+# Two lanes: each suite waits (bounded) for the other to have started, so
+# they pass only if they run at once; the --beside one also needs --prep's
+# file, and prep must not overlap either.
+LANES = """
+prep:
+\t@test ! -e a.started && test ! -e b.started && touch prep.done
+prep-broken:
+\t@echo "prep.mk:1: error: no kernel" >&2; exit 2
+suite-a:
+\t@touch a.started; n=0; while [ ! -e b.started ] && [ $$n -lt 100 ]; do sleep 0.1; n=$$((n+1)); done; \\
+\t  test -e b.started && echo "1 passed in 0.1s"
+suite-b:
+\t@test -e prep.done && touch b.started; n=0; while [ ! -e a.started ] && [ $$n -lt 100 ]; do sleep 0.1; n=$$((n+1)); done; \\
+\t  test -e a.started && echo "2 passed in 0.1s"
+suite-c:
+\t@echo "3 passed in 0.1s"
+"""
+
+
+def run_lanes(tmp_path, *args):
+    (tmp_path / "Makefile").write_text(LANES)
+    p = subprocess.run([sys.executable, str(RUNNER), "--log-dir", str(tmp_path / "logs"), "--title", "t", *args],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=60,
+                       env={"PATH": "/usr/bin:/bin", "MAKEFLAGS": ""})
+    return p
+
+
+def test_a_beside_suite_runs_at_once_with_the_others_after_the_prep(tmp_path):
+    p = run_lanes(tmp_path, "--prep", "prep", "--beside", "suite-b", "suite-b", "suite-a", "suite-c")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert (row(p.stdout, "suite-a"), row(p.stdout, "suite-b")) == (("ok", 1, 0, 0), ("ok", 2, 0, 0))
+    # the table keeps the order given, whichever lane ended first
+    names = re.findall(r"^(suite-\w|prep)\s+(?:ok|FAILED)\s", p.stdout, re.M)
+    assert names == ["suite-b", "suite-a", "suite-c"]
+    assert p.stdout.rstrip("\n").splitlines()[-1] == "6 passed, 0 failed"
+
+
+def test_a_failed_prep_is_reported_and_the_beside_suites_run_after_the_others(tmp_path):
+    (tmp_path / "prep.done").touch()  # suite-b would pass its own check; it must now run alone
+    p = run_lanes(tmp_path, "--prep", "prep-broken", "--beside", "suite-b", "suite-b", "suite-c")
+    assert p.returncode == 1
+    assert row(p.stdout, "prep-broken") == ("FAILED", 0, 1, 0)
+    assert "| prep.mk:1: error: no kernel" in p.stdout
+    assert row(p.stdout, "suite-c") == ("ok", 3, 0, 0)
+    # alone, suite-b waits for a suite-a that never starts, and fails
+    assert row(p.stdout, "suite-b") == ("FAILED", 0, 1, 0)
+    assert p.stdout.index("suite-c ") < p.stdout.index("suite-b ")

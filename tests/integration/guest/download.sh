@@ -1,6 +1,6 @@
 # download.sh - knowledge download over real SocketCAN (issue 18 part 3),
 # one guest boot (runs as PID 1; run-suite.sh with SUITE=download). While
-# robutt-sim replays a recording (the target 2 m ahead, 2,200 steps of
+# robutt-sim replays a recording (the target 2 m ahead, 1,000 steps of
 # 30 ms) with --flash on vcan0 against the simulated drives (sim_drives.py,
 # nodes 1, 2, 3), running tcg.rbk by --kb (MARMOT timed for TCG: a 30 ms
 # period, heartbeats every 100 ms, loose supervision; mk/65-download.mk),
@@ -32,7 +32,7 @@ if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/tcg-slow.rbk" ] || [ ! -s "$DL/tcg.rbk"
 fi
 # the recording: the target 2 m straight ahead, a snapshot every control
 # period of tcg.rbk (30 ms), STEPS of them; 300 for the warm-up
-STEPS=${ROBUTT_DL_STEPS:-2200}
+STEPS=${ROBUTT_DL_STEPS:-1000}
 PERIOD=0.03
 echo "$STEPS $PERIOD" > "$RESULTS/recording"
 recording() {
@@ -61,7 +61,7 @@ mkfifo $T/go
 chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/tcg-slow.rbk" \
     "corrupt=$T/corrupt.rbk" "default=$DL/tcg.rbk" > "$RESULTS/client.out" 2>&1 &
 CLIENT_PID=$!
-wait_file $T/client.ready 120
+wait_file $T/client.ready 600
 echo "$(now) ready" >> "$EV"
 
 # Attempts, as robutt.sh: a stall of the emulated CPU can make the master
@@ -90,8 +90,8 @@ while :; do
             --setpoints $T/setpoints-$g.jsonl 2> $T/drives-$g.err &
         eval "PID_$g=\$!"
     done
-    wait_file $T/a.ready 30 || ok=97
-    wait_file $T/b.ready 30 || ok=97
+    wait_file $T/a.ready 300 || ok=97
+    wait_file $T/b.ready 300 || ok=97
     chrt -f 50 "$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/tcg.rbk" --can vcan0 --flash $T/flash.bin --out $T/out \
         > $T/sim.out 2> $T/sim.err &
     SIM_PID=$!

@@ -1,5 +1,13 @@
 # lib.sh - helpers for guest scripts: bounded waits and background jobs.
 # run-suite.sh writes env.sh on the results share: the host's paths.
+#
+# Time here is the guest's: with -icount (run-suite.sh's default) it comes
+# from the instructions the emulated CPU runs, and an idle CPU skips to its
+# next timer. Host load cannot make a guest deadline late, but a wait for
+# the host (a file read over 9p: Python starting, a copy to the results
+# share) lets the clock skip ahead once per read, so a bound that covers
+# such reads is generous (300 s of guest time took under 10 s of host time
+# on a quiet machine); the host's bound is run_vm.py --timeout.
 . "$RESULTS/env.sh"
 PY=$RBVM_PY
 HERE=$ROBUTT_ROOT/tests/integration
@@ -25,13 +33,14 @@ finish_job() {
     stop_job "$1"
 }
 
-# stop_job PID: SIGTERM, up to 5 s, then SIGKILL; returns the job's status.
+# stop_job PID: SIGTERM, up to 30 s (its last writes may go over 9p),
+# then SIGKILL; returns the job's status.
 stop_job() {
     kill -TERM "$1" 2>/dev/null
     n=0
     while kill -0 "$1" 2>/dev/null; do
         n=$((n + 1))
-        [ "$n" -gt 50 ] && { kill -KILL "$1" 2>/dev/null; break; }
+        [ "$n" -gt 300 ] && { kill -KILL "$1" 2>/dev/null; break; }
         sleep 0.1
     done
     wait "$1" 2>/dev/null
@@ -52,7 +61,7 @@ start_drives() {
     "$PY" "$HERE/sim_drives.py" --can vcan0 --ready-file "$RBVM_TMP/$name.ready" \
         --setpoints "$RBVM_TMP/$name-setpoints.jsonl" "$@" 2> "$RESULTS/$name-drives.err" &
     DRIVES_PID=$!
-    wait_file "$RBVM_TMP/$name.ready" 30
+    wait_file "$RBVM_TMP/$name.ready" 300
 }
 
 # keep_setpoints NAME: copy the decoded setpoints to the results share.

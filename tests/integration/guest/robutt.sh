@@ -75,8 +75,8 @@ else
             eval "PID_$g=\$!"
         done
         ok=0
-        wait_file $RBVM_TMP/a.ready 30 || ok=97
-        wait_file $RBVM_TMP/b.ready 30 || ok=97
+        wait_file $RBVM_TMP/a.ready 300 || ok=97
+        wait_file $RBVM_TMP/b.ready 300 || ok=97
         echo "$(now) attempt $k: drives ready (ok=$ok)" >> "$EV"
         chrt -f 50 "$SIM" replay "$ENV_XML" --kb "$KB_IMAGE" --can vcan0 --can-log $RBVM_TMP/rs/master.log \
             --out $RBVM_TMP/rs/out > $RBVM_TMP/rs/sim.out 2> $RBVM_TMP/rs/sim.err &
@@ -140,7 +140,7 @@ canlog.write_log('$RBVM_TMP/master-only.log', fr)
     chrt -f 40 "$PY" "$HERE/sim_drives.py" --can vcan0 --nodes 1,2,3 --ready-file $RBVM_TMP/r.ready --idle-exit 2 \
         --setpoints $RBVM_TMP/rs/replay-setpoints.jsonl 2> "$RESULTS/robutt-replay-drives.err" &
     DRIVES_PID=$!
-    if wait_file $RBVM_TMP/r.ready 30; then
+    if wait_file $RBVM_TMP/r.ready 300; then
         echo "$(now) canplayer start" >> "$EV"
         timeout 60 chrt -f 50 canplayer -I $RBVM_TMP/master-only.log vcan0=vcan0; rc=$?
         echo "$(now) canplayer exit $rc" >> "$EV"
