@@ -29,11 +29,12 @@ TEST_TARGETS :=
 CHECK_TARGETS :=
 BENCH_TARGETS :=
 SIZE_TARGETS :=
-# suites of TEST_TARGETS that run beside the others (the QEMU guest suites,
-# whose clock is their emulated CPU's), and every file they need, built
-# first (tools/run_suites.py says why)
+# suites of TEST_TARGETS that run in a second lane beside the others: the
+# QEMU guest suites (their clock is their emulated CPU's) and suites that
+# build only into their own folders and time nothing; and every file they
+# need, built first (BESIDE_PREP; tools/run_suites.py says why)
 BESIDE_TARGETS :=
-GUEST_PREP :=
+BESIDE_PREP :=
 CLEAN_DIRS := $(BUILD) $(OUT)
 
 include $(sort $(wildcard mk/*.mk))
@@ -52,14 +53,14 @@ help: ## list the targets
 # summary table and the `N passed, N failed` line come at the end
 # (tools/run_suites.py). `+` hands make's jobserver on, so `make -j2 test`
 # builds each suite in parallel; the suites themselves run one at a time,
-# the guest suites (BESIDE_TARGETS) in a second lane beside the others.
+# BESIDE_TARGETS in a second lane beside the others.
 TEST_LOGS := $(BUILD)/test-logs
 test: setup ## set up, then run every suite (about 26-28 min on a fresh clone; summary table at the end)
 	+@$(PY) tools/run_suites.py --title "make test" --log-dir $(TEST_LOGS) \
-	  --prep guest-prep $(addprefix --beside ,$(BESIDE_TARGETS)) $(TEST_TARGETS)
+	  --prep beside-prep $(addprefix --beside ,$(BESIDE_TARGETS)) $(TEST_TARGETS)
 
-.PHONY: guest-prep
-guest-prep: $(GUEST_PREP)
+.PHONY: beside-prep
+beside-prep: $(BESIDE_PREP)
 
 check: setup ## the fast suites for the edit loop (under 3 min after `make host`)
 	+@$(PY) tools/run_suites.py --title "make check" --log-dir $(TEST_LOGS) $(CHECK_TARGETS)

@@ -48,7 +48,7 @@ $(SC_KB)/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/60-socketcan.mk
 $(SC_KB).rbk: $(SC_KB)/kb.xml $(wildcard generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack $(SC_KB) -o $@ > /dev/null
 
-GUEST_PREP += deps venv $(SC_HOST_DEP) $(SC_KB).rbk vm
+BESIDE_PREP += deps venv $(SC_HOST_DEP) $(SC_KB).rbk vm
 test-socketcan: deps venv $(SC_HOST_DEP) $(SC_KB).rbk ## real SocketCAN: robutt-sim + simulated drives on vcan0 in a QEMU guest
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) KB=$(SC_KB) sh tests/integration/run-suite.sh
 

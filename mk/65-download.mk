@@ -121,7 +121,7 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # block transfers: segmented is tested frame by frame in test-download,
 # and in the guest it would take over 60 s (robutt-sim answers one segment
 # a control period).
-GUEST_PREP += deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG)
+BESIDE_PREP += deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG)
 test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (about 2 min): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
 	  CHECKS=tests/integration/check_download.py VM_MEM=1G sh tests/integration/run-suite.sh

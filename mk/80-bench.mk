@@ -7,6 +7,9 @@
 
 DEB_PACKAGES += libfuzzylite-dev fuzzylite g++ valgrind
 TEST_TARGETS += test-crosscheck
+# beside the other suites in make test: it builds into build/crosscheck only
+BESIDE_TARGETS += test-crosscheck
+BESIDE_PREP += deps venv
 BENCH_TARGETS += bench-core
 
 XC_DIR := $(BUILD)/crosscheck

@@ -11,6 +11,11 @@
 
 DEB_PACKAGES += clang-14 libclang-rt-14-dev cppcheck clang-tidy valgrind libexpat1-dev libcmocka-dev
 TEST_TARGETS += test-fuzz test-faults test-property test-errors lint test-valgrind
+# beside the other suites in make test (Makefile): the fuzzers build into
+# build/fuzz, the property tests into temporary folders, lint reads; their
+# shared inputs (the generated code, the workbench's assets) come first
+BESIDE_TARGETS += test-fuzz test-property lint
+BESIDE_PREP += fuzz-build $(GEN_FILES)
 CHECK_TARGETS += test-errors
 
 RL_DIR := $(BUILD)/reliability
