@@ -34,7 +34,7 @@ grep -m 1 '<object t="0.00">' "$ROBUTT_ROOT/tests/replay/envs/target-ahead.xml" 
     awk '{ print "<?xml version=\"1.0\"?>"; print "<recording>"
            for (i = 0; i <= 1000; i++) { l = $0; sub(/t="0.00"/, sprintf("t=\"%d.%02d\"", i / 100, i % 100), l); print l }
            print "</recording>" }' > "$ENV_XML"
-# MARMOT with looser CANopen supervision (mk/60-socketcan.mk says why)
+# MARMOT itself, packed (mk/60-socketcan.mk)
 KB_IMAGE=$ROBUTT_BUILD/socketcan-kb.rbk
 RUN_PERIODS=${ROBUTT_SC_RUN_PERIODS:-150}
 ATTEMPTS=${ROBUTT_SC_ATTEMPTS:-5}
