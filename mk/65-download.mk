@@ -43,18 +43,12 @@ DL_FIRST_RULE := import re, sys; p = sys.argv[2]; s = open(p).read(); \
   r = re.search(r"<rule>.*?</rule>\s*", s, re.S); \
   open(p, "w").write(s[:r.start()] + s[r.end():] if sys.argv[1] == "drop" else s[:r.end()] + r.group(0) + s[r.end():])
 DL_IMAGES := $(DL_VARIANTS) $(DL_BUILD)/marmot.rbk
-# MARMOT timed for an emulated guest, where one emulated CPU runs the
-# master, three drives in Python, the capture and the upload client, and
-# TCG stalls it for tens, loaded hundreds, of ms: a 30 ms control period
-# (a third of the bus load: the drives' Python was half the guest's CPU at
-# 10 ms), heartbeats every 100 ms, supervision timeouts of 1 to 1.5 s.
-# What test-download-vcan's robutt-sim runs by --kb, and its "slow" twin
-# (the same robot) that it uploads.
-DL_TCG := $(DL_BUILD)/tcg.rbk $(DL_BUILD)/tcg-slow.rbk
-DL_TCG_SED := -e 's\#<master_timeout>50<\#<master_timeout>1500<\#' -e 's\#<drive_timeout>120<\#<drive_timeout>1500<\#' \
-  -e 's\#<pdo_timeout>30<\#<pdo_timeout>1000<\#' -e 's\#<environment_timeout>100<\#<environment_timeout>1000<\#' \
-  -e 's\#<sdo_timeout>50<\#<sdo_timeout>200<\#' -e 's\#<control_period>10<\#<control_period>30<\#' \
-  -e 's\#<master_period>20<\#<master_period>100<\#' -e 's\#<drive_period>50<\#<drive_period>100<\#'
+# test-download-vcan's robutt-sim runs marmot.rbk by --kb and is sent
+# kb-slow.rbk (another knowledge base, the same robot): MARMOT's own
+# timing. On the host's clock the guest had needed a 30 ms period and
+# supervision timeouts of 1 to 1.5 s (a stall of the emulated CPU was a
+# stall of the bus); on the instruction-count clock (docs/socketcan.md) it
+# passes as MARMOT has it.
 DL_REAL_FW := $(DL_FW) firmware/src/rb_kb_binder.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
   $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c $(filter-out $(MO_ROBOT),$(CO_FW))
 DL_REAL_SRC := tests/download/test_download_real.c tests/download/rig.c tests/download/fake_flash.c \
@@ -73,12 +67,6 @@ $(DL_BUILD)/kb-more/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 $(DL_BUILD)/kb-robot2/kb.xml: $(wildcard knowledge/marmot/*.xml) | venv
 	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
 	@sed -i 's#<centre_distance>200</centre_distance>#<centre_distance>210</centre_distance>#' $(@D)/robot.xml
-$(DL_BUILD)/tcg/kb.xml: $(wildcard knowledge/marmot/*.xml) mk/65-download.mk | venv
-	@rm -rf $(@D) && mkdir -p $(@D) && cp knowledge/marmot/*.xml $(@D)/
-	@sed -i $(DL_TCG_SED) $(@D)/robot.xml
-$(DL_BUILD)/tcg-slow/kb.xml: $(DL_BUILD)/tcg/kb.xml
-	@rm -rf $(@D) && mkdir -p $(@D) && cp $(<D)/*.xml $(@D)/
-	@sed -i 's#<speed>fast</speed>#<speed>slow</speed>#' $(@D)/rules.xml
 $(DL_BUILD)/marmot.rbk: $(wildcard knowledge/marmot/*.xml generator/robutt_gen/*.py) | venv
 	$(call quiet,PACK,$@)$(PY) -m robutt_gen pack knowledge/marmot -o $@ > /dev/null
 $(DL_BUILD)/%.rbk: $(DL_BUILD)/%/kb.xml $(wildcard generator/robutt_gen/*.py)
@@ -121,7 +109,7 @@ test-download-boot: venv $(DL_HOST_DEP) $(DL_IMAGES)
 # block transfers: segmented is tested frame by frame in test-download,
 # and in the guest it would take over 60 s (robutt-sim answers one segment
 # a control period).
-BESIDE_PREP += deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG)
-test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) $(DL_TCG) ## knowledge download over vcan0 in a QEMU guest (about 2 min): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
+BESIDE_PREP += deps venv $(DL_HOST_DEP) $(DL_IMAGES)
+test-download-vcan: deps venv $(DL_HOST_DEP) $(DL_IMAGES) ## knowledge download over vcan0 in a QEMU guest (about 2 min): robutt-gen upload while robutt-sim drives (another KB, a corrupted one, the default; block)
 	@BUILD=$(BUILD) PY=$(abspath $(PY)) SUITE=download GUEST_SCRIPT=tests/integration/guest/download.sh \
 	  CHECKS=tests/integration/check_download.py VM_MEM=1G sh tests/integration/run-suite.sh

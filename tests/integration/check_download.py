@@ -28,8 +28,8 @@ DL = BUILD / "download"
 NODE = 127
 REQ, ANS = 0x600 + NODE, 0x580 + NODE
 # the recording the guest replayed: snapshots, seconds between them (the
-# control period of tcg.rbk)
-_REC = (RES / "recording").read_text().split() if (RES / "recording").exists() else ["0", "0.03"]
+# control period of marmot.rbk)
+_REC = (RES / "recording").read_text().split() if (RES / "recording").exists() else ["0", "0.01"]
 STEPS, PERIOD = int(_REC[0]), float(_REC[1])
 
 
@@ -63,8 +63,8 @@ def steps():
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     """The speed each knowledge gives on the recording, without a bus:
-    robutt-sim on the host with --kb tcg.rbk, the flash empty and holding
-    tcg-slow."""
+    robutt-sim on the host with --kb marmot.rbk, the flash empty and holding
+    kb-slow."""
     tmp = tmp_path_factory.mktemp("ref")
     rec = tmp / "ahead.xml"
     row = ('<object t="%.2f"><target><name>T1</name><distance>2000</distance><heading>0</heading>'
@@ -72,12 +72,12 @@ def reference(tmp_path_factory):
     rec.write_text('<?xml version="1.0"?>\n<recording>\n' + "\n".join(row % (i * PERIOD) for i in range(20))
                    + "\n</recording>\n")
     speeds = {}
-    for name, slots in (("default", {}), ("slow", {0: (1, (DL / "tcg-slow.rbk").read_bytes())})):
+    for name, slots in (("default", {}), ("slow", {0: (1, (DL / "kb-slow.rbk").read_bytes())})):
         flash = tmp / f"{name}.bin"
         flashfile.write(flash, slots)
         out = tmp / name
         subprocess.run([str(BUILD / "host" / "robutt-sim"), "replay", str(rec), "--out", str(out), "--quiet",
-                        "--kb", str(DL / "tcg.rbk"), "--flash", str(flash)], check=True, timeout=120)
+                        "--kb", str(DL / "marmot.rbk"), "--flash", str(flash)], check=True, timeout=120)
         vals = {re.search(r"<speed>([^<]*)</speed>", p.read_text()).group(1) for p in out.glob("step-*.xml")}
         assert len(vals) == 1, vals
         speeds[name] = vals.pop()
@@ -92,7 +92,7 @@ def test_guest_ran():
 
 
 def test_uploads_answered_as_they_should():
-    slow, default = fingerprint(DL / "tcg-slow.rbk"), fingerprint(DL / "tcg.rbk")
+    slow, default = fingerprint(DL / "kb-slow.rbk"), fingerprint(DL / "marmot.rbk")
     assert rc("slow") == 0, text("upload-slow.out")
     assert "by block transfer" in text("upload-slow.out")
     assert f"0x1F56 = 0x{slow:08X}" in text("upload-slow.out")
@@ -118,7 +118,7 @@ def test_behaviour_changes_at_step_boundaries(steps, reference):
             runs.append([speed, 0, set()])
         runs[-1][1] += 1
         runs[-1][2].add(wheels)
-    # default, then tcg-slow from one step on, then the default again: each
+    # default, then kb-slow from one step on, then the default again: each
     # step wholly one knowledge's, nothing in between, and the corrupted
     # upload in the middle changes nothing
     assert [r[0] for r in runs] == [d, s, d], [(r[0], r[1]) for r in runs]
@@ -164,7 +164,7 @@ def test_figures():
     frames = canlog.read_log(str(RES / "bus.log"))
     tr = _transfers(frames)
     assert len(tr["block"]) == 3 and "segmented" not in tr, tr
-    size = (DL / "tcg.rbk").stat().st_size
+    size = (DL / "marmot.rbk").stat().st_size
     segs = -(-size // 7)
     # initiate, the segments, an ack a sub-block of 127, end: each way (at
     # least: a segment the server missed is sent again from its ack on)

@@ -1,17 +1,17 @@
 # download.sh - knowledge download over real SocketCAN (issue 18 part 3),
 # one guest boot (runs as PID 1; run-suite.sh with SUITE=download). While
-# robutt-sim replays a recording (the target 2 m ahead, 1,000 steps of
-# 30 ms) with --flash on vcan0 against the simulated drives (sim_drives.py,
-# nodes 1, 2, 3), running tcg.rbk by --kb (MARMOT timed for TCG: a 30 ms
-# period, heartbeats every 100 ms, loose supervision; mk/65-download.mk),
+# robutt-sim replays a recording (the target 2 m ahead, 2,500 steps of
+# 10 ms) with --flash on vcan0 against the simulated drives (sim_drives.py,
+# nodes 1, 2, 3), running marmot.rbk by --kb (MARMOT itself, with its own
+# timing: the guest's clock is its instruction count, docs/socketcan.md),
 # robutt-gen upload (the canopen package; download_client.py runs its
 # function in one process) sends, in turn, by block transfer:
-#   1. tcg-slow.rbk (another knowledge base: slower),
+#   1. kb-slow.rbk (another knowledge base: slower),
 #   2. a corrupted copy of it (must be refused),
-#   3. tcg.rbk (the default's image);
+#   3. marmot.rbk (the default's image);
 # 0x1F56 and 0x1F57 are read back with canopen after each. Segmented
 # transfer is left to test-download (frame by frame on the host): robutt-sim
-# answers one segment a control period, over 60 s for this image here.
+# answers one segment a control period, over 40 s for this image.
 # Everything is written to the results share; check_download.py makes the
 # assertions.
 GUEST=$(dirname "$0")
@@ -25,15 +25,16 @@ DL=$ROBUTT_BUILD/download
 T=$RBVM_TMP/dl
 mkdir -p $T
 
-if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/tcg-slow.rbk" ] || [ ! -s "$DL/tcg.rbk" ]; then
+if [ ! -x "$ROBUTT_SIM" ] || [ ! -s "$DL/kb-slow.rbk" ] || [ ! -s "$DL/marmot.rbk" ]; then
     echo "missing robutt-sim or the images (make host test-download)" > "$RESULTS/missing"
     phase download 127
     rbvm_finish 0
 fi
 # the recording: the target 2 m straight ahead, a snapshot every control
-# period of tcg.rbk (30 ms), STEPS of them; 300 for the warm-up
-STEPS=${ROBUTT_DL_STEPS:-1000}
-PERIOD=0.03
+# period of marmot.rbk (10 ms), STEPS of them; 300 for the warm-up. The
+# uploads end about 10 s after the robot starts to drive (2026-12-17).
+STEPS=${ROBUTT_DL_STEPS:-2500}
+PERIOD=0.01
 echo "$STEPS $PERIOD" > "$RESULTS/recording"
 recording() {
     "$PY" -c "
@@ -44,7 +45,7 @@ print('<?xml version=\"1.0\"?>\n<recording>\n' + '\n'.join(row % (i * $PERIOD) f
 recording "$STEPS" $T/ahead.xml
 recording 300 $T/warm.xml
 "$PY" -c "
-d = bytearray(open('$DL/tcg-slow.rbk', 'rb').read()); d[len(d) // 2] ^= 0x40
+d = bytearray(open('$DL/kb-slow.rbk', 'rb').read()); d[len(d) // 2] ^= 0x40
 open('$T/corrupt.rbk', 'wb').write(d)
 "
 echo 0 > /proc/sys/kernel/randomize_va_space
@@ -53,13 +54,13 @@ echo 0 > /proc/sys/kernel/randomize_va_space
 echo 4194304 > /proc/sys/net/core/rmem_default
 echo 4194304 > /proc/sys/net/core/rmem_max
 # warm-up (TCG translations, as robutt.sh): the same binary and input, log mode
-"$ROBUTT_SIM" replay $T/warm.xml --kb "$DL/tcg.rbk" --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
+"$ROBUTT_SIM" replay $T/warm.xml --kb "$DL/marmot.rbk" --out $T/warm --quiet --flash $T/warm.bin > /dev/null 2>&1
 rm -rf $T/warm
 # the client: imports and a first bus open now, the uploads on $T/go
 rm -f $T/client.ready $T/go
 mkfifo $T/go
-chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/tcg-slow.rbk" \
-    "corrupt=$T/corrupt.rbk" "default=$DL/tcg.rbk" > "$RESULTS/client.out" 2>&1 &
+chrt -f 30 "$PY" "$HERE/guest/download_client.py" "$RESULTS" $T/client.ready $T/go "slow=$DL/kb-slow.rbk" \
+    "corrupt=$T/corrupt.rbk" "default=$DL/marmot.rbk" > "$RESULTS/client.out" 2>&1 &
 CLIENT_PID=$!
 wait_file $T/client.ready 600
 echo "$(now) ready" >> "$EV"
@@ -92,7 +93,7 @@ while :; do
     done
     wait_file $T/a.ready 300 || ok=97
     wait_file $T/b.ready 300 || ok=97
-    chrt -f 50 "$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/tcg.rbk" --can vcan0 --flash $T/flash.bin --out $T/out \
+    chrt -f 50 "$ROBUTT_SIM" replay $T/ahead.xml --kb "$DL/marmot.rbk" --can vcan0 --flash $T/flash.bin --out $T/out \
         > $T/sim.out 2> $T/sim.err &
     SIM_PID=$!
     # the robot drives: 100 TPDO1 of node 1 in operation enabled (bounded, 40 s)
