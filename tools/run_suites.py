@@ -24,11 +24,12 @@ jobserver (the recipe line starts with `+`), and hands its file
 descriptors on, so each suite's own build runs in parallel.
 
 Two lanes: the suites run one at a time, except those named by --beside,
-which run one at a time in a second lane beside the others. They are the
-QEMU guest suites: the guest's clock comes from its instruction count
-(run_vm.py --icount), so a busy host makes them take longer but cannot
-change what they see, and each keeps one core busy with one emulated CPU
-while the other lane uses the rest. Several suites build the same files
+which run one at a time in a second lane beside the others. They are
+suites that load does not disturb: the QEMU guest suites, whose clock
+comes from their instruction count (run_vm.py --icount), so a busy host
+makes them take longer but cannot change what they see, and suites that
+build only into their own folders and time nothing (Makefile,
+BESIDE_TARGETS). Several suites build the same files
 (robutt-sim, the knowledge images), and two makes building one file at
 once would corrupt it: so --prep names a make target that builds every
 prerequisite of the --beside suites, and it is built first, alone; their
@@ -195,11 +196,9 @@ def main() -> int:
             for line in r.shown[:80]:
                 print(f"         | {line}", flush=True)
 
-    prep_failed = None
     if beside and a.prep:
         r = run_suite(a.make, a.prep, a.log_dir, fds)
-        if not r.ok:
-            prep_failed = r
+        if not r.ok:  # reported, and a row of the table
             report(r)
             first, beside = first + beside, []
     stop = threading.Event()
@@ -224,7 +223,7 @@ def main() -> int:
         print(f"{a.title}: interrupted; the suites done so far:", flush=True)
     wall = time.monotonic() - t0
     with lock:
-        results = ([prep_failed] if prep_failed else []) + [done[s] for s in a.suites if s in done]
+        results = [done[s] for s in [a.prep, *a.suites] if s in done]
     print()
     print(table(results, wall))
     bad = [r for r in results if not r.ok]
