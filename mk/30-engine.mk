@@ -32,16 +32,25 @@ $(ENGINE_BIN)/%.asan: tests/engine/%.c $(ENGINE_SRCS) $$(TABLES_$$*)/robutt_kb.c
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(CC) $(WARN) -O1 -g $(SAN) -Ifirmware/include -I$(TABLES_$*) -Ifirmware/src $(ENGINE_SRCS) $(TABLES_$*)/robutt_kb.c $< -lcmocka -o $@
 
-.PHONY: test-engine test-engine-c test-agreement
-test-engine: test-engine-c test-agreement ## engine: stage tests, sanity, sanitizers, float agreement
+# The float agreement (the float reference in Python: most of the engine's
+# test time) is a suite of its own in make test's second lane: it builds
+# only into pytest's temporary folders and times nothing.
+TEST_TARGETS += test-agreement
+BESIDE_TARGETS += test-agreement
+
+.PHONY: test-engine test-engine-c test-engine-py test-agreement
+test-engine: test-engine-c test-engine-py ## engine: stage tests, sanity, sanitizers, bit-exact hashes, guards, map steps (the float agreement: test-agreement)
 
 test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asan,$(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)))
 	@set -e; for t in $(ENGINE_TESTS); do \
 	  $(ENGINE_BIN)/$$t; $(ENGINE_BIN)/$$t.asan; done
 	@sh tools/check.sh valgrind-engine-stages valgrind -q --error-exitcode=1 --leak-check=full $(ENGINE_BIN)/test_engine_stages
 
-test-agreement: venv
-	$(PY) -m pytest -q -s -p no:cacheprovider tests/engine
+test-engine-py: venv
+	$(PY) -m pytest -q -s -p no:cacheprovider --ignore=tests/engine/test_agreement.py tests/engine
+
+test-agreement: venv ## engine vs the float reference: 100,000 random environments for MARMOT, 40,000 for each other base
+	$(PY) -m pytest -q -s -p no:cacheprovider tests/engine/test_agreement.py
 
 # make check's sample: the agreement test on CHECK_AGREE_ENVS random
 # environments per base instead of 100,000, and the guard tests; the speed

@@ -520,17 +520,24 @@ void rb_fuzzify_plan(rb_engine_t *eng)
 /* The object list (rb_fuzzify_cells: todo) holds snapshot indices in 8
  * bits: RB_CFG_MAX_OBJECTS <= 255 (rb_engine.h). */
 
-/* The status of a snapshot whose object k is out of range: as if each
- * object were checked in turn, class first: RB_ERR_BAD_CLASS when an
- * object up to k has a class the base has not, RB_ERR_RANGE otherwise. */
-RB_COLD_PATH rb_status_t first_bad_class(const rb_kb_t *kb, const rb_snapshot_t *snap, uint32_t k)
+/* The status of a snapshot that may hold a bad object: as if each object
+ * were checked in turn, class first (RB_ERR_BAD_CLASS for a class the base
+ * has not, then RB_ERR_RANGE for a distance, radius or heading out of
+ * range); RB_OK when none is bad. rb_fuzzify_cells calls it only when its
+ * one pass has seen a sign of trouble, so the common step pays nothing. */
+RB_COLD_PATH rb_status_t first_bad_object(const rb_kb_t *kb, const rb_snapshot_t *snap)
 {
-    for (uint32_t i = 0; i <= k; i++) {
-        if (snap->obj[i].cls >= kb->n_classes) {
+    for (uint32_t i = 0; i < snap->count; i++) {
+        const rb_object_t *obj = &snap->obj[i];
+        if (obj->cls >= kb->n_classes) {
             return RB_ERR_BAD_CLASS;
         }
+        if ((uint32_t)obj->distance > MAX_DISTANCE || (uint32_t)obj->radius > MAX_DISTANCE ||
+            (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
+            return RB_ERR_RANGE;
+        }
     }
-    return RB_ERR_RANGE;
+    return RB_OK;
 }
 
 /* The cells before any object: 0 (OR over no object), the sink, and the
@@ -558,7 +565,7 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
      * and lists those inside their class's gate (eng->gate) by snapshot
      * index (a byte each: the stack is the board's scarcest resource). */
     uint8_t todo[RB_CFG_MAX_OBJECTS];
-    uint32_t n_todo = 0u;
+    size_t n_todo = 0u; /* an index as wide as a pointer: no widening per object */
     /* end[c]: class c's listed objects are all in todo[0, end[c]): its
      * loop stops there, not at the end of the list */
     uint8_t end[RB_CFG_MAX_CLASSES];
@@ -569,29 +576,40 @@ rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap)
      * lists every object (rb_fuzzify_plan): such an object is found after
      * the loop by its end[]. So the loop compares with a constant and keeps
      * the base's class count out of its registers. */
+    /* The limits are gathered over the pass and tested once after it, with
+     * no branch per object: distance and radius OR-ed into `wide` (all are
+     * within DISTANCE_BOUND, so in range, unless the OR is above it), the
+     * largest heading + MAX_HEADING in `turns`. An object out of range is
+     * listed like any other (unsigned arithmetic, nothing indexed by it)
+     * before the step fails; only a class beyond the arrays stops the
+     * pass. Either way first_bad_object gives the status, in order. */
     const uint32_t count = snap->count;
+    uint32_t wide = 0u;
+    uint32_t turns = 0u;
     for (uint32_t k = 0; k < count; k++) {
         const rb_object_t *obj = &snap->obj[k];
         if (obj->cls >= RB_CFG_MAX_CLASSES) {
-            return RB_ERR_BAD_CLASS;
+            return first_bad_object(kb, snap); /* RB_ERR_BAD_CLASS, or an earlier RB_ERR_RANGE */
         }
-        /* One test for the three limits (the step fails whichever it is):
-         * distance and radius are both within DISTANCE_BOUND, so in range,
-         * unless their OR is above it; only then are the exact limits
-         * needed (a distance beyond 65 m, by default). */
         const uint32_t d = (uint32_t)obj->distance;
         const uint32_t r = (uint32_t)obj->radius;
-        if (((d | r) > DISTANCE_BOUND) | ((uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING)) {
-            if (d > MAX_DISTANCE || r > MAX_DISTANCE || (uint32_t)obj->heading + MAX_HEADING > 2u * MAX_HEADING) {
-                return first_bad_class(kb, snap, k); /* or RB_ERR_RANGE */
-            }
-        }
+        wide |= d | r;
+        const uint32_t t = (uint32_t)obj->heading + MAX_HEADING; /* in range: <= 2 MAX_HEADING */
+        turns = t > turns ? t : turns;
         /* inside the gate: lo <= x <= hi as one unsigned compare */
         const rb_gate_t *g = &eng->gate[obj->cls];
         const uint32_t x = d - (r & (uint32_t)g->rmask);
         todo[n_todo] = (uint8_t)k;
-        n_todo += (uint32_t)(x - (uint32_t)g->lo <= g->span);
+        n_todo += (size_t)(x - (uint32_t)g->lo <= g->span);
         end[obj->cls] = (uint8_t)n_todo; /* past its last listed object, or later */
+    }
+    if ((wide > DISTANCE_BOUND) | (turns > 2u * MAX_HEADING)) {
+        /* the exact limits (a distance beyond 65 m, by default, is still in
+         * range), and the first bad object's status */
+        const rb_status_t st = first_bad_object(kb, snap);
+        if (st != RB_OK) {
+            return st;
+        }
     }
     const uint32_t n_classes = kb->n_classes; /* <= RB_CFG_MAX_CLASSES */
     for (uint32_t c = n_classes; c < RB_CFG_MAX_CLASSES; c++) {

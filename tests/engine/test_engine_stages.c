@@ -329,6 +329,46 @@ static void test_bad_snapshots_get_a_status_and_the_safe_outputs(void **state)
     assert_int_equal(rb_engine_step(&eng, &snap, NULL), RB_ERR_NULL);
 }
 
+/* rb_fuzzify_cells gathers the limits over its one pass and tests them
+ * after it: the status is still that of the first bad object in snapshot
+ * order (class first within an object), and a value that only the fast
+ * filter doubts (a distance beyond 2^20 - 1 in Q4, a heading near the
+ * limit) is still in range. */
+static void test_the_first_bad_object_names_the_status(void **state)
+{
+    (void)state;
+    add(RB_KB_CLASS_TARGET, 3000, 0, 5);
+    add(RB_KB_CLASS_TARGET, 2000, 30, 5);
+    /* out of range before a class beyond the arrays: RB_ERR_RANGE */
+    snap.obj[0].distance = -1;
+    snap.obj[1].cls = 255u;
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_RANGE);
+    assert_int_equal(out.value[RB_KB_OUT_SPEED], 0);
+    /* the same two the other way round: RB_ERR_BAD_CLASS */
+    snap.obj[0].distance = MM(3000);
+    snap.obj[0].cls = 255u;
+    snap.obj[1].cls = RB_KB_CLASS_TARGET;
+    snap.obj[1].heading = -MM(RB_CFG_MAX_HEADING_DEG) - 1;
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_BAD_CLASS);
+    /* a class the base has not, after an object out of range: RB_ERR_RANGE */
+    snap.obj[0].cls = RB_KB_CLASS_TARGET;
+    snap.obj[0].radius = MM(RB_CFG_MAX_DISTANCE_MM) + 1;
+    snap.obj[1].cls = RB_KB_N_CLASSES;
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_RANGE);
+    /* out of range only in the last object: RB_ERR_RANGE */
+    snap.obj[0].radius = MM(5);
+    snap.obj[1].cls = RB_KB_CLASS_TARGET;
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_RANGE);
+    /* the limits themselves are in range, the largest distance beyond the
+     * fast filter's 2^20 - 1 included: the step runs */
+    snap.obj[1].heading = -MM(RB_CFG_MAX_HEADING_DEG);
+    snap.obj[1].distance = MM(RB_CFG_MAX_DISTANCE_MM);
+    snap.obj[0].heading = MM(RB_CFG_MAX_HEADING_DEG);
+    assert_true(MM(RB_CFG_MAX_DISTANCE_MM) > (1 << 20) - 1);
+    const rb_status_t st = rb_engine_step(&eng, &snap, &out);
+    assert_true(st == RB_OK || st == RB_DEFAULTED);
+}
+
 static void test_init_rejects_mismatched_tables(void **state)
 {
     (void)state;
@@ -654,6 +694,7 @@ int main(void)
         cmocka_unit_test_setup(test_circular_defuzzification, setup),
         cmocka_unit_test_setup(test_no_rule_fired_is_a_status, setup),
         cmocka_unit_test_setup(test_bad_snapshots_get_a_status_and_the_safe_outputs, setup),
+        cmocka_unit_test_setup(test_the_first_bad_object_names_the_status, setup),
         cmocka_unit_test_setup(test_init_rejects_mismatched_tables, setup),
         cmocka_unit_test_setup(test_init_rejects_bad_fast_tables, setup),
         cmocka_unit_test_setup(test_gates_are_exact, setup),
