@@ -55,7 +55,7 @@ help: ## list the targets
 # builds each suite in parallel; the suites themselves run one at a time,
 # BESIDE_TARGETS in a second lane beside the others.
 TEST_LOGS := $(BUILD)/test-logs
-test: setup ## set up, then run every suite (about 26 min on a fresh clone; summary table at the end)
+test: setup ## set up, then run every suite (about 17 min on a fresh clone; summary table at the end)
 	+@$(PY) tools/run_suites.py --title "make test" --log-dir $(TEST_LOGS) \
 	  --prep beside-prep $(addprefix --beside ,$(BESIDE_TARGETS)) $(TEST_TARGETS)
 

@@ -79,6 +79,33 @@ def test_kernel_path_candump_sees_cansend():
     assert [(f.iface, f.id, f.data) for f in fr] == [("vcan0", 0x123, bytes.fromhex("DEADBEEF"))]
 
 
+def test_ksoftirqd_runs_above_the_suites_real_time_processes():
+    """prelude.sh: frames reach the sockets in softirqs, which this kernel
+    hands to ksoftirqd whenever it is runnable (docs/socketcan.md)."""
+    with open(res("ksoftirqd")) as f:
+        lines = [ln for ln in f.read().splitlines() if ln.strip()]
+    assert lines, "prelude.sh found no ksoftirqd"
+    for ln in lines:
+        assert "SCHED_FIFO" in ln and ln.rstrip().endswith("priority: 80"), ln
+
+
+def test_frames_reach_a_real_time_reader_while_a_lower_task_computes():
+    """fixtures/delivery_probe.py: 300 frames 10 ms apart from FIFO 50 to a
+    reader at FIFO 40 (the drives' priority) while a task at FIFO 30 sends
+    a burst and computes for 300 ms. With ksoftirqd an ordinary task they
+    reached it about 340 ms late and some not at all, when the burst had
+    woken ksoftirqd (2 of 8 runs without the remedy; the CI failure it
+    explains needed the same); prelude.sh raises it."""
+    with open(res("delivery.out")) as f:
+        out = f.read()
+    assert phases()["delivery"] == "0", out
+    fields = out.split()
+    assert fields[0] == "frames" and fields[2] == "worst_ms", out
+    assert int(fields[1]) == 300, f"frames lost: {out}"
+    # a control period is 10 ms; the master's TPDO1 limit is 30 ms
+    assert float(fields[3]) < 5.0, f"a frame reached the reader late: {out}"
+
+
 class TestSimulatedDrivesAgainstStandInMaster:
     """tests/integration/fixtures/mini_master.py drives sim_drives.py on vcan0."""
 

@@ -27,4 +27,27 @@ if ! { ip link add dev vcan0 type vcan && ip link set up vcan0; }; then
     echo "RBVM: cannot create vcan0"
     rbvm_finish 90
 fi
+# Softirqs, here every CAN frame's delivery to the sockets, run in
+# ksoftirqd whenever it is runnable (this 6.1 kernel defers them to it
+# then), and ksoftirqd is an ordinary task: a real-time process that
+# computes for a while (the upload client preparing a transfer, at FIFO 30)
+# held every frame back for as long, and the master saw all three drives
+# fall silent for 50 ms (test-download-vcan, CI of 8e95faf). So ksoftirqd
+# runs above every real-time process of the suites (candump's 60 is the
+# highest), as interrupt threads do on a real-time system. Measured with
+# fixtures/delivery_probe.py: 340 ms late behind 300 ms of computing at
+# FIFO 30 before (when a burst had woken ksoftirqd), 0.1 ms after.
+KSOFTIRQD=
+for p in /proc/[0-9]*; do
+    case "$(cat "$p/comm" 2>/dev/null)" in
+    ksoftirqd/*) KSOFTIRQD="$KSOFTIRQD ${p#/proc/}" ;;
+    esac
+done
+[ -n "$KSOFTIRQD" ] || { echo "RBVM: no ksoftirqd found"; rbvm_finish 91; }
+: > "$RESULTS/ksoftirqd"
+for pid in $KSOFTIRQD; do
+    chrt -f -p 80 "$pid" > /dev/null || { echo "RBVM: cannot raise ksoftirqd (pid $pid)"; rbvm_finish 91; }
+    chrt -p "$pid" | tr '\n' ' ' >> "$RESULTS/ksoftirqd"
+    echo >> "$RESULTS/ksoftirqd"
+done
 echo "RBVM: guest ready uptime $(cut -d' ' -f1 /proc/uptime)"

@@ -31,7 +31,25 @@ stop_job "$CAPTURE_PID"
 keep_setpoints selftest
 phase selftest $rc
 
-# 3. Robutt's master (when built): see robutt.sh
+# 3. frame delivery to a real-time reader while a lower real-time task
+#    computes (fixtures/delivery_probe.py; prelude.sh says why it matters)
+PROBE="$HERE/fixtures/delivery_probe.py"
+rm -f "$RBVM_TMP/probe.ready"
+chrt -f 40 "$PY" "$PROBE" read "$RBVM_TMP/probe.ready" 300 > "$RESULTS/delivery.out" 2>&1 &
+PROBE_PID=$!
+if wait_file "$RBVM_TMP/probe.ready" 300; then
+    chrt -f 30 "$PY" "$PROBE" hog 0.5 0.3 3000 &
+    HOG_PID=$!
+    chrt -f 50 "$PY" "$PROBE" send 300
+    wait "$PROBE_PID"
+    rc=$?
+    wait "$HOG_PID" || rc=96
+else
+    rc=97
+fi
+phase delivery $rc
+
+# 4. Robutt's master (when built): see robutt.sh
 if [ -f "$HERE/guest/robutt.sh" ]; then
     . "$HERE/guest/robutt.sh"
 fi
