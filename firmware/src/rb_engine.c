@@ -499,7 +499,9 @@ static void trace_clear(const rb_kb_t *kb, rb_output_t *out)
 static inline rb_q15_t rule_strength(const rb_engine_t *eng, const rb_rule_t *rule, uint8_t tnorm, uint8_t tconorm)
 {
     if (rule->flat == 0u) {
-        return rb_program_run(eng, &rule->ante, tnorm, tconorm);
+        /* nested: the stack machine at once (the short forms that
+         * rb_program_run answers inline are triggers, seldom rules) */
+        return rb_program_postfix(eng, &eng->kb->code[rule->ante.code], rule->ante.len, tnorm, tconorm);
     }
     const uint16_t *code = &eng->kb->code[rule->ante.code];
     rb_q15_t w = eng->cell[RB_OP_ARG(code[0])];

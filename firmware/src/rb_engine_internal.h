@@ -8,6 +8,7 @@
 
 #include "rb_engine.h"
 #include "rb_inline.h"
+#include "rb_q15.h"
 
 /* The step's hot helpers are called from two or three places each, which
  * is enough for gcc to keep them out of line, at -O2 as at -Os (the
@@ -55,9 +56,39 @@ void rb_fuzzify_plan(rb_engine_t *eng);
  * but RB_OK leaves the cells unusable: the step outputs its defaults. */
 rb_status_t rb_fuzzify_cells(rb_engine_t *eng, const rb_snapshot_t *snap);
 
+/* The value an operand (CELL or CONST) of a program pushes. */
+RB_HOT_INLINE rb_q15_t rb_program_operand(const rb_engine_t *eng, uint16_t insn)
+{
+    const uint16_t arg = RB_OP_ARG(insn);
+    return RB_OP_CODE(insn) == RB_OP_CELL ? eng->cell[arg] : (arg != 0u ? RB_Q15_ONE : 0u);
+}
+
+/* Run a verified program of any length on eng->cell (rb_program.c). */
+rb_q15_t rb_program_postfix(const rb_engine_t *eng, const uint16_t *code, uint16_t len, uint8_t tnorm,
+                            uint8_t tconorm);
+
 /* Run one antecedent program on eng->cell with the given operators. The
- * program was verified by rb_program_verify at init. */
-rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm, uint8_t tconorm);
+ * program was verified by rb_program_verify at init. Inline, with the
+ * short programs (most triggering conditions) answered here: one operand,
+ * its NOT, or two operands and their AND or OR ("close or near"); a
+ * verified program of three with no NOT at its end is the last, since NOT
+ * takes one operand and AND and OR two. Longer ones run the stack machine,
+ * one call as before: a call for every program cost x86 its goal. */
+RB_HOT_INLINE rb_q15_t rb_program_run(const rb_engine_t *eng, const rb_program_t *prog, uint8_t tnorm,
+                                      uint8_t tconorm)
+{
+    const uint16_t *code = &eng->kb->code[prog->code];
+    if (prog->len <= 2u) {
+        const rb_q15_t v = rb_program_operand(eng, code[0]);
+        return prog->len == 2u ? (rb_q15_t)(RB_Q15_ONE - v) : v;
+    }
+    if (prog->len == 3u && RB_OP_CODE(code[2]) != RB_OP_NOT) {
+        const rb_q15_t a = rb_program_operand(eng, code[0]);
+        const rb_q15_t b = rb_program_operand(eng, code[1]);
+        return RB_OP_CODE(code[2]) == RB_OP_AND ? rb_q15_tnorm(tnorm, a, b) : rb_q15_tconorm(tconorm, a, b);
+    }
+    return rb_program_postfix(eng, code, prog->len, tnorm, tconorm);
+}
 
 /* Check once, at init, that a program only reads existing cells and never
  * over- or underflows the RB_CFG_MAX_STACK stack: RB_OK, RB_ERR_KB, or
