@@ -25,8 +25,8 @@ endif
 
 # The engine's maxima (firmware/include/rb_config.h) for robutt-sim: every
 # base of the project fits (knowledge/candidates/marmot-nav, the largest,
-# has 49 sets, 98 cells, 241 rules, 10 behaviours, 18 output sets, 15 sets
-# in a region, a stack of 9), with room. The step loops over the bound
+# has 62 sets, 100 cells, 187 rules, 9 behaviours, 20 output sets, 22 sets
+# in a region, a stack of 10), with room. The step loops over the bound
 # base's own counts, but for the clearing of the output sets' activations,
 # which covers the maximum (0.5 KB a step here). The board keeps the
 # compiled-in base's counts.

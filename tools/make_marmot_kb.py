@@ -11,8 +11,8 @@ the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
 GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
-KEEP_TRIG) hold the committed values; the others tried on the tuning fields,
-and why they were left, are in docs/navigation.md.
+KEEP_TRIG, KEEP_SPEED, FLEE) hold the committed values; the others tried on
+the tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/candidates/marmot-nav; the 16-direction layout needs
@@ -43,11 +43,18 @@ ROOT = Path(__file__).resolve().parents[1]
 #    cone plateau, cone end [deg either side])
 # A cone's ramp must not cross north (a circular set's non-constant part
 # cannot wrap), so each ramp lies within one step between directions.
+# The 12-direction rows follow that curve at four distances (round 5,
+# docs/navigation.md): for r = 100 it is 30 degrees at 600 mm, 44 at 400,
+# 61 at 300 and 90 at contact (250), so o_close and o_touch block 40 / 60
+# degrees, not 50 / 70 (a gap a little wider than MARMOT stays open), and
+# o_contact, under 276-308 mm, blocks the whole half-plane towards the
+# obstacle (without it the knowledge alone touched three times as often).
 LAYOUTS = {
     12: dict(S=12, TARGET_SECTORS=6, STEP=0.25, MAX_OFFSET=3, BLOCK=[
         ("o_near", 600, 800, 30, 40),
-        ("o_close", 400, 500, 50, 60),
-        ("o_touch", 300, 380, 70, 90),
+        ("o_close", 400, 500, 40, 60),
+        ("o_touch", 300, 380, 60, 90),
+        ("o_contact", 276, 308, 90, 110),
     ]),
     16: dict(S=16, TARGET_SECTORS=8, STEP=0.2, MAX_OFFSET=6, BLOCK=[
         ("o_near", 600, 800, 22.5, 45),
@@ -86,6 +93,8 @@ KEEP_DIST = "o_touch"  # how near an obstacle must be for keep_clear to push awa
 CLOSE_SPEED = "creep"  # reach_target's speed once the target is t_close
 KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
+KEEP_SPEED = "slow"  # how fast keep_clear pushes away
+FLEE = None  # a distance set: with the target t_close, an obstacle that near anywhere turns reach_target off
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -276,12 +285,23 @@ def behaviour_name(m: int) -> str:
     return f"detour_{'cw' if m > 0 else 'ccw'}_{deg}"
 
 
+def block_text() -> list:
+    """The rules' header lines that say what blocks a direction."""
+    parts = [f"within {b[0]} and in k's {b[4]:g}-degree cone" for b in BLOCK]
+    text = "one obstacle is " + ", ".join(parts[:-1]) + ", or " + parts[-1] + "; *free* is NOT blocked."
+    lines, line = [], "     form. Direction k is *blocked* when"
+    for word in text.split():
+        if len(line) + 1 + len(word) > 76:
+            lines.append(line)
+            line = "    "
+        line += " " + word
+    return lines + [line]
+
+
 def rules() -> str:
     L = HEAD + [
         "<!-- MARMOT behaviours (paper sections IV and V), in the paper's Table III",
-        "     form. Direction k is *blocked* when one obstacle is within o_near and",
-        f"     in k's {BLOCK[0][4]:g}-degree cone, within o_close and in its {BLOCK[1][4]:g}-degree cone, or",
-        f"     within o_touch and in its {BLOCK[2][4]:g}-degree cone; *free* is NOT blocked.",
+        *block_text(),
         "     Each behaviour but go_on and keep_clear is one candidate direction, an offset",
         "     from the target's sector: its trigger is how free that direction is,",
         "     its weight how much MARMOT prefers it. Arbitration is competitive:",
@@ -298,8 +318,11 @@ def rules() -> str:
         L.append(f"  <!-- {behaviour_name(m)}: {what} while that way is free -->")
         L.append(f'  <behaviour name="{behaviour_name(m)}" weight="{w:g}">')
         L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="{HYST:g}">')
-        L.append("      " + OR(*[AND(f"<target>{target_sector(t)}</target>", way(t * S // TARGET_SECTORS + m, m))
-                                 for t in range(TARGET_SECTORS)]))
+        ways = OR(*[AND(f"<target>{target_sector(t)}</target>", way(t * S // TARGET_SECTORS + m, m))
+                    for t in range(TARGET_SECTORS)])
+        if m == 0 and FLEE:
+            ways = AND(ways, NOT(AND("<target>t_close</target>", f"<obstacle>{FLEE}</obstacle>")))
+        L.append("      " + ways)
         L.append("    </trigger>")
         if m == 0:
             # the target's distance alone sets these speeds, whichever its
@@ -361,7 +384,7 @@ def rules() -> str:
         rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
         way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
-        rule(L, {"speed": "slow", "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
+        rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
              AND(cell(KEEP_DIST, j, 0), way_out))
     L.append("  </behaviour>")
     L += ["</rules>", ""]

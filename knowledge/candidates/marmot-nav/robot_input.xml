@@ -55,10 +55,17 @@
       <c>300</c>
       <d>380</d>
     </o_touch>
+    <o_contact>
+      <type>trapeze</type>
+      <a>0</a>
+      <b>0</b>
+      <c>276</c>
+      <d>308</d>
+    </o_contact>
   </distance>
   <!-- the target's sector (6 of 60 degrees), and the cones
-       an obstacle blocks: X_40, X_60, X_90 are 1 within 30, 50, 70 degrees
-       of direction X and 0 beyond 40, 60, 90 -->
+       an obstacle blocks: X_40, X_60, X_90, X_110 are 1 within 30, 40, 60, 90 degrees
+       of direction X and 0 beyond 40, 60, 90, 110 -->
   <heading>
     <N>
       <type>untrapeze</type>
@@ -183,171 +190,255 @@
     </h330_40>
     <N_60>
       <type>untrapeze</type>
-      <a>50</a>
+      <a>40</a>
       <b>60</b>
       <c>300</c>
-      <d>310</d>
+      <d>320</d>
     </N_60>
     <h030_60>
       <type>untrapeze</type>
-      <a>80</a>
+      <a>70</a>
       <b>90</b>
       <c>330</c>
-      <d>340</d>
+      <d>350</d>
     </h030_60>
     <h060_60>
       <type>trapeze</type>
       <a>0</a>
-      <b>10</b>
-      <c>110</c>
+      <b>20</b>
+      <c>100</c>
       <d>120</d>
     </h060_60>
     <h090_60>
       <type>trapeze</type>
       <a>30</a>
-      <b>40</b>
-      <c>140</c>
+      <b>50</b>
+      <c>130</c>
       <d>150</d>
     </h090_60>
     <h120_60>
       <type>trapeze</type>
       <a>60</a>
-      <b>70</b>
-      <c>170</c>
+      <b>80</b>
+      <c>160</c>
       <d>180</d>
     </h120_60>
     <h150_60>
       <type>trapeze</type>
       <a>90</a>
-      <b>100</b>
-      <c>200</c>
+      <b>110</b>
+      <c>190</c>
       <d>210</d>
     </h150_60>
     <h180_60>
       <type>trapeze</type>
       <a>120</a>
-      <b>130</b>
-      <c>230</c>
+      <b>140</b>
+      <c>220</c>
       <d>240</d>
     </h180_60>
     <h210_60>
       <type>trapeze</type>
       <a>150</a>
-      <b>160</b>
-      <c>260</c>
+      <b>170</b>
+      <c>250</c>
       <d>270</d>
     </h210_60>
     <h240_60>
       <type>trapeze</type>
       <a>180</a>
-      <b>190</b>
-      <c>290</c>
+      <b>200</b>
+      <c>280</c>
       <d>300</d>
     </h240_60>
     <h270_60>
       <type>trapeze</type>
       <a>210</a>
-      <b>220</b>
-      <c>320</c>
+      <b>230</b>
+      <c>310</c>
       <d>330</d>
     </h270_60>
     <h300_60>
       <type>trapeze</type>
       <a>240</a>
-      <b>250</b>
-      <c>350</c>
+      <b>260</b>
+      <c>340</c>
       <d>360</d>
     </h300_60>
     <h330_60>
       <type>untrapeze</type>
-      <a>20</a>
+      <a>10</a>
       <b>30</b>
       <c>270</c>
-      <d>280</d>
+      <d>290</d>
     </h330_60>
     <N_90>
       <type>untrapeze</type>
-      <a>70</a>
+      <a>60</a>
       <b>90</b>
       <c>270</c>
-      <d>290</d>
+      <d>300</d>
     </N_90>
     <h030_90>
       <type>untrapeze</type>
-      <a>100</a>
+      <a>90</a>
       <b>120</b>
       <c>300</c>
-      <d>320</d>
+      <d>330</d>
     </h030_90>
     <h060_90>
       <type>untrapeze</type>
-      <a>130</a>
+      <a>120</a>
       <b>150</b>
       <c>330</c>
-      <d>350</d>
+      <d>360</d>
     </h060_90>
     <h090_90>
       <type>trapeze</type>
       <a>0</a>
-      <b>20</b>
-      <c>160</c>
+      <b>30</b>
+      <c>150</c>
       <d>180</d>
     </h090_90>
     <h120_90>
       <type>trapeze</type>
       <a>30</a>
-      <b>50</b>
-      <c>190</c>
+      <b>60</b>
+      <c>180</c>
       <d>210</d>
     </h120_90>
     <h150_90>
       <type>trapeze</type>
       <a>60</a>
-      <b>80</b>
-      <c>220</c>
+      <b>90</b>
+      <c>210</c>
       <d>240</d>
     </h150_90>
     <h180_90>
       <type>trapeze</type>
       <a>90</a>
-      <b>110</b>
-      <c>250</c>
+      <b>120</b>
+      <c>240</c>
       <d>270</d>
     </h180_90>
     <h210_90>
       <type>trapeze</type>
       <a>120</a>
-      <b>140</b>
-      <c>280</c>
+      <b>150</b>
+      <c>270</c>
       <d>300</d>
     </h210_90>
     <h240_90>
       <type>trapeze</type>
       <a>150</a>
-      <b>170</b>
-      <c>310</c>
+      <b>180</b>
+      <c>300</c>
       <d>330</d>
     </h240_90>
     <h270_90>
       <type>trapeze</type>
       <a>180</a>
-      <b>200</b>
-      <c>340</c>
+      <b>210</b>
+      <c>330</c>
       <d>360</d>
     </h270_90>
     <h300_90>
       <type>untrapeze</type>
+      <a>0</a>
+      <b>30</b>
+      <c>210</c>
+      <d>240</d>
+    </h300_90>
+    <h330_90>
+      <type>untrapeze</type>
+      <a>30</a>
+      <b>60</b>
+      <c>240</c>
+      <d>270</d>
+    </h330_90>
+    <N_110>
+      <type>untrapeze</type>
+      <a>90</a>
+      <b>110</b>
+      <c>250</c>
+      <d>270</d>
+    </N_110>
+    <h030_110>
+      <type>untrapeze</type>
+      <a>120</a>
+      <b>140</b>
+      <c>280</c>
+      <d>300</d>
+    </h030_110>
+    <h060_110>
+      <type>untrapeze</type>
+      <a>150</a>
+      <b>170</b>
+      <c>310</c>
+      <d>330</d>
+    </h060_110>
+    <h090_110>
+      <type>untrapeze</type>
+      <a>180</a>
+      <b>200</b>
+      <c>340</c>
+      <d>360</d>
+    </h090_110>
+    <h120_110>
+      <type>trapeze</type>
       <a>10</a>
       <b>30</b>
       <c>210</c>
       <d>230</d>
-    </h300_90>
-    <h330_90>
-      <type>untrapeze</type>
+    </h120_110>
+    <h150_110>
+      <type>trapeze</type>
       <a>40</a>
       <b>60</b>
       <c>240</c>
       <d>260</d>
-    </h330_90>
+    </h150_110>
+    <h180_110>
+      <type>trapeze</type>
+      <a>70</a>
+      <b>90</b>
+      <c>270</c>
+      <d>290</d>
+    </h180_110>
+    <h210_110>
+      <type>trapeze</type>
+      <a>100</a>
+      <b>120</b>
+      <c>300</c>
+      <d>320</d>
+    </h210_110>
+    <h240_110>
+      <type>trapeze</type>
+      <a>130</a>
+      <b>150</b>
+      <c>330</c>
+      <d>350</d>
+    </h240_110>
+    <h270_110>
+      <type>untrapeze</type>
+      <a>0</a>
+      <b>20</b>
+      <c>160</c>
+      <d>180</d>
+    </h270_110>
+    <h300_110>
+      <type>untrapeze</type>
+      <a>30</a>
+      <b>50</b>
+      <c>190</c>
+      <d>210</d>
+    </h300_110>
+    <h330_110>
+      <type>untrapeze</type>
+      <a>60</a>
+      <b>80</b>
+      <c>220</c>
+      <d>240</d>
+    </h330_110>
   </heading>
 </robot_input>
