@@ -15,7 +15,7 @@
 #include <stdint.h>
 #include "rb_fixed.h"
 
-#define RB_KB_FORMAT_VERSION 3
+#define RB_KB_FORMAT_VERSION 4
 
 /* ---- Operators ------------------------------------------------------- */
 typedef enum { RB_TNORM_MIN = 0, RB_TNORM_PRODUCT = 1, RB_TNORM_LUKASIEWICZ = 2 } rb_tnorm_t;
@@ -72,13 +72,19 @@ typedef struct {
  * set's table (a region never straddles a table's ends); mul = 0 reads a
  * constant (below or beyond the table, or the exact degree at a knot).
  * Bit for bit what degree() gives.
+ *
+ * Four bytes, not eight (format 4): a base of 16 bits (the generator stops
+ * a base whose points lie beyond them), and no set index, since the slot
+ * says which set it is. Region sets are the largest table of a base with
+ * many wide sets (a third of a navigation base's flash, the most sets above
+ * 0 in any region times every region, per class).
  */
 typedef struct {
-    int32_t base;
-    uint16_t mf;   /* the set (a global rb_kb_t.mfs index) */
+    int16_t base;
     uint8_t mul;   /* 1: table, 0: constant */
-    uint8_t slot;  /* mf - the variable's first_mf + 1: its grid row or column
-                      (n_mfs + 1, the pad slot, for padding) */
+    uint8_t slot;  /* the set's index within its variable + 1 (mf - first_mf
+                      + 1): its grid row or column; n_mfs + 1, the pad slot,
+                      for padding */
 } rb_rset_t;
 
 typedef struct {

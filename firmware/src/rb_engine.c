@@ -77,8 +77,8 @@ static rb_status_t check_region_sets(const rb_kb_t *kb, const rb_invar_t *iv, ui
     for (uint32_t r = 0; r < 2u * n + 1u; r++) {
         for (uint32_t i = 0; i < k; i++) {
             const rb_rset_t *rs = &kb->rsets[first_rset + r * k + i];
-            if (rs->mf < iv->first_mf || rs->mf >= (uint32_t)iv->first_mf + iv->n_mfs || rs->mul > 1u ||
-                (rs->slot != rs->mf - iv->first_mf + 1u && rs->slot != iv->n_mfs + 1u)) {
+            /* the slot names the set (1 to n_mfs) or the pad (n_mfs + 1) */
+            if (rs->slot == 0u || rs->slot > (uint32_t)iv->n_mfs + 1u || rs->mul > 1u) {
                 return RB_ERR_KB;
             }
             int64_t g_lo = 0;

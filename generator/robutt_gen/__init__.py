@@ -10,4 +10,4 @@ Stages (each in its own module):
   reference  floating-point reference evaluator (the test oracle)
 """
 
-FORMAT_VERSION = 3  # must match RB_KB_FORMAT_VERSION in firmware/include/rb_kb_format.h
+FORMAT_VERSION = 4  # must match RB_KB_FORMAT_VERSION in firmware/include/rb_kb_format.h

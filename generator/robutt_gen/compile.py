@@ -307,6 +307,7 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     t = Tables(kb_name=kb.name, fingerprint=fp)
     # ---- inputs and their lookup tables ----------------------------------
     mf_index = {}
+    shared = {}  # a table's entries -> its offset in points
     var_regions = []  # per variable: (knots, masks) for the region-set pass below
     for vi, var in enumerate(kb.inputs):
         shift, spans = _lut_for_var(var, kb.resolution)
@@ -332,9 +333,16 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
                 h0, n = q4(s.pts[0]), 1
             pts = [q15(_mu_raw(s, h0 + i * step)) for i in range(n)]
             mf_index[s.name] = len(t.mfs)
+            # a set of the same shape as one before it (a cone around each
+            # of twelve directions) reads that set's table: an mf names its
+            # table by offset and reads only its own n entries, and a region
+            # set by its base, so sharing is invisible to the runtime
+            key = tuple(pts)
+            if key not in shared:
+                shared[key] = len(t.points)
+                t.points.extend(pts)
             t.mfs.append(dict(name=f"{var.name}.{s.name}", lo=h0, n=n, below=pts[0] if s.kind != "singleton" else 0,
-                              above=pts[-1] if s.kind != "singleton" else 0, var=vi, offset=len(t.points)))
-            t.points.extend(pts)
+                              above=pts[-1] if s.kind != "singleton" else 0, var=vi, offset=shared[key]))
             # worst error of the interpolated table against the exact set,
             # checked at every raw point next to each knot and grid point
             worst = 0.0
@@ -545,7 +553,7 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
     return t
 
 
-SIZES = {"invars": 24, "knots": 4, "masks": 8, "buckets": 1, "rsets": 8, "mfs": 16, "points": 2, "grid": 2, "classes": 56,
+SIZES = {"invars": 24, "knots": 4, "masks": 8, "buckets": 1, "rsets": 4, "mfs": 16, "points": 2, "grid": 2, "classes": 56,
          "cells": 12,
          "code": 2, "rules": 12, "cons": 2, "behaviours": 16, "outvars": 20, "outsets": 56,
          "guard_first": 2, "guarded": 8, "unguarded": 4, "steps": 20}

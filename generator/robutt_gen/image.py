@@ -144,7 +144,7 @@ SECTIONS = (
     Section(17, "knots", "<i", lambda t, c: list(t.knots)),
     Section(18, "masks", "<Q", lambda t, c: list(t.masks)),
     Section(19, "buckets", "<B", lambda t, c: list(t.buckets)),
-    Section(20, "rsets", "<iHBB", lambda t, c: _pad([(r["base"], r["mf"], r["mul"], r["slot"]) for r in t.rsets], (0, 0, 0, 0))),
+    Section(20, "rsets", "<hBB", lambda t, c: _pad([(r["base"], r["mul"], r["slot"]) for r in t.rsets], (0, 0, 0))),
     Section(21, "mfs", "<iHHHBBHH", lambda t, c: [_mf(t, m) for m in t.mfs]),
     Section(22, "mf_points", "<H", lambda t, c: list(t.points)),
     Section(23, "classes", "<QiiHHHHHBBBBBBBB2xiiHHHH4x", lambda t, c: [_class(x) for x in t.classes]),

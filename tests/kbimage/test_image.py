@@ -73,7 +73,7 @@ def test_header_as_specified(tmp_path):
     assert (magic, version, hsize, esize) == (b"RBKI", 1, 96, 16)
     assert length == len(img) and length % 8 == 0
     assert crc == zlib.crc32(img[16:]) & 0xFFFFFFFF
-    assert kbf == 3 and robf == 2
+    assert kbf == 4 and robf == 2
     hash32 = img[32:64]
     assert fp32 == int.from_bytes(hash32[:4], "big")  # the first 8 hex digits of the sha256
     assert img[64:96].rstrip(b"\0") == b"marmot"
