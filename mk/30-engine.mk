@@ -41,9 +41,19 @@ BESIDE_TARGETS += test-agreement
 .PHONY: test-engine test-engine-c test-engine-py test-agreement
 test-engine: test-engine-c test-engine-py ## engine: stage tests, sanity, sanitizers, bit-exact hashes, guards, map steps (the float agreement: test-agreement)
 
-test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asan,$(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)))
+# The stage tests again with room for 8 classes (the stages base has 2):
+# an object of a class the base has not but the runtime could is then
+# found after the listing pass by its end[], not at the pass's own test
+# (robutt-sim's maxima, 32 classes, bind bases of fewer).
+$(ENGINE_BIN)/test_engine_stages_max8: tests/engine/test_engine_stages.c $(ENGINE_SRCS) $(STAGES_GEN)/robutt_kb.c
+	@mkdir -p $(@D)
+	$(call quiet,CCLD,$@)$(CC) $(WARN) -O1 -g $(SAN) -DRB_CFG_MAX_CLASSES=8 -Ifirmware/include -I$(STAGES_GEN) -Ifirmware/src $(ENGINE_SRCS) $(STAGES_GEN)/robutt_kb.c $< -lcmocka -o $@
+
+test-engine-c: deps $(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS)) $(addsuffix .asan,$(addprefix $(ENGINE_BIN)/,$(ENGINE_TESTS))) \
+  $(ENGINE_BIN)/test_engine_stages_max8
 	@set -e; for t in $(ENGINE_TESTS); do \
 	  $(ENGINE_BIN)/$$t; $(ENGINE_BIN)/$$t.asan; done
+	$(ENGINE_BIN)/test_engine_stages_max8
 	@sh tools/check.sh valgrind-engine-stages valgrind -q --error-exitcode=1 --leak-check=full $(ENGINE_BIN)/test_engine_stages
 
 test-engine-py: venv

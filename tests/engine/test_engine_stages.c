@@ -355,9 +355,30 @@ static void test_the_first_bad_object_names_the_status(void **state)
     snap.obj[0].radius = MM(RB_CFG_MAX_DISTANCE_MM) + 1;
     snap.obj[1].cls = RB_KB_N_CLASSES;
     assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_RANGE);
-    /* out of range only in the last object: RB_ERR_RANGE */
+    /* a class the base has not, every object in range: RB_ERR_BAD_CLASS,
+     * also for one far beyond every gate. In this build the class is at
+     * RB_CFG_MAX_CLASSES and stops the pass; in test_engine_stages_max8
+     * (RB_CFG_MAX_CLASSES 8) it is below it, listed by its class's
+     * all-open gate, and found after the pass by its end[] */
     snap.obj[0].radius = MM(5);
+    snap.obj[1].heading = MM(30);
+    snap.obj[1].cls = RB_KB_N_CLASSES;
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_BAD_CLASS);
+    assert_int_equal(out.value[RB_KB_OUT_SPEED], 0);
+    snap.obj[1].distance = MM(RB_CFG_MAX_DISTANCE_MM);
+    assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_BAD_CLASS);
+    if ((unsigned)RB_CFG_MAX_CLASSES - 1u > (unsigned)RB_KB_N_CLASSES) {
+        /* the last class below the maximum (test_engine_stages_max8) */
+        snap.obj[1].cls = (uint8_t)(RB_CFG_MAX_CLASSES - 1u);
+        assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_BAD_CLASS);
+    }
+    /* the same objects with a class the base has: the step runs */
+    snap.obj[1].distance = MM(2000);
     snap.obj[1].cls = RB_KB_CLASS_TARGET;
+    const rb_status_t ran = rb_engine_step(&eng, &snap, &out);
+    assert_true(ran == RB_OK || ran == RB_DEFAULTED);
+    /* out of range only in the last object: RB_ERR_RANGE */
+    snap.obj[1].heading = -MM(RB_CFG_MAX_HEADING_DEG) - 1;
     assert_int_equal(rb_engine_step(&eng, &snap, &out), RB_ERR_RANGE);
     /* the limits themselves are in range, the largest distance beyond the
      * fast filter's 2^20 - 1 included: the step runs */
