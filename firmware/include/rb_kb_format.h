@@ -73,11 +73,11 @@ typedef struct {
  * constant (below or beyond the table, or the exact degree at a knot).
  * Bit for bit what degree() gives.
  *
- * Four bytes, not eight (format 4): a base of 16 bits (the generator stops
- * a base whose points lie beyond them), and no set index, since the slot
- * says which set it is. Region sets are the largest table of a base with
- * many wide sets (a third of a navigation base's flash, the most sets above
- * 0 in any region times every region, per class).
+ * Four bytes, not eight (format 4): a base of 16 bits (robutt-gen refuses
+ * tables of more than 32,767 entries in all), and no set index, since the
+ * slot says which set it is. Region sets are the largest table of a base
+ * with many wide sets (the most sets above 0 in any region, times every
+ * region, per class: 14.5 KB of a navigation base's 38.9 in format 3).
  */
 typedef struct {
     int16_t base;

@@ -22,6 +22,9 @@ from .robot import ROBOT_FORMAT_VERSION
 
 MAGIC = b"RBKI"
 IMAGE_VERSION = 1
+# rb_rset_t's base is an int16_t: every entry it can name (the tables and
+# the region sets' constants) lies below this
+MAX_POINTS = 0x7FFF
 HEADER = struct.Struct("<4sHHIIIIIHH32s32s")  # rb_kb_image_header_t, 96 bytes
 SECTION = struct.Struct("<HHIII")             # rb_kb_image_section_t, 16 bytes
 ALIGN = 8
@@ -179,6 +182,14 @@ def pack(tables, kb, robot_lowered, fingerprint: str, diags) -> bytes:
     name = kb.name.encode("utf-8")
     if not name or len(name) > NAME_LEN:
         diags.error(where[0], where[1], f"the knowledge base name '{kb.name}' takes {len(name)} bytes; an image holds 1 to {NAME_LEN}")
+    if len(tables.points) > MAX_POINTS:
+        # a region set's base is 16 bits (table format 4): a base this big
+        # is the user's, not a generator bug, so say what to change (and
+        # stop before the sections, whose packing would fail on it too)
+        diags.error(where[0], where[1], f"the input sets' lookup tables take {len(tables.points)} entries; "
+                    f"table format {FORMAT_VERSION} reads at most {MAX_POINTS}: lower limits@resolution, "
+                    "or use fewer distinct set shapes")
+        diags.raise_if_errors()
     fp32 = int(fingerprint[:8], 16)
     ctx = dict(kb=kb, robot=robot_lowered, fp32=fp32,
                robot_name="" if robot_lowered is None else robot_lowered["name"])

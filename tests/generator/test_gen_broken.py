@@ -70,6 +70,9 @@ CASES = {
         "kb.xml:15: error: input variable 'distance' has 256 distinct set breakpoints; the limit is 255"],
     "set_outside_domain": [
         "robot_input.xml:5: error: set 'far' [100, 1200] lies outside the domain of 'distance' [0, 1000]"],
+    "tables_beyond_16_bits": [
+        "kb.xml:5: error: the input sets' lookup tables take 39633 entries; table format 4 reads at most 32767: "
+        "lower limits@resolution, or use fewer distinct set shapes"],
     "points_not_ascending": [
         "robot_input.xml:4: error: set 'close': points 0, 0, 300, 100 are not in ascending order"],
     "zero_width_set": [

@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<robot_input>
+  <distance>
+    <close><type>trapeze</type><a>0</a><b>0</b><c>101</c><d>3999</d></close>
+    <far><type>trapeze</type><a>1</a><b>3001</b><c>4000</c><d>4000</d></far>
+    <d0><type>trapeze</type><a>0</a><b>11</b><c>3900</c><d>4000</d></d0>
+    <d1><type>trapeze</type><a>0</a><b>12</b><c>3899</c><d>4000</d></d1>
+    <d2><type>trapeze</type><a>0</a><b>13</b><c>3898</c><d>4000</d></d2>
+    <d3><type>trapeze</type><a>0</a><b>14</b><c>3897</c><d>4000</d></d3>
+    <d4><type>trapeze</type><a>0</a><b>15</b><c>3896</c><d>4000</d></d4>
+    <d5><type>trapeze</type><a>0</a><b>16</b><c>3895</c><d>4000</d></d5>
+    <d6><type>trapeze</type><a>0</a><b>17</b><c>3894</c><d>4000</d></d6>
+    <d7><type>trapeze</type><a>0</a><b>18</b><c>3893</c><d>4000</d></d7>
+  </distance>
+  <heading>
+    <N><type>untrapeze</type><a>0</a><b>45</b><c>315</c><d>360</d></N>
+    <NE><type>triangle</type><a>0</a><b>45</b><c>90</c></NE>
+    <E><type>triangle</type><a>45</a><b>90</b><c>135</c></E>
+    <S><type>trapeze</type><a>90</a><b>135</b><c>225</c><d>270</d></S>
+    <W><type>triangle</type><a>225</a><b>270</b><c>315</c></W>
+    <NW><type>triangle</type><a>270</a><b>315</b><c>360</c></NW>
+  </heading>
+</robot_input>
