@@ -190,6 +190,20 @@ def pack(tables, kb, robot_lowered, fingerprint: str, diags) -> bytes:
                     f"table format {FORMAT_VERSION} reads at most {MAX_POINTS}: lower limits@resolution, "
                     "or use fewer distinct set shapes")
         diags.raise_if_errors()
+    # a region set's table read is mf_points[base + g], g counted in table
+    # steps from the domain's min: a set whose table starts more than 2^15
+    # steps into a wide domain on a fine grid needs a base below int16
+    deepest = {}
+    for r in tables.rsets:
+        if r["base"] < -0x8000:
+            v = tables.mfs[r["mf"]]["var"]
+            deepest[v] = min(deepest.get(v, 0), r["base"])
+    for v, base in sorted(deepest.items()):
+        var = kb.inputs[v]
+        diags.error(var.loc.file, var.loc.line, f"input variable '{var.name}': a set's table starts {-base} steps into "
+                    f"the domain; table format {FORMAT_VERSION} reads at most 32768: narrow the domain, or put the "
+                    "sets' corners on a coarser grid")
+    diags.raise_if_errors()
     fp32 = int(fingerprint[:8], 16)
     ctx = dict(kb=kb, robot=robot_lowered, fp32=fp32,
                robot_name="" if robot_lowered is None else robot_lowered["name"])

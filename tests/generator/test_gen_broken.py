@@ -73,6 +73,10 @@ CASES = {
     "tables_beyond_16_bits": [
         "kb.xml:5: error: the input sets' lookup tables take 39633 entries; table format 4 reads at most 32767: "
         "lower limits@resolution, or use fewer distinct set shapes"],
+    "table_far_into_domain": [
+        "kb.xml:13: error: input variable 'distance': a set's table starts 118000 steps into the domain; "
+        "table format 4 reads at most 32768: narrow the domain, or put the sets' corners on a coarser grid",
+        "kb.xml:13: warning: variable 'distance': no set is above 0 in [0, 59000]"],
     "points_not_ascending": [
         "robot_input.xml:4: error: set 'close': points 0, 0, 300, 100 are not in ascending order"],
     "zero_width_set": [
