@@ -74,8 +74,9 @@ typedef struct {
  * Bit for bit what degree() gives.
  *
  * Four bytes, not eight (format 4): a base of 16 bits (robutt-gen refuses
- * tables of more than 32,767 entries in all), and no set index, since the
- * slot says which set it is. Region sets are the largest table of a base
+ * tables of more than 32,767 entries in all, and one that starts more than
+ * 32,768 steps into its domain), and no set index, since the slot says
+ * which set it is. Region sets are the largest table of a base
  * with many wide sets (the most sets above 0 in any region, times every
  * region, per class: 14.5 KB of a navigation base's 38.9 in format 3).
  */
