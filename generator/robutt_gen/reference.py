@@ -309,7 +309,13 @@ def defuzzify(v, hs):
     val = mean(ref)
     # another window within rounding of the best only matters if it moves
     # the result by more than a hundredth of a unit
-    amb = scale < 1e-9 or any(abs(((mean(r) - val + P / 2) % P) - P / 2) > 0.01 for r in cand)
+    # and contributions that cancel within the rounding of their weights
+    # (opposite sets near their tops, where a clipped area is flat in the
+    # height) leave no direction the runtime can see: it may take another
+    # window (found by hypothesis: E at 1.0 against W at 0.997)
+    total = sum(w for w, _ in weight)
+    amb = (scale < 1e-9 or scale < 1e-4 * total
+           or any(abs(((mean(r) - val + P / 2) % P) - P / 2) > 0.01 for r in cand))
     # a part within one Q4 step of the unwrap edge (but not on it: exact
     # half turns unwrap alike in both) may fall on the other side in Q4
     for w, x in weight:

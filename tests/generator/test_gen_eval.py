@@ -264,6 +264,21 @@ def test_circular_centroid_unequal_and_height(tmp_path):
     assert out.value == pytest.approx({"speed": 189.4737, "phy": 348.1579, "jog": -3.75}, abs=EPS)
 
 
+def test_opposite_sets_that_cancel_are_near_a_decision():
+    """E at 1.0 against W at 0.997 (found by hypothesis): a triangle's
+    clipped area is flat near its top (the centroid weights differ by 9e-6
+    of either), so the directions cancel within the runtime's rounding; the
+    fixed-point runtime, which then takes another window, found 0 where
+    the mean about E is 90. The reference says: near a decision (not
+    compared). With W at 0.5 the direction is clear: E, 90, not near."""
+    kb, _robot, _fp = pipeline.load(SMALL, Diagnostics())
+    phy = next(v for v in kb.outputs if v.name == "phy")
+    e, w = (next(s for s in phy.sets if s.name == n) for n in ("E", "W"))
+    assert reference.defuzzify(phy, [(e, 1.0), (w, 0.997)])[1] is True
+    value, amb = reference.defuzzify(phy, [(e, 1.0), (w, 0.5)])
+    assert amb is False and value == pytest.approx(90.0, abs=EPS)
+
+
 def test_height_with_singletons(tmp_path):
     """jog as singletons at -20, 0, 20 (height only): same heights as above,
     (.25*20 - .5*20) / 1 = -5."""
