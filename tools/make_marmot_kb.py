@@ -21,6 +21,7 @@ limits@min_activation 0.13 in OUT_DIR/kb.xml, docs/navigation.md)
 from __future__ import annotations
 
 import sys
+import textwrap
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -289,13 +290,8 @@ def block_text() -> list:
     """The rules' header lines that say what blocks a direction."""
     parts = [f"within {b[0]} and in k's {b[4]:g}-degree cone" for b in BLOCK]
     text = "one obstacle is " + ", ".join(parts[:-1]) + ", or " + parts[-1] + "; *free* is NOT blocked."
-    lines, line = [], "     form. Direction k is *blocked* when"
-    for word in text.split():
-        if len(line) + 1 + len(word) > 76:
-            lines.append(line)
-            line = "    "
-        line += " " + word
-    return lines + [line]
+    return textwrap.wrap(text, 76, initial_indent="     form. Direction k is *blocked* when ",
+                         subsequent_indent="     ", break_on_hyphens=False, break_long_words=False)
 
 
 def rules() -> str:
