@@ -23,8 +23,11 @@ from .robot import ROBOT_FORMAT_VERSION
 MAGIC = b"RBKI"
 IMAGE_VERSION = 1
 # rb_rset_t's base is an int16_t: every entry it can name (the tables and
-# the region sets' constants) lies below this
+# the region sets' constants) lies at or below MAX_POINTS, and a table's
+# base (its offset less the steps from the domain's min to its start) at
+# or above MIN_BASE
 MAX_POINTS = 0x7FFF
+MIN_BASE = -0x8000
 HEADER = struct.Struct("<4sHHIIIIIHH32s32s")  # rb_kb_image_header_t, 96 bytes
 SECTION = struct.Struct("<HHIII")             # rb_kb_image_section_t, 16 bytes
 ALIGN = 8
@@ -195,13 +198,13 @@ def pack(tables, kb, robot_lowered, fingerprint: str, diags) -> bytes:
     # steps into a wide domain on a fine grid needs a base below int16
     deepest = {}
     for r in tables.rsets:
-        if r["base"] < -0x8000:
+        if r["base"] < MIN_BASE:
             v = tables.mfs[r["mf"]]["var"]
             deepest[v] = min(deepest.get(v, 0), r["base"])
     for v, base in sorted(deepest.items()):
         var = kb.inputs[v]
         diags.error(var.loc.file, var.loc.line, f"input variable '{var.name}': a set's table starts {-base} steps into "
-                    f"the domain; table format {FORMAT_VERSION} reads at most 32768: narrow the domain, or put the "
+                    f"the domain; table format {FORMAT_VERSION} reads at most {-MIN_BASE}: narrow the domain, or put the "
                     "sets' corners on a coarser grid")
     diags.raise_if_errors()
     fp32 = int(fingerprint[:8], 16)
