@@ -11,7 +11,7 @@ the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
 GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
-KEEP_TRIG, KEEP_SPEED, FLEE) hold the committed values; the others tried on
+KEEP_TRIG, KEEP_SPEED, FLEE, DODGE, DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on
 the tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
@@ -96,6 +96,9 @@ KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about 
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 KEEP_SPEED = "slow"  # how fast keep_clear pushes away
 FLEE = None  # a distance set: with the target t_close, an obstacle that near anywhere turns reach_target off
+DODGE = ("o_touch", "fast", 1.0)  # (distance set, speed, weight): at the target (t_close) an obstacle that near drives MARMOT away from it, None: no dodge
+DODGE_ALL = True  # every candidate yields to dodge, not only reach_target (the detours dither at the target)
+DODGE_JOG = True  # dodge holds the front (jog zero)
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -318,6 +321,8 @@ def rules() -> str:
                     for t in range(TARGET_SECTORS)])
         if m == 0 and FLEE:
             ways = AND(ways, NOT(AND("<target>t_close</target>", f"<obstacle>{FLEE}</obstacle>")))
+        if DODGE and (m == 0 or DODGE_ALL):
+            ways = AND(ways, NOT(dodge_trigger()))
         L.append("      " + ways)
         L.append("    </trigger>")
         if m == 0:
@@ -383,8 +388,24 @@ def rules() -> str:
         rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
              AND(cell(KEEP_DIST, j, 0), way_out))
     L.append("  </behaviour>")
+    if DODGE:
+        dist, speed, w = DODGE
+        L.append("  <!-- dodge: at the target, nothing to steer round; an obstacle coming near")
+        L.append("       drives MARMOT straight away from it, where no other is about to touch -->")
+        L.append(f'  <behaviour name="dodge" weight="{w:g}">')
+        L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
+        L.append("      " + dodge_trigger())
+        L.append("    </trigger>")
+        for j in range(S):
+            rule(L, {"speed": speed, "phy": NAMES[(j + S // 2) % S], **({"jog": "zero"} if DODGE_JOG else {})},
+                 AND(cell(dist, j, 0), NOT(cell("o_touch", j + S // 2, 2))))
+        L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)
+
+
+def dodge_trigger() -> str:
+    return AND("<target>t_close</target>", f"<obstacle>{DODGE[0]}</obstacle>")
 
 
 def main(argv) -> int:

@@ -7,14 +7,15 @@
      output is defuzzified. The sets and rules stay in the paper's own form. -->
 <knowledge name="marmot_nav">
   <operators tnorm="min" tconorm="max"/>
-  <!-- min_activation 0.1 (default 0.0625): the fixed-point error bound of
-       a centroid grows with the longest program (each candidate's trigger
-       ORs six target sectors) over min_activation; 0.1 keeps every
-       output's bound under 0.5 % of its range (docs/navigation.md) -->
+  <!-- min_activation 0.104 (default 0.0625): the fixed-point error bound
+       of a centroid grows with the longest program (each candidate's
+       trigger ORs six target sectors, and yields to dodge at the target)
+       over min_activation; 0.104 keeps every output's bound under 0.5 % of
+       its range (jog's is the tightest: 0.495 %; docs/navigation.md) -->
   <!-- max_objects 56, not 64: 8 objects fewer free 456 B of RAM, which the
        board lacks beside the knowledge download (docs/navigation.md, *Cost*);
        the agreement test's environments hold up to 51 objects -->
-  <limits max_objects="56" min_activation="0.1"/>
+  <limits max_objects="56" min_activation="0.104"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>
