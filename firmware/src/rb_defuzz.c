@@ -55,9 +55,15 @@ static uint8_t closest_set(const rb_outset_t *set, uint8_t n, int64_t vc, int64_
     return best;
 }
 
+/* window_set's answer when the weighted directions cancel exactly */
+#define NO_WINDOW 0xFFu
+
 /* The set whose centre is closest to the weighted mean direction. The
  * mean only needs the sets with weight; the closest centre is sought over
- * every set. */
+ * every set. NO_WINDOW when the resultant is exactly zero (E and W at
+ * equal weight): then every set is equally close, the first (N, say)
+ * would win by its place in the file, and the robot would go a way that
+ * no rule chose. */
 static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *weight, const uint8_t *act, uint8_t n_act,
                           uint64_t heaviest)
 {
@@ -72,6 +78,9 @@ static uint8_t window_set(const rb_outset_t *set, uint8_t n, const uint64_t *wei
         int64_t w = (int64_t)(weight[k] >> sh);
         vc += w * set[j].cos_q15;
         vs += w * set[j].sin_q15;
+    }
+    if (vc == 0 && vs == 0) {
+        return NO_WINDOW;
     }
     return closest_set(set, n, vc, vs);
 }
@@ -221,6 +230,12 @@ RB_COLD_PATH uint8_t defuzz_circular(const rb_engine_t *eng, uint16_t o, int32_t
     const uint8_t win = n_act == 1u && eng->own_window[ov->first_set + act[0]] != 0u
                             ? act[0]
                             : window_set(set, ov->n_sets, weight, act, n_act, heaviest);
+    if (win == NO_WINDOW) {
+        /* no mean direction: unsure, so the direction takes its default
+         * and the robot stops (rb_engine.c: the speed follows it) */
+        *value = ov->default_value;
+        return RB_OUT_DEFAULT;
+    }
     const int32_t ref = set[win].centre;
 
     /* pass 2: moments about `base`, a point left of every contribution */

@@ -180,6 +180,9 @@ class Evaluator:
                 continue
             val, amb = defuzzify(v, hs)
             near = near or amb
+            if val is None:  # directions that cancel: no mean direction, unsure
+                values[v.name], fired[v.name] = v.default, False
+                continue
             values[v.name], fired[v.name] = val, True
         # unsure of the direction: then the speed is the safe default too
         speed = next((v for v in kb.outputs if v.role == "speed"), None)
@@ -268,7 +271,8 @@ def centre(a, b, c, d):
 
 
 def defuzzify(v, hs):
-    """Returns (value, ambiguous)."""
+    """Returns (value, ambiguous); value None when a circular output's parts
+    cancel (no mean direction: unsure)."""
     items = [(set_points(v, s), h) for s, h in hs if h > 0.0]
     P = v.hi - v.lo
     if v.defuzz == "centroid":
@@ -287,9 +291,15 @@ def defuzzify(v, hs):
     ang = [math.radians((c - v.lo) * 360.0 / P) for c in cen]
     vc = sum(w * math.cos(math.radians((x - v.lo) * 360.0 / P)) for w, x in weight)
     vs = sum(w * math.sin(math.radians((x - v.lo) * 360.0 / P)) for w, x in weight)
+    total = sum(w for w, _ in weight)
+    scale = math.hypot(vc, vs)
+    if scale <= 1e-9 * total:
+        # the parts cancel (E and W at equal weight): no mean direction, so
+        # no window; the runtime calls it unsure (rb_defuzz.c NO_WINDOW), and
+        # so does this, a decision edge as any
+        return None, True
     dots = [vc * math.cos(a) + vs * math.sin(a) for a in ang]
     best = max(dots)
-    scale = math.hypot(vc, vs) or 1.0
     ref = cen[dots.index(best)]
     cand = [cen[i] for i, d in enumerate(dots) if best - d < 1e-3 * scale]
 
@@ -313,7 +323,6 @@ def defuzzify(v, hs):
     # (opposite sets near their tops, where a clipped area is flat in the
     # height) leave no direction the runtime can see: it may take another
     # window (found by hypothesis: E at 1.0 against W at 0.997)
-    total = sum(w for w, _ in weight)
     amb = (scale < 1e-9 or scale < 1e-4 * total
            or any(abs(((mean(r) - val + P / 2) % P) - P / 2) > 0.01 for r in cand))
     # a part within one Q4 step of the unwrap edge (but not on it: exact

@@ -2,7 +2,8 @@
 base (tests/engine/variants.py): a hash of every status, output,
 activation, behaviour state and rule strength over 20,000 stateful steps.
 The hashes are those of the engine before issue 20 (table format 2, with
-and without its speed copies: the same bits); a change of the runtime or
+and without its speed copies: the same bits), but for one deliberate
+change of the runtime's semantics, noted at its hash; a change of the runtime or
 of the tables it reads must leave them as they are. A deliberate change of
 a base's XML changes its hashes: then check the base against the float
 reference (test_agreement.py) and print the new ones with
@@ -38,7 +39,12 @@ GOLDEN = {
     ("wide", "flat"): "85c61ffc6423ab70",
     ("wide", "beh0"): "67c622e8e3763db6",
     ("wide", "beh1"): "a6e876a38cca7c94",
-    ("wide", "clip"): "88bd2ea91526d246",
+    # 2026-12-25: 88bd2ea91526d246 before a circular output whose weighted
+    # directions cancel exactly became unsure (rb_defuzz.c, NO_WINDOW): 6
+    # of the 20,000 steps differ, each one the float reference calls near a
+    # decision, each one from speed 190 mm/s at phy 0 (the first set, N,
+    # that no rule chose) to every output defaulted (the stop)
+    ("wide", "clip"): "50e8b504dbf6cf9a",
     ("wide", "height"): "24fc5640ad3a7546",
 }
 

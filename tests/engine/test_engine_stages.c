@@ -280,6 +280,24 @@ static void test_circular_defuzzification(void **state)
     set_alpha(first, n_nw, 8);
     (void)rb_defuzz_output(&eng, RB_KB_OUT_PHY, &v);
     assert_int_equal(v, MM(337.5));
+    /* E and W at equal weight cancel exactly: no mean direction, so no
+     * window; unsure, the default (before: the first set, N, 0 deg, a way
+     * that no rule chose). So do N, E, S and W all at 0.7. */
+    const double e_w[8] = { 0, 0, 1, 0, 0, 0, 1, 0 };
+    const double news[8] = { 0.7, 0, 0.7, 0, 0.7, 0, 0.7, 0 };
+    const double *cancel[2] = { e_w, news };
+    for (int c = 0; c < 2; c++) {
+        set_alpha(first, cancel[c], 8);
+        v = -1;
+        assert_int_equal(rb_defuzz_output(&eng, RB_KB_OUT_PHY, &v), RB_OUT_DEFAULT);
+        assert_int_equal(v, rb_kb.outvars[RB_KB_OUT_PHY].default_value);
+    }
+    /* E at 1 and W at 0.5 do not cancel: the window is E's, and W, exactly
+     * opposite it, counts half at each end, at the window's centre */
+    const double e_hw[8] = { 0, 0, 1, 0, 0, 0, 0.5, 0 };
+    set_alpha(first, e_hw, 8);
+    assert_int_equal(rb_defuzz_output(&eng, RB_KB_OUT_PHY, &v), RB_OUT_FIRED);
+    assert_int_equal(v, MM(90));
 }
 
 static void test_no_rule_fired_is_a_status(void **state)

@@ -277,6 +277,19 @@ def test_opposite_sets_that_cancel_are_near_a_decision():
     assert reference.defuzzify(phy, [(e, 1.0), (w, 0.997)])[1] is True
     value, amb = reference.defuzzify(phy, [(e, 1.0), (w, 0.5)])
     assert amb is False and value == pytest.approx(90.0, abs=EPS)
+    # at equal weight they cancel: no mean direction, unsure (the runtime's
+    # NO_WINDOW), and a decision edge
+    assert reference.defuzzify(phy, [(e, 1.0), (w, 1.0)]) == (None, True)
+
+
+def test_directions_that_cancel_are_unsure(tmp_path):
+    """A target at 90 and one at 270, both at the same distance: reach's
+    E and W fire at the same degree, the weighted directions cancel, so
+    eval (the reference) calls phy unsure, and speed, following the
+    direction, takes the stop too; as the runtime does (rb_defuzz.c)."""
+    out = evaluate(SMALL, [(T, 600, 90, 0), (T, 600, 270, 0)], tmp_path)
+    assert "phy" in out.defaults and "speed" in out.defaults
+    assert out.value["speed"] == 0.0
 
 
 def test_height_with_singletons(tmp_path):
