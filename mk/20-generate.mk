@@ -20,3 +20,21 @@ $(GEN_STAMP): $(wildcard $(KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
 	@touch $@
 
 $(GEN_FILES): $(GEN_STAMP) ;
+
+# The paper's MARMOT (knowledge/marmot_paper: reach_target and
+# avoid_obstacles, Tables II / III), the default until issue 15's
+# redesign. The suites whose hand-computed values, pinned figures and
+# hand-checked CAN logs were made with it build against it here, whatever
+# KB= says: they test the engine, the ports and the protocol, not the
+# default's navigation (which the scenario, sweep and agreement suites do).
+PAPER_KB := knowledge/marmot_paper
+PAPER_GEN := $(BUILD)/gen-paper
+PAPER_FILES := $(PAPER_GEN)/robutt_kb.h $(PAPER_GEN)/robutt_kb.c $(PAPER_GEN)/robutt_kb_image.c \
+  $(PAPER_GEN)/robutt_robot.h $(PAPER_GEN)/robutt_robot.c
+
+$(PAPER_GEN)/.stamp: $(wildcard $(PAPER_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
+	@mkdir -p $(PAPER_GEN)
+	$(call quiet,GEN,$(PAPER_GEN))$(GEN_TOOL) build $(PAPER_KB) -o $(PAPER_GEN)
+	@touch $@
+
+$(PAPER_FILES): $(PAPER_GEN)/.stamp ;

@@ -10,11 +10,11 @@ SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
 ENGINE_TESTS := test_engine_stages test_behaviour_sanity
 ENGINE_BIN := $(BUILD)/engine
 # The stage tests' hand-computed values come from a frozen base; the
-# behaviour sanity tests run on the default one.
+# behaviour sanity tests run on the paper's MARMOT (mk/20-generate.mk).
 STAGES_KB := tests/engine/bases/stages
 STAGES_GEN := $(BUILD)/gen-stages
 TABLES_test_engine_stages := $(STAGES_GEN)
-TABLES_test_behaviour_sanity := $(GEN)
+TABLES_test_behaviour_sanity := $(PAPER_GEN)
 
 $(STAGES_GEN)/robutt_kb.c: $(wildcard $(STAGES_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
 	$(call quiet,GEN,$(STAGES_GEN))$(GEN_TOOL) build $(STAGES_KB) -o $(STAGES_GEN)

@@ -1,5 +1,5 @@
 # Knowledge images (issue 18, parts 1 and 2; docs/knowledge-image.md):
-# rb_kb_bind's CMocka tests on the default base's image against its
+# rb_kb_bind's CMocka tests on the paper MARMOT's image against its
 # compiled-in tables (plain, then under ASan + UBSan), and the pytest
 # suite: robutt-gen pack's determinism and errors, and outputs bit for bit
 # the same through a bound image as through the compiled-in tables on
@@ -13,15 +13,15 @@ CHECK_TARGETS += test-kbimage-c
 KI_BUILD := $(BUILD)/kbimage
 KI_CFLAGS := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -O1 -g
 KI_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-KI_INC := -Ifirmware/include -Ifirmware/src -I$(GEN)
+KI_INC := -Ifirmware/include -Ifirmware/src -I$(PAPER_GEN)
 KI_SRC := tests/kbimage/test_kb_image.c firmware/src/rb_kb_image.c $(ENGINE_SRCS) \
-  $(GEN)/robutt_kb.c $(GEN)/robutt_robot.c $(GEN)/robutt_kb_image.c
+  $(PAPER_GEN)/robutt_kb.c $(PAPER_GEN)/robutt_robot.c $(PAPER_GEN)/robutt_kb_image.c
 KI_HDRS := $(wildcard firmware/include/*.h firmware/src/*.h)
 
-$(KI_BUILD)/test_kb_image: $(KI_SRC) $(KI_HDRS) $(GEN_FILES)
+$(KI_BUILD)/test_kb_image: $(KI_SRC) $(KI_HDRS) $(PAPER_FILES)
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(CC) $(KI_CFLAGS) $(KI_INC) -o $@ $(KI_SRC) -lcmocka
-$(KI_BUILD)/test_kb_image_san: $(KI_SRC) $(KI_HDRS) $(GEN_FILES)
+$(KI_BUILD)/test_kb_image_san: $(KI_SRC) $(KI_HDRS) $(PAPER_FILES)
 	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(CC) $(KI_CFLAGS) $(KI_SAN) $(KI_INC) -o $@ $(KI_SRC) -lcmocka
 

@@ -3,7 +3,7 @@
 # property test: thousands of random dense fields run by robutt-sim with
 # the envelope on, none of them with a contact (tests/envelope/).
 #
-# The unit tests are built against MARMOT's tables, generated here into
+# The unit tests are built against the paper MARMOT's tables, generated into
 # build/envelope/gen (their hand-computed numbers are MARMOT's, whatever
 # KB= says).
 
@@ -23,9 +23,9 @@ EV_FIELDS ?= 3000
 
 .PHONY: test-envelope test-envelope-unit
 
-$(EV_GEN)/.stamp: $(wildcard knowledge/marmot/*.xml) $(GEN_INPUTS) $(VENV)/.installed
+$(EV_GEN)/.stamp: $(wildcard $(PAPER_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
 	@mkdir -p $(EV_GEN)
-	$(GEN_TOOL) build knowledge/marmot -o $(EV_GEN)
+	$(GEN_TOOL) build $(PAPER_KB) -o $(EV_GEN)
 	@touch $@
 $(EV_GEN)/robutt_robot.c $(EV_GEN)/robutt_kb.h: $(EV_GEN)/.stamp ;
 

@@ -24,8 +24,8 @@ HOST_DIR := $(BUILD)/host-$(HOST_KB_NAME)
 endif
 
 # The engine's maxima (firmware/include/rb_config.h) for robutt-sim: every
-# base of the project fits (knowledge/candidates/marmot-nav, the largest,
-# has 62 sets, 100 cells, 187 rules, 9 behaviours, 20 output sets, 22 sets
+# base of the project fits (knowledge/marmot, the largest,
+# has 62 sets, 100 cells, 199 rules, 10 behaviours, 20 output sets, 22 sets
 # in a region, a stack of 10), with room. The step loops over the bound
 # base's own counts, but for the clearing of the output sets' activations,
 # which covers the maximum (0.5 KB a step here). The board keeps the

@@ -121,12 +121,14 @@ $(TG_DIR)/test_bxcan: tests/target/test_bxcan.c firmware/port/stm32f4/bxcan.c \
 	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/port/stm32f4 -o $@ \
 	  tests/target/test_bxcan.c firmware/port/stm32f4/bxcan.c -lcmocka
 
-# The main loop with the generated default tables and a fake port.
-$(TG_DIR)/test_app: tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(FW_GEN_SRC) \
+# The main loop with the paper MARMOT's tables (its hand-computed values;
+# mk/20-generate.mk) and a fake port.
+TG_APP_GEN_SRC := $(PAPER_GEN)/robutt_kb.c $(PAPER_GEN)/robutt_robot.c
+$(TG_DIR)/test_app: tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(TG_APP_GEN_SRC) \
   $(wildcard firmware/include/*.h firmware/app/*.h)
 	@mkdir -p $(@D)
-	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/app -I$(FW_GEN) -o $@ \
-	  tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(FW_GEN_SRC) -lcmocka
+	$(call quiet,CCLD,$@)gcc $(TG_HOST_CFLAGS) -Ifirmware/include -Ifirmware/app -I$(PAPER_GEN) -o $@ \
+	  tests/target/test_app.c $(FW_APP_SRC) $(FW_CORE_SRC) $(TG_APP_GEN_SRC) -lcmocka
 
 target-unit: deps $(TG_UNIT)
 	@for t in $(TG_UNIT); do $$t || exit 1; done

@@ -22,5 +22,9 @@ test-crosscheck: deps venv ## export-fll units, then Robutt vs fuzzylite 6 on >=
 	$(PY) -m pytest -q -p no:cacheprovider tests/crosscheck
 	@sh tools/check.sh crosscheck-fuzzylite $(PY) tests/crosscheck/run.py --out $(XC_DIR)
 
-bench-core: deps venv ## figures: Robutt vs fuzzylite ns/step and instructions/step, scaling, compile time -> out/bench/report.md
-	$(PY) bench/run.py --build $(BENCH_DIR) --out $(BENCH_OUT) --kb $(KB)
+# The engine's reference workload is the paper's MARMOT (two behaviours,
+# 81 rules: the figures of issues 8 and 20, and fuzzylite runs it in
+# seconds); BENCH_KB=knowledge/marmot measures the default base.
+BENCH_KB ?= $(PAPER_KB)
+bench-core: deps venv ## figures: Robutt vs fuzzylite ns/step and instructions/step, scaling, compile time -> out/bench/report.md (BENCH_KB)
+	$(PY) bench/run.py --build $(BENCH_DIR) --out $(BENCH_OUT) --kb $(BENCH_KB)

@@ -91,9 +91,9 @@ $(FZ_DIR)/work/kbbind/default-image: $(GEN_STAMP)
 	@$(GEN_TOOL) pack $(KB) -o $(@D)/.default.rbk >/dev/null
 	@printf '\000' | cat - $(@D)/.default.rbk > $@
 	@printf '\001' | cat - $(@D)/.default.rbk > $(@D)/default-image-crc
-	@$(GEN_TOOL) pack knowledge/candidates/marmot-nav -o $(@D)/.nav.rbk >/dev/null
-	@printf '\000' | cat - $(@D)/.nav.rbk > $(@D)/nav-image
-	@rm -f $(@D)/.default.rbk $(@D)/.nav.rbk
+	@$(GEN_TOOL) pack $(PAPER_KB) -o $(@D)/.paper.rbk >/dev/null
+	@printf '\000' | cat - $(@D)/.paper.rbk > $(@D)/paper-image
+	@rm -f $(@D)/.default.rbk $(@D)/.paper.rbk
 # closedloop links all of host_sim, the workbench's recorder too: its two
 # generated headers (mk/55-workbench.mk)
 $(FZ_DIR)/fuzz_closedloop: $(WB_GEN)/hs_wb_assets.h $(GEN)/robutt_kb_desc.h

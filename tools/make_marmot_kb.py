@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Write the candidate MARMOT navigation knowledge (knowledge/candidates/marmot-nav/robot_input.xml,
-robot_output.xml, rules.xml) from the few geometric ideas below.
+"""Write MARMOT's navigation knowledge, the default base (knowledge/marmot/robot_input.xml,
+robot_output.xml, rules.xml), from the few geometric ideas below.
 
 The knowledge is plain XML in the paper's Table II / III form; this script
 only saves writing the same rule for each target sector by hand. Every rule
@@ -15,7 +15,7 @@ KEEP_TRIG, KEEP_SPEED, FLEE, DODGE, DODGE_ALL, DODGE_JOG) hold the committed val
 the tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
-knowledge/candidates/marmot-nav; the 16-direction layout needs
+knowledge/marmot; the 16-direction layout needs
 limits@min_activation 0.13 in OUT_DIR/kb.xml, docs/navigation.md)
 """
 from __future__ import annotations
@@ -416,7 +416,7 @@ def main(argv) -> int:
             return 2
         use(int(argv[2]))
         del argv[1:3]
-    out = Path(argv[1]) if len(argv) > 1 else ROOT / "knowledge" / "candidates" / "marmot-nav"
+    out = Path(argv[1]) if len(argv) > 1 else ROOT / "knowledge" / "marmot"
     (out / "robot_input.xml").write_text(robot_input())
     (out / "robot_output.xml").write_text(robot_output())
     (out / "rules.xml").write_text(rules())

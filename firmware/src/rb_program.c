@@ -10,7 +10,7 @@
  * short ones inline, rb_engine_internal.h). Flattened, so that the
  * operators stay inline in its loop: -Os calls helpers it sees used more
  * than once, about 1,000 instructions a step on the board for a base with
- * long conditions (knowledge/candidates/marmot-nav). */
+ * long conditions (knowledge/marmot). */
 RB_FLATTEN rb_q15_t rb_program_postfix(const rb_engine_t *eng, const uint16_t *code, uint16_t len, uint8_t tnorm,
                                       uint8_t tconorm)
 {

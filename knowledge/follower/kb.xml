@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- follower: MARMOT's robot following a person (issue 22's task kind
-     "follow", host_sim/scenarios/follow-person.xml). MARMOT's knowledge
+     "follow", host_sim/scenarios/follow-person.xml). The paper MARMOT's knowledge
      with the target class renamed `person` and its distance sets moved out
      so that the robot trails 1.0 to 2.2 m behind: it stops inside 0.9 m,
      creeps up to 1.6 m, matches a walking pace around 1.6 to 1.9 m and
@@ -9,7 +9,9 @@
      lists the obstacle classes. -->
 <knowledge name="follower">
   <operators tnorm="min" tconorm="max"/>
-  <limits max_objects="64"/>
+  <!-- max_objects 56, the default MARMOT's: the board's firmware, built
+       with it, takes a downloaded image within its counts (rb_config.h) -->
+  <limits max_objects="56"/>
   <classes>
     <class name="person"/>
     <class name="obstacle"/>

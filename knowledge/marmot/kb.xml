@@ -1,12 +1,21 @@
 <?xml version="1.0"?>
-<!-- MARMOT: the paper's three-omniwheel robot with two behaviours,
-     reach-target and avoid-obstacles (Tampalini and Cassinis, section VI).
+<!-- MARMOT: the paper's three-omniwheel robot (Tampalini and Cassinis,
+     section VI): reach-target and detour behaviours in competition
+     (docs/navigation.md; sets and rules written by tools/make_marmot_kb.py).
      This manifest declares what the paper's files leave implicit: domains,
      what each input reads from an object, the object classes, and how each
      output is defuzzified. The sets and rules stay in the paper's own form. -->
 <knowledge name="marmot">
   <operators tnorm="min" tconorm="max"/>
-  <limits max_objects="64"/>
+  <!-- min_activation 0.104 (default 0.0625): the fixed-point error bound
+       of a centroid grows with the longest program (each candidate's
+       trigger ORs six target sectors, and yields to dodge at the target)
+       over min_activation; 0.104 keeps every output's bound under 0.5 % of
+       its range (jog's is the tightest: 0.495 %; docs/navigation.md) -->
+  <!-- max_objects 56, not 64: 8 objects fewer free 456 B of RAM, which the
+       board lacks beside the knowledge download (docs/navigation.md, *Cost*);
+       the agreement test's environments hold up to 51 objects -->
+  <limits max_objects="56" min_activation="0.104"/>
   <classes>
     <class name="target"/>
     <class name="obstacle"/>
@@ -23,7 +32,7 @@
          centred on 0: its centroid is then exactly 0 mm/s. -->
     <variable name="speed" min="-50" max="600" unit="mm/s" role="speed" default="0" defuzzifier="centroid"/>
     <variable name="phy" min="0" max="360" unit="deg" circular="true" role="direction" default="0" defuzzifier="centroid"/>
-    <variable name="jog" min="-30" max="30" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
+    <variable name="jog" min="-80" max="80" unit="deg/s" role="rotation" default="0" defuzzifier="centroid"/>
   </outputs>
   <rules file="rules.xml"/>
   <robot file="robot.xml"/>

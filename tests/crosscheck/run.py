@@ -33,7 +33,7 @@ CXXFLAGS = ["-std=c++14", "-Wall", "-Wextra", "-Wshadow", "-Werror"]
 SAN = ["-g", "-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer"]
 ENGINE_SRC = ["rb_engine.c", "rb_fuzzify.c", "rb_program.c", "rb_defuzz.c"]
 BASES = {
-    "minmax": ROOT / "knowledge" / "marmot",
+    "minmax": ROOT / "knowledge" / "marmot_paper",
     "product": ROOT / "tests" / "engine" / "bases" / "product",
     "lukasiewicz": ROOT / "tests" / "engine" / "bases" / "lukasiewicz",
 }

@@ -12,7 +12,7 @@ from robutt_gen import fll, pipeline
 from robutt_gen.diag import Diagnostics
 
 ROOT = Path(__file__).resolve().parents[2]
-MARMOT = ROOT / "knowledge" / "marmot"
+MARMOT = ROOT / "knowledge" / "marmot_paper"  # the paper's MARMOT (its sets and behaviours by name)
 
 
 def load(d):

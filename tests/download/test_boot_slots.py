@@ -37,7 +37,9 @@ def images():
     return {n: (DL / f"{n}.rbk").read_bytes() for n in ("kb-slow", "kb-robot2", "marmot")}
 
 
-DEFAULT = {"464.4375"}  # the compiled-in MARMOT, as the replay suite's golden outputs
+# the compiled-in MARMOT (knowledge/marmot, also packed as marmot.rbk) on
+# target-ahead.xml; kb-slow (its "fast" rules made "slow") goes under half
+DEFAULT = {"492.6250"}
 
 
 def test_empty_flash_runs_default(tmp_path, images):
@@ -51,7 +53,7 @@ def test_slot_runs_its_knowledge(tmp_path, images):
     f = tmp_path / "flash.bin"
     flashfile.write(f, {0: (1, images["kb-slow"])})
     slow = speeds(tmp_path, f)
-    assert len(slow) == 1 and float(next(iter(slow))) < 464.4375 / 2
+    assert len(slow) == 1 and float(next(iter(slow))) < 492.625 / 2
     # the newer slot wins, whichever it is
     flashfile.write(f, {0: (1, images["kb-slow"]), 1: (2, images["marmot"])})
     assert speeds(tmp_path, f) == DEFAULT
@@ -70,7 +72,7 @@ def test_broken_slots_fall_back(tmp_path, images):
     mem = bytearray(f.read_bytes())
     mem[flashfile.SECTOR + 12:flashfile.SECTOR + 16] = b"\xff\xff\xff\xff"
     f.write_bytes(mem)
-    assert float(next(iter(speeds(tmp_path, f)))) < 464.4375 / 2
+    assert float(next(iter(speeds(tmp_path, f)))) < 492.625 / 2
     # a corrupted image under a whole record: the default
     bad = bytearray(slow)
     bad[len(bad) // 2] ^= 0x40

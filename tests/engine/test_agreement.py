@@ -29,6 +29,7 @@ if "RB_AGREE_ENVS" in os.environ:
     N_ENVS_OTHER = int(os.environ["RB_AGREE_ENVS"])
 BASES = {
     "marmot": L.ROOT / "knowledge" / "marmot",
+    "marmot_paper": L.ROOT / "knowledge" / "marmot_paper",
     "product": L.ROOT / "tests" / "engine" / "bases" / "product",
     "lukasiewicz": L.ROOT / "tests" / "engine" / "bases" / "lukasiewicz",
     # three classes and three-term cells: the generic object-map path

@@ -23,7 +23,7 @@ RULES = """<?xml version="1.0"?>
 def _base(tmp: Path) -> Path:
     import shutil
     kb = tmp / "kb"
-    shutil.copytree(L.ROOT / "knowledge" / "marmot", kb)
+    shutil.copytree(L.ROOT / "knowledge" / "marmot_paper", kb)  # its sets, by name
     (kb / "rules.xml").write_text(RULES)
     return kb
 

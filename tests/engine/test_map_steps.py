@@ -23,8 +23,8 @@ from robutt_gen import mapsteps
 N_ENVS = 20000
 BASES = {
     **V.BASES,
-    "marmot-clip": None,  # max with the second desirability form
-    "marmot-distance": None,  # centre distance, not clearance: the 2x2 map without the paper's constants
+    "marmot-clip": None,  # the paper's MARMOT with the second desirability form
+    "marmot-distance": None,  # the paper's, by centre distance, not clearance: the 2x2 map without its constants
 }
 
 
@@ -38,7 +38,7 @@ def _base(name: str, tmp: Path) -> Path:
     if BASES[name] is not None:
         return BASES[name]
     kb_dir = tmp / name
-    shutil.copytree(BASES["marmot"], kb_dir)
+    shutil.copytree(BASES["marmot_paper"], kb_dir)
     if name == "marmot-clip":
         _edit(kb_dir / "rules.xml", '<blending desirability="scale"', '<blending desirability="clip"')
     else:
@@ -67,8 +67,10 @@ def test_map_steps_change_no_output(name, tmp_path, monkeypatch):
     fast_exe, n_fast = _build(kb_dir, tmp_path / "steps", True, monkeypatch)
     plain_exe, n_plain = _build(kb_dir, tmp_path / "plain", False, monkeypatch)
     assert n_plain == 0
-    if name.startswith("marmot"):
-        assert n_fast > 0, "MARMOT's obstacle class should have table steps"
+    if name in ("marmot_paper", "marmot-clip", "marmot-distance"):
+        # the paper's 2x2 obstacle map; the default MARMOT's cones are too
+        # many for the table-step budget (mapsteps.MAP_STEPS), so it has none
+        assert n_fast > 0, "the paper MARMOT's obstacle class should have table steps"
     fast = L.run_driver(fast_exe, lines, stateful=True)
     plain = L.run_driver(plain_exe, lines, stateful=True)
     assert len(fast) == len(plain) == N_ENVS
@@ -78,7 +80,7 @@ def test_map_steps_change_no_output(name, tmp_path, monkeypatch):
         assert a == b, f"env {i}: with table steps {a!r}, without {b!r}"
 
 
-@pytest.mark.parametrize("name", ["marmot", "marmot-distance"])
+@pytest.mark.parametrize("name", ["marmot_paper", "marmot-distance"])
 def test_map_steps_at_every_clearance_and_heading(name, tmp_path, monkeypatch):
     """The table steps against the region search at every raw value: one
     obstacle at each sixteenth of a mm of clearance up to 1.1 m, then at

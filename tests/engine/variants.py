@@ -80,6 +80,7 @@ def variant_hash(base: Path, kind: str, work: Path, steps: int = STEPS) -> str:
 
 BASES = {
     "marmot": L.ROOT / "knowledge" / "marmot",
+    "marmot_paper": L.ROOT / "knowledge" / "marmot_paper",
     "product": L.ROOT / "tests" / "engine" / "bases" / "product",
     "lukasiewicz": L.ROOT / "tests" / "engine" / "bases" / "lukasiewicz",
     "stages": L.ROOT / "tests" / "engine" / "bases" / "stages",

@@ -1,6 +1,6 @@
 /*
  * test_envelope.c - the safety envelope (firmware/src/rb_envelope.c) on
- * MARMOT (knowledge/marmot/robot.xml: period 10 ms, deceleration
+ * MARMOT (knowledge/marmot_paper/robot.xml: period 10 ms, deceleration
  * 1000 mm/s^2, robot radius 250 mm, margin 50 mm, obstacles of class
  * "obstacle"): hand-computed caps and cuts, invariants against a float
  * model on random snapshots, and closed loops that brake and slide past.

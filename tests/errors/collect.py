@@ -254,7 +254,7 @@ def kbimages(tmp: Path) -> list[Produced]:
     rb_kb_bind refusal, made from MARMOT's own image at run time, so they
     follow the format), and on the ways --kb itself can fail."""
     import shutil
-    marmot = ROOT / "knowledge" / "marmot"
+    marmot = ROOT / "knowledge" / "marmot_paper"  # the paper's MARMOT: not the compiled-in default
     good_path = tmp / "kb-good.rbk"
     subprocess.run([PY, "-m", "robutt_gen", "pack", marmot, "-o", good_path], check=True, capture_output=True)
     good = good_path.read_bytes()

@@ -1,6 +1,6 @@
 """Bad knowledge bases and robot descriptions made from good ones at run
 time (tests/errors/collect.py checks each with `robutt-gen check`): one
-edit of tests/generator/bases/small or knowledge/marmot per case, for the
+edit of tests/generator/bases/small or knowledge/marmot_paper per case, for the
 messages whose input is easier to state as an edit than to commit as a
 copy of a whole base (65 sets, 4096 rules, a FIFO, a 4 MiB file, ...).
 
@@ -15,7 +15,7 @@ import shutil
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-BASES = {"small": ROOT / "tests" / "generator" / "bases" / "small", "marmot": ROOT / "knowledge" / "marmot"}
+BASES = {"small": ROOT / "tests" / "generator" / "bases" / "small", "marmot": ROOT / "knowledge" / "marmot_paper"}
 ROBOT_XML = (BASES["marmot"] / "robot.xml").read_text()
 
 

@@ -16,7 +16,7 @@ SMALL = HERE / "bases" / "small"
 PAPER = HERE / "bases" / "paper"
 BROKEN = HERE / "broken"
 WARNINGS = HERE / "warnings"
-MARMOT = ROOT / "knowledge" / "marmot"
+MARMOT = ROOT / "knowledge" / "marmot_paper"  # the paper's MARMOT: the tests' hand-computed values are its
 PY = sys.executable  # the .venv's python: robutt_gen is installed there
 
 

@@ -1,5 +1,5 @@
-"""The candidate navigation knowledge (knowledge/candidates/marmot-nav, issue
-15; not the default yet: docs/navigation.md) is tools/make_marmot_kb.py's output:
+"""The default MARMOT's navigation knowledge (knowledge/marmot, issue 15;
+docs/navigation.md) is tools/make_marmot_kb.py's output:
 the script is where they are edited, so the committed files must be exactly
 what it writes (a hand edit of the XML would be lost on the next run)."""
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 
 from genlib import ROOT
 
-NAV = ROOT / "knowledge" / "candidates" / "marmot-nav"
+NAV = ROOT / "knowledge" / "marmot"
 
 
 @pytest.mark.parametrize("name", ["robot_input.xml", "robot_output.xml", "rules.xml"])
@@ -23,6 +23,6 @@ def test_committed_files_are_the_scripts_output(tmp_path, name):
         f"{NAV}/{name} differs from tools/make_marmot_kb.py's output: run the script"
 
 
-def test_the_candidate_compiles():
+def test_the_base_compiles():
     res = subprocess.run([sys.executable, "-m", "robutt_gen", "check", str(NAV)], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr

@@ -1,7 +1,7 @@
 """Sets of the same shape share one lookup table (table format 4): every
 set's n entries from its offset are still its own table, entry for entry,
 and no table is stored twice. On a base whose cones are a few shapes turned
-to twelve directions (knowledge/candidates/marmot-nav) the tables shrink to
+to twelve directions (knowledge/marmot, the default) the tables shrink to
 a fraction; the runtime cannot tell (the region sets' reads are checked
 value by value in test_gen_fast_tables.py, the bits in test-engine)."""
 from __future__ import annotations
@@ -13,7 +13,7 @@ from robutt_gen import compile as lower_mod
 from robutt_gen import pipeline
 from robutt_gen.diag import Diagnostics
 
-NAV = ROOT / "knowledge" / "candidates" / "marmot-nav"
+NAV = ROOT / "knowledge" / "marmot"  # MARMOT = genlib's, the paper's
 
 
 def _lowered(kb_dir):
@@ -29,14 +29,14 @@ def _own_table(kb, t, m):
     return [lower_mod.q15(lower_mod._mu_raw(s, m["lo"] + i * step)) for i in range(m["n"])]
 
 
-@pytest.mark.parametrize("kb_dir", [MARMOT, NAV], ids=["marmot", "marmot-nav"])
+@pytest.mark.parametrize("kb_dir", [MARMOT, NAV], ids=["marmot_paper", "marmot"])
 def test_every_set_reads_its_own_entries(kb_dir):
     kb, t = _lowered(kb_dir)
     for m in t.mfs:
         assert t.points[m["offset"]:m["offset"] + m["n"]] == _own_table(kb, t, m), m["name"]
 
 
-@pytest.mark.parametrize("kb_dir", [MARMOT, NAV], ids=["marmot", "marmot-nav"])
+@pytest.mark.parametrize("kb_dir", [MARMOT, NAV], ids=["marmot_paper", "marmot"])
 def test_no_table_is_stored_twice(kb_dir):
     _kb, t = _lowered(kb_dir)
     seen = {}
@@ -46,7 +46,7 @@ def test_no_table_is_stored_twice(kb_dir):
 
 
 def test_turned_cones_share():
-    """marmot-nav: 12 cones of each of 4 widths, written as a trapeze where
+    """The default MARMOT: 12 cones of each of 4 widths, written as a trapeze where
     the cone does not cross north and as an untrapeze where it does, so at
     most 2 tables per width; 12 target sectors of 2 forms likewise."""
     _kb, t = _lowered(NAV)

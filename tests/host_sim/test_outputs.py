@@ -15,6 +15,7 @@ from conftest import HERE, ROOT, gen, run
 
 from robutt_gen import outread
 
+PAPER = ROOT / "knowledge" / "marmot_paper"  # the paper's MARMOT, of Table I
 TABLE1 = HERE / "replay" / "table1.xml"
 MIXED = HERE / "corpus" / "env" / "recording_mixed.xml"  # ok, bad, ok
 SCENARIO = ROOT / "host_sim" / "scenarios" / "paper-T50-0.01.xml"
@@ -34,7 +35,7 @@ def test_out_dash_is_one_well_formed_document(sim):
     assert root.tag == "outputs"
     header = (ROOT / "build" / "gen" / "robutt_kb.h").read_text()
     assert root.get("fingerprint") == re.search(r'RB_KB_FINGERPRINT "([0-9a-f]+)"', header).group(1)
-    assert root.get("kb") == "marmot"
+    assert root.get("kb") == re.search(r'RB_KB_NAME "(\w+)"', header).group(1)
     assert [o.tag for o in root] == ["output"] * 3
     assert [o.get("step") for o in root] == ["0", "1", "2"]
     assert [o.findtext("status") for o in root] == ["ok", "stop", "ok"]
@@ -111,19 +112,21 @@ def test_every_key_of_a_step_is_documented(four_forms):
 
 
 def test_explained_alpha_is_the_strength_after_desirability(four_forms, kb):
-    """MARMOT scales (desirability="scale"): alpha = strength x weight x
-    trigger degree, within the Q15 rounding of two products."""
+    """alpha is the strength after the desirability D = weight x trigger
+    degree: strength x D where the base scales (desirability="scale", the
+    paper's MARMOT), min(strength, D) where it clips (the default MARMOT),
+    within the Q15 rounding of two products."""
     from robutt_gen import pipeline
     from robutt_gen.diag import Diagnostics
     model = pipeline.load(kb, Diagnostics())[0]
-    assert model.desirability == "scale"
     beh_of = [b for b in model.behaviours for _ in b.rules]
+    after = (lambda s, d: s * d) if model.desirability == "scale" else min
     n = 0
     for s in four_forms["jsonl stdout"]:
         act = {b["name"]: b["activation"] for b in s["behaviours"]}
         for f in s["fired"]:
             b = beh_of[f["rule"] - 1]
-            assert f["alpha"] == pytest.approx(f["strength"] * b.weight * act[b.name], abs=1e-4), (s["step"], f)
+            assert f["alpha"] == pytest.approx(after(f["strength"], b.weight * act[b.name]), abs=1e-4), (s["step"], f)
             n += f["alpha"] < f["strength"] - 1e-3
     assert n > 0, "no rule was scaled down: the check means nothing"
 
@@ -144,14 +147,15 @@ def test_explained_cells_name_an_object_of_their_class(four_forms):
     assert seen > 0
 
 
-def test_explain_matches_the_reference_and_numbers_rules_alike(sim, kb):
-    """robutt-sim --explain against robutt-gen eval --explain on Table I:
+def test_explain_matches_the_reference_and_numbers_rules_alike(sim):
+    """robutt-sim --explain against robutt-gen eval --explain on Table I,
+    with the paper's MARMOT (the base of the paper's table, bound by --kb):
     the same cells, the same objects, the same rule numbers and lines; the
     degrees within Q15 rounding."""
-    r = sim_out(sim, "replay", TABLE1, "--out", "-", "--explain")
+    r = sim_out(sim, "replay", TABLE1, "--out", "-", "--explain", "--kb", PAPER)
     assert r.returncode == 0, r.stderr
     (got,) = outread.parse_text(r.stdout)
-    e = gen("eval", kb, TABLE1, "--explain")
+    e = gen("eval", PAPER, TABLE1, "--explain")
     assert e.returncode == 0, e.stderr
     (want,) = outread.parse_text(e.stdout)
     assert want["step"] is None and want["wheels"] == []

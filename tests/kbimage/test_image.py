@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT / "tests" / "engine"))
 import enginelib  # noqa: E402
 
 GEN = [sys.executable, "-m", "robutt_gen"]
-BASES = ["knowledge/marmot", "knowledge/candidates/marmot-nav", "tests/engine/bases/stages",
+BASES = ["knowledge/marmot", "knowledge/marmot_paper", "tests/engine/bases/stages",
          "tests/engine/bases/lukasiewicz", "tests/engine/bases/product", "tests/engine/bases/wide"]
 N_ENVS = 1500
 
@@ -160,7 +160,8 @@ def test_any_shape_within_the_maxima(base, marmot_host):
 
 
 def test_board_maxima_take_a_base_that_fits(tmp_path):
-    """With the board's maxima (marmot's counts), the follower base binds:
+    """With the board's maxima (the default MARMOT's counts), the follower
+    base binds:
     its tables differ in size (knots, region sets, membership points) but
     not the engine's state; it runs as its own driver does."""
     exe = enginelib.build_driver(ROOT / "knowledge/marmot", tmp_path / "m")
@@ -175,8 +176,9 @@ def test_board_maxima_take_a_base_that_fits(tmp_path):
 
 
 def test_base_above_a_maximum_refused(tmp_path):
-    """marmot's driver, board maxima: the stages base has 59 cells, 51 fit."""
-    exe = enginelib.build_driver(ROOT / "knowledge/marmot", tmp_path / "m")
+    """The paper MARMOT's driver, its counts as maxima: the stages base has
+    59 cells, 51 fit."""
+    exe = enginelib.build_driver(ROOT / "knowledge/marmot_paper", tmp_path / "m")
     img = tmp_path / "s.rbk"
     pack(ROOT / "tests/engine/bases/stages", img)
     res = subprocess.run([str(exe), "--image", str(img)], input="", capture_output=True, text=True)

@@ -2,8 +2,8 @@
 
 - the compiled-in default, its packed image and its folder give the same
   run, CAN frame for CAN frame;
-- a base of another shape (knowledge/candidates/marmot-nav: more sets,
-  cells, rules, behaviours) given with --kb drives the robot differently,
+- a base of another shape (knowledge/marmot_paper, the paper's MARMOT:
+  fewer sets, cells, rules, behaviours) given with --kb drives the robot differently,
   and exactly as a robutt-sim built with that base does (make host
   KB=...): binding at run time is the compiled path, whatever base
   robutt-sim was compiled with (its maxima, mk/50-host.mk HOST_MAXIMA);
@@ -29,6 +29,7 @@ from conftest import ROOT, run
 
 SCENARIO = ROOT / "host_sim" / "scenarios" / "clutter-01.xml"
 MARMOT = ROOT / "knowledge" / "marmot"
+PAPER = ROOT / "knowledge" / "marmot_paper"
 
 
 def pack(kb_dir, out: Path) -> bytes:
@@ -52,10 +53,10 @@ def outcome(result: Path) -> dict:
 
 def retuned(tmp: Path, name: str, old='<behaviour name="reach_target" weight="0.6">',
             new='<behaviour name="reach_target" weight="0.3">') -> Path:
-    """MARMOT with one behaviour weight changed: the same shape (counts),
-    other tables."""
+    """The paper's MARMOT with one behaviour weight changed: the same shape
+    as it (counts), other tables."""
     d = tmp / name
-    shutil.copytree(MARMOT, d)
+    shutil.copytree(PAPER, d)
     rules = d / "rules.xml"
     text = rules.read_text()
     assert old in text
@@ -76,18 +77,18 @@ def test_default_image_and_folder_agree(sim, tmp_path):
 
 
 def test_other_shape_as_if_built_with_it(sim, tmp_path):
-    kb = ROOT / "knowledge" / "candidates" / "marmot-nav"
-    res, log, result = sim_run(sim, tmp_path, "nav", "--kb", kb)
+    kb = PAPER
+    res, log, result = sim_run(sim, tmp_path, "paper", "--kb", kb)
     assert res.returncode == 0, res.stderr
     _, base_log, base_res = sim_run(sim, tmp_path, "default")
-    assert outcome(result)["kb"] == "marmot_nav" and outcome(base_res)["kb"] == "marmot"
+    assert outcome(result)["kb"] == "marmot_paper" and outcome(base_res)["kb"] == "marmot"
     assert outcome(result)["path_length_mm"] != outcome(base_res)["path_length_mm"]
     assert log.read_bytes() != base_log.read_bytes()
     # a robutt-sim compiled with that base, as before this issue
     mk = subprocess.run(["make", "--no-print-directory", "host", f"KB={kb}"], cwd=ROOT, capture_output=True,
                         text=True, timeout=600)
     assert mk.returncode == 0, mk.stderr
-    built = ROOT / "build" / "host-marmot-nav" / "robutt-sim"
+    built = ROOT / "build" / "host-marmot_paper" / "robutt-sim"
     res2, log2, result2 = sim_run(built, tmp_path, "built")
     assert res2.returncode == 0, res2.stderr
     assert log2.read_bytes() == log.read_bytes()

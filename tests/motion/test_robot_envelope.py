@@ -10,7 +10,7 @@ from robutt_gen import robot
 from robutt_gen.diag import Diagnostics
 
 ROOT = Path(__file__).resolve().parents[2]
-MARMOT = ROOT / "knowledge" / "marmot"
+MARMOT = ROOT / "knowledge" / "marmot_paper"  # the paper's MARMOT: margin 50 mm, by hand
 
 
 def edited(tmp_path: Path, old: str, new: str):

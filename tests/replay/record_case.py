@@ -102,12 +102,16 @@ def main(argv=None):
     p.add_argument("--master-id", type=int, default=127, help="the master's node id (its boot-up starts the clock)")
     p.add_argument("--period-ms", type=int, default=0, help="robutt-sim --period-ms (0: robot.xml's)")
     p.add_argument("--sim-arg", action="append", default=[], help="extra robutt-sim argument")
+    p.add_argument("--kb", default="", help="knowledge base for robutt-sim --kb, relative to the repository "
+                   "(kept in case.json; empty: robutt-sim's compiled-in default)")
     p.add_argument("--description", default="")
     p.add_argument("--sim", default="build/host/robutt-sim")
     p.add_argument("--cases", default=os.path.join(HERE, "cases"))
     p.add_argument("--max-iter", type=int, default=400)
     p.add_argument("--force", action="store_true", help="overwrite an existing case")
     a = p.parse_args(argv)
+    root = os.path.dirname(os.path.dirname(HERE))
+    sim_args = a.sim_arg + (["--kb", os.path.join(root, a.kb)] if a.kb else [])
     if not a.name.replace("-", "").replace("_", "").isalnum():
         die(f"--name {a.name!r}: letters, digits, - and _ only")
     nodes = [int(x) for x in a.nodes.split(",")]
@@ -135,9 +139,9 @@ def main(argv=None):
             drive_args = []
         else:
             drive_args = shlex.split(a.simulate)
-            drives = simulate(a.sim, a.env, nodes, drive_args, a.period_ms, a.sim_arg, work, a.max_iter)
+            drives = simulate(a.sim, a.env, nodes, drive_args, a.period_ms, sim_args, work, a.max_iter)
         master = os.path.join(work, "expected.log")
-        run_replay(a.sim, a.env, drives, master, os.path.join(work, "out"), a.period_ms, a.sim_arg)
+        run_replay(a.sim, a.env, drives, master, os.path.join(work, "out"), a.period_ms, sim_args)
         exp = master_only(master, nodes)
         tmp_case = case + ".tmp"
         shutil.rmtree(tmp_case, ignore_errors=True)
@@ -158,7 +162,7 @@ def main(argv=None):
                 f.write(f"{side} {compare.show(fr, t0)}\n")
         meta = {"name": a.name, "description": a.description, "env": env_name,
                 "drives": "drives.log", "expected": "expected.log", "nodes": nodes,
-                "period_ms": a.period_ms, "sim_args": a.sim_arg,
+                "period_ms": a.period_ms, "sim_args": a.sim_arg, "kb": a.kb,
                 "source": {"log": os.path.basename(a.log)} if a.log else {"simulate": drive_args},
                 "reviewed": ""}
         with open(os.path.join(tmp_case, "case.json"), "w") as f:

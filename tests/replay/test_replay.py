@@ -155,6 +155,8 @@ def test_case_replays_frame_for_frame(name, tmp_path):
     if case.get("period_ms"):
         cmd += ["--period-ms", str(case["period_ms"])]
     cmd += case.get("sim_args", [])
+    if case.get("kb"):  # the base the case was recorded with (bound by --kb)
+        cmd += ["--kb", os.path.join(ROOT, case["kb"])]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert os.path.exists(master), f"robutt-sim wrote no CAN log (exit {r.returncode}): {r.stderr}"
     nodes = ",".join(map(str, case["nodes"]))

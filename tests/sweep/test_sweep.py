@@ -85,11 +85,14 @@ def test_report_links_a_workbench_page_per_worst_field(reference):
 
 
 def test_reproduced_field(reference, sim, tmp_path):
-    r = next(r for r in rows(reference) if r["outcome"] == "collision")
+    """The first field not reached, run again from its saved scenario: the
+    same outcome (robutt-sim's exit status: 3 a contact, 4 a time-out),
+    loops and limited steps."""
+    r = next(r for r in rows(reference) if r["outcome"] != "reached")
     res = tmp_path / "r.json"
     p = subprocess.run([sim, "run", reference / "fields" / f"{r['family']}-5-{r['index']}.xml", "--quiet",
                         "--result", res])
-    assert p.returncode == 3
+    assert p.returncode == {"collision": 3, "timeout": 4}[r["outcome"]]
     assert f'"loops": {r["loops"]},' in res.read_text()
     assert json.loads(res.read_text())["limited_steps"] == int(r["limited_steps"])
 

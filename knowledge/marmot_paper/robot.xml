@@ -91,15 +91,11 @@
   </canopen>
   <!-- the safety envelope between inference and the wheels (docs/safety.md):
        the robot's footprint radius, the clearance it keeps, and the classes
-       of objects it must never touch. Deceleration: the ramp's (omitted).
-       Margin 20 mm, not the default base's 50: the clutter family's gaps are
-       often 50-150 mm wider than MARMOT, and inside the reserve the envelope
-       lets no approach through, so with 50 mm it froze in gaps that the
-       knowledge drives through (round 5, docs/navigation.md). -->
+       of objects it must never touch. Deceleration: the ramp's (omitted). -->
   <envelope>
     <enabled>true</enabled>
     <robot_radius>250</robot_radius>
-    <margin>20</margin>
+    <margin>50</margin>
     <obstacle_class>obstacle</obstacle_class>
   </envelope>
 </robot>

@@ -1,0 +1,48 @@
+"""The default MARMOT (knowledge/marmot, issue 15) does every shipped MARMOT
+scenario's task without a contact with the safety envelope off too: the
+knowledge alone (test_host_sim.py runs them with the envelope on, the
+default). Issue 15 part 2: "keep the shipped scenarios reaching their
+targets".
+
+`survive-crossing` is the hard one: obstacles cross the spot where MARMOT
+waits at the target; without `dodge` (docs/navigation.md, *Round 6*) the
+target's `stop` held it there until O3 ran into it (loop 685).
+"""
+from __future__ import annotations
+
+import json
+
+import pytest
+from lxml import etree
+
+from conftest import ROOT, run
+
+# follow-person needs a base with a person class (knowledge/follower)
+SCENARIOS = sorted(p for p in (ROOT / "host_sim" / "scenarios").glob("*.xml") if p.stem != "follow-person")
+DONE = {"reach": "reached", "survive": "survived"}
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
+def test_knowledge_alone_does_the_task_without_contact(sim, scenario, tmp_path):
+    res = tmp_path / "result.json"
+    out = run([sim, "run", scenario, "--envelope", "off", "--result", res, "--quiet"])
+    assert out.returncode == 0, out.stderr
+    r = json.loads(res.read_text())
+    assert r["kb"] == "marmot" and r["envelope"] is False
+    goal = etree.parse(str(scenario)).find("goal")
+    task = "reach" if goal is None else goal.get("task", "reach")
+    assert r["outcome"] == DONE[task], (r["outcome"], r["hit"], r["loops"])
+    assert r["min_clearance_mm"] is None or r["min_clearance_mm"] >= 0.0
+
+
+@pytest.mark.parametrize("envelope", ["on", "off"])
+def test_u_trap_is_a_local_minimum(sim, envelope, tmp_path):
+    """knowledge/marmot/trap-u.xml, a cup of posts across the way to the
+    target (docs/navigation.md, *Local minima*): reactive knowledge cannot
+    get out, so the run times out (exit 4), and it never touches a post."""
+    res = tmp_path / "result.json"
+    out = run([sim, "run", ROOT / "knowledge" / "marmot" / "trap-u.xml", "--envelope", envelope,
+               "--result", res, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"]) == (4, "timeout"), (r["outcome"], r["hit"], r["loops"])
+    assert r["min_clearance_mm"] >= 0.0
