@@ -11,8 +11,9 @@ the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
 GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
-KEEP_TRIG, KEEP_SPEED, FLEE, DODGE, DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on
-the tuning fields, and why they were left, are in docs/navigation.md.
+KEEP_TRIG, KEEP_SPEED, KEEP_FAST_AT, KEEP_FAST_SPEED, ASYM, FLEE, DODGE,
+DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on the
+tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/marmot; the 16-direction layout needs
@@ -95,6 +96,9 @@ CLOSE_SPEED = "creep"  # reach_target's speed once the target is t_close
 KEEP_SPIN = False  # keep_clear also turns the front while an obstacle is about to touch
 KEEP_TRIG = "touch"  # keep_clear's trigger: "touch" (an obstacle about to touch) or "push" (one it can push away from)
 KEEP_SPEED = "slow"  # how fast keep_clear pushes away
+KEEP_FAST_AT = None  # a distance set: an obstacle that near, keep_clear pushes away at KEEP_FAST_SPEED
+KEEP_FAST_SPEED = "fast"
+ASYM = 0.01  # how much less an anticlockwise detour weighs than its clockwise mirror (a tie is not a coin toss)
 FLEE = None  # a distance set: with the target t_close, an obstacle that near anywhere turns reach_target off
 DODGE = ("o_touch", "fast", 1.0)  # (distance set, speed, weight): at the target (t_close) an obstacle that near drives MARMOT away from it, None: no dodge
 DODGE_ALL = True  # every candidate yields to dodge, not only reach_target (the detours dither at the target)
@@ -130,7 +134,7 @@ def candidates():
         w = WEIGHTS.get(m, max(1.0 - STEP * m, FLOOR + 0.02 * (S // 2 - m)))
         out.append((m, round(w, 2)))
         if m != S // 2:
-            out.append((-m, round(w - 0.01, 2)))
+            out.append((-m, round(w - ASYM, 2)))
     return out
 
 
@@ -385,6 +389,12 @@ def rules() -> str:
         rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
         way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
+        if KEEP_FAST_AT:
+            rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
+                 AND(cell(KEEP_DIST, j, 0), NOT(cell(KEEP_FAST_AT, j, 0)), way_out))
+            rule(L, {"speed": KEEP_FAST_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
+                 AND(cell(KEEP_FAST_AT, j, 0), way_out))
+            continue
         rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
              AND(cell(KEEP_DIST, j, 0), way_out))
     L.append("  </behaviour>")

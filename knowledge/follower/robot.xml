@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The follower's robot: MARMOT's description (knowledge/marmot/robot.xml),
+<!-- The follower's robot: the paper MARMOT's description (knowledge/marmot_paper/robot.xml, margin 50 mm),
      with the person as an obstacle class too (the envelope keeps the robot
      off the person it follows, and touching the person is a collision).
      MARMOT's robot description: three omniwheels at 120 degrees driven by
