@@ -264,7 +264,7 @@ def main(argv=None) -> int:
     # ---- report ------------------------------------------------------------------------
     now = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     L = [f"# Robutt benchmark", "", f"{now}, {machine()}.", "",
-         f"Default base `{kb_dir.name}`: {n_rules} rules in {len(kb.behaviours)} behaviours. "
+         f"Base `{kb_dir.name}` (BENCH_KB): {n_rules} rules in {len(kb.behaviours)} behaviours. "
          "Environments: a target within 4.5 m, obstacles within 3 m (bench/envgen.h), 256 cycled. "
          f"ns/step: the lowest of {TIME_RUNS} medians of batches of warm steps, each engine's runs interleaved with the others' (other work on this shared machine only ever adds time; Robutt's spread is listed below). Instructions: valgrind callgrind, "
          "inside `rb_engine_step` / `fl::Engine::process()` only.", "",
