@@ -10,10 +10,10 @@ it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
-GO_ON_W, JOG, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED, KEEP_SPIN,
-KEEP_TRIG, KEEP_SPEED, KEEP_FAST_AT, KEEP_FAST_SPEED, ASYM, FLEE, DODGE,
-DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on the
-tuning fields, and why they were left, are in docs/navigation.md.
+GO_ON_W, JOG, JOG_WIDE, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED,
+KEEP_SPIN, KEEP_TRIG, KEEP_SPEED, KEEP_FAST_AT, KEEP_FAST_SPEED, ASYM, FLEE,
+DODGE, DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on
+the tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
 knowledge/marmot; the 16-direction layout needs
@@ -88,6 +88,7 @@ FAST = 500       # the fast speed's peak, mm/s (the set runs 150 below it to 100
 FLOOR = 0.1      # the widest detours weigh FLOOR plus 0.02 a step short of behind
 GO_ON_W = 0.7    # weight of go_on (keep heading for the front), 0: no such behaviour
 JOG = 40         # deg/s the front turns towards the direction driven, 0: never
+JOG_WIDE = None  # from this many steps off the front, the front turns twice as fast (None: never)
 KEEP_FREE = "touch"  # keep_clear pushes where that way is "free", or only "touch"-free (no obstacle about to touch)
 OFFSETS = None   # the detours tried (steps from the target's sector), None: 1 to MAX_OFFSET
 WEIGHTS = {}     # a detour's weight by its offset, where not the rule below
@@ -221,6 +222,9 @@ def robot_output() -> str:
         out += set_xml("ccw", "triangle", (-2 * JOG, -JOG, 0))
         out += set_xml("zero", "triangle", (-JOG, 0, JOG))
         out += set_xml("cw", "triangle", (0, JOG, 2 * JOG))
+        if JOG_WIDE:
+            out += set_xml("ccw2", "trapeze", (-2 * JOG, -2 * JOG, -2 * JOG, -JOG))
+            out += set_xml("cw2", "trapeze", (JOG, 2 * JOG, 2 * JOG, 2 * JOG))
     else:
         out += set_xml("zero", "triangle", (-30, 0, 30))
     out += ["  </jog>", "</robot_output>", ""]
@@ -274,7 +278,8 @@ def turn(k: int) -> str:
     k %= S
     if not JOG or k == 0:
         return "zero"
-    return "cw" if k <= S // 2 else "ccw"
+    wide = "2" if JOG_WIDE and min(k, S - k) >= JOG_WIDE else ""
+    return ("cw" if k <= S // 2 else "ccw") + wide
 
 
 def speed_rules(L: list, k: int, far: list):
