@@ -420,12 +420,18 @@ static void cleanup(void)
     (void)rmdir(g_sv.tmp);
 }
 
+/* The base's folder unless --kb names another: the one robutt-sim was
+ * built from (mk/50-host.mk passes it), else knowledge/<the base's name> */
+#ifndef HS_KB_DIR
+#define HS_KB_DIR "knowledge/" RB_KB_NAME
+#endif
+
 int hs_wb_serve(int argc, char **argv)
 {
     serve_t *s = &g_sv;
     memset(s, 0, sizeof *s);
     s->port = SERVE_DEFAULT_PORT;
-    s->kb_dir = "knowledge/" RB_KB_NAME;
+    s->kb_dir = HS_KB_DIR;
     s->argv = argv - 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];

@@ -78,9 +78,12 @@ $(HOST_SIM): $(HOST_OBJ)
 $(HOST_DIR)/core/%.o: firmware/src/%.c $(HOST_GEN)/robutt_kb.h $(HOST_GEN)/robutt_robot.h
 	@mkdir -p $(@D)
 	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
+# HS_KB_DIR: the folder this robutt-sim's base came from, as KB= gave it,
+# so that `robutt-sim serve` watches and rebuilds that folder (not
+# knowledge/<the base's name>, which another folder's base need not match)
 $(HOST_DIR)/sim/%.o: host_sim/%.c $(HOST_GEN)/robutt_kb.h $(HOST_GEN)/robutt_robot.h
 	@mkdir -p $(@D)
-	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@
+	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -DHS_KB_DIR='"$(patsubst %/,%,$(KB))"' -MMD -MP -c $< -o $@
 $(HOST_DIR)/gen/%.o: $(HOST_GEN)/%.c $(HOST_GEN)/robutt_kb.h
 	@mkdir -p $(@D)
 	$(call quiet,CC,$@)$(CC) $(HOST_CFLAGS) $(HOST_INC) -MMD -MP -c $< -o $@

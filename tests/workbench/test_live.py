@@ -301,3 +301,33 @@ def test_run_from_here_keeps_the_goal_and_task(sim_asan, tmp_path):
         finally:
             p.terminate()
             p.wait(timeout=20)
+
+
+def test_serve_watches_the_folder_it_was_built_from(tmp_path):
+    """A robutt-sim built from a folder whose name is not its base's (here
+    `trailer/`, holding knowledge/follower, named `follower`) watches and
+    rebuilds that folder: /api/kb names it and finds no error. (It used to
+    look for knowledge/<name>: a folder that need not exist, so a base
+    kept anywhere else could never be rebuilt from the page.)"""
+    kb = tmp_path / "trailer"
+    shutil.copytree(ROOT / "knowledge" / "follower", kb)
+    mk = subprocess.run(["make", "--no-print-directory", "host", f"KB={kb}"], cwd=ROOT, capture_output=True,
+                        text=True, timeout=600)
+    assert mk.returncode == 0, mk.stderr
+    sim = ROOT / "build" / "host-trailer" / "robutt-sim"
+    port = free_port()
+    env = dict(os.environ, ROBUTT_GEN=str(Path(sys.executable).parent / "robutt-gen"))
+    p = subprocess.Popen([str(sim), "serve", str(ROOT / "host_sim" / "scenarios" / "follow-person.xml"),
+                          "--port", str(port)], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    try:
+        assert p.stdout.readline().startswith("robutt-sim serve:")
+        st, data = request({"port": port}, "GET", "/api/kb")
+        assert st == 200
+        answer = json.loads(data)
+        assert answer["kb"] == str(kb) and answer["errors"] is None and answer["changed"] is False
+    finally:
+        p.terminate()
+        p.wait(timeout=20)
+    shutil.rmtree(ROOT / "build" / "host-trailer", ignore_errors=True)
+    shutil.rmtree(ROOT / "build" / "gen-trailer", ignore_errors=True)
