@@ -258,11 +258,24 @@ def free(k: int) -> str:
     return NOT(blocked(k))
 
 
+def touch_free(k: int) -> str:
+    """no obstacle about to touch (o_touch) in direction k's 90-degree cone"""
+    return NOT(cell("o_touch", k, 2))
+
+
+def push_away(L: list, j: int, speed: str, near: str, *conds: str, jog: bool = True):
+    """the rule that drives MARMOT straight away from an obstacle `near` in
+    direction j (keep_clear, dodge), at `speed`, while every one of conds
+    holds (the way out, ...)"""
+    outs = {"speed": speed, "phy": NAMES[(j + S // 2) % S], **({"jog": "zero"} if jog else {})}
+    rule(L, outs, AND(cell(near, j, 0), *conds))
+
+
 def way(k: int, m: int) -> str:
     """how free direction k is for candidate m: reach_target, with NEAR_T,
     heeds only an obstacle about to touch once the target is t_close"""
     if m == 0 and NEAR_T:
-        return OR(free(k), AND("<target>t_close</target>", NOT(cell("o_touch", k, 2))))
+        return OR(free(k), AND("<target>t_close</target>", touch_free(k)))
     return free(k)
 
 
@@ -356,13 +369,13 @@ def rules() -> str:
         L.append(f'  <behaviour name="close_in" weight="{CLOSE_IN_W:g}">')
         L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="{HYST:g}">')
         L.append("      " + OR(*[AND(f"<target>{target_sector(t)}</target>", "<target>t_close</target>",
-                                     NOT(cell("o_touch", t * S // TARGET_SECTORS, 2))) for t in range(TARGET_SECTORS)]))
+                                     touch_free(t * S // TARGET_SECTORS)) for t in range(TARGET_SECTORS)]))
         L.append("    </trigger>")
         rule(L, {"speed": "stop"}, "<target>touch</target>")
         for t in range(TARGET_SECTORS):
             k = t * S // TARGET_SECTORS
             T = f"<target>{target_sector(t)}</target>"
-            rule(L, {"phy": NAMES[k], "jog": "zero"}, AND(T, NOT(cell("o_touch", k, 2))))
+            rule(L, {"phy": NAMES[k], "jog": "zero"}, AND(T, touch_free(k)))
             rule(L, {"speed": "creep"}, AND(T, NOT("<target>touch</target>")))
         L.append("  </behaviour>")
     if GO_ON_W:
@@ -393,15 +406,12 @@ def rules() -> str:
         # turning the front changes what go_on sees: a way out it can take
         rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
     for j in range(S):
-        way_out = free(j + S // 2) if KEEP_FREE == "free" else NOT(cell("o_touch", j + S // 2, 2))
+        way_out = free(j + S // 2) if KEEP_FREE == "free" else touch_free(j + S // 2)
         if KEEP_FAST_AT:
-            rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-                 AND(cell(KEEP_DIST, j, 0), NOT(cell(KEEP_FAST_AT, j, 0)), way_out))
-            rule(L, {"speed": KEEP_FAST_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-                 AND(cell(KEEP_FAST_AT, j, 0), way_out))
-            continue
-        rule(L, {"speed": KEEP_SPEED, "phy": NAMES[(j + S // 2) % S], "jog": "zero"},
-             AND(cell(KEEP_DIST, j, 0), way_out))
+            push_away(L, j, KEEP_SPEED, KEEP_DIST, NOT(cell(KEEP_FAST_AT, j, 0)), way_out)
+            push_away(L, j, KEEP_FAST_SPEED, KEEP_FAST_AT, way_out)
+        else:
+            push_away(L, j, KEEP_SPEED, KEEP_DIST, way_out)
     L.append("  </behaviour>")
     if DODGE:
         dist, speed, w = DODGE
@@ -412,8 +422,7 @@ def rules() -> str:
         L.append("      " + dodge_trigger())
         L.append("    </trigger>")
         for j in range(S):
-            rule(L, {"speed": speed, "phy": NAMES[(j + S // 2) % S], **({"jog": "zero"} if DODGE_JOG else {})},
-                 AND(cell(dist, j, 0), NOT(cell("o_touch", j + S // 2, 2))))
+            push_away(L, j, speed, dist, touch_free(j + S // 2), jog=DODGE_JOG)
         L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)
