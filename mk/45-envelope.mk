@@ -3,15 +3,15 @@
 # property test: thousands of random dense fields run by robutt-sim with
 # the envelope on, none of them with a contact (tests/envelope/).
 #
-# The unit tests are built against the paper MARMOT's tables, generated into
-# build/envelope/gen (their hand-computed numbers are MARMOT's, whatever
-# KB= says).
+# The unit tests are built against the paper MARMOT's tables, $(PAPER_GEN)
+# (mk/20-generate.mk: their hand-computed numbers are its, whatever KB=
+# says).
 
 DEB_PACKAGES += gcc libcmocka-dev
 TEST_TARGETS += test-envelope
 
 EV_BUILD := $(BUILD)/envelope
-EV_GEN := $(EV_BUILD)/gen
+EV_GEN := $(PAPER_GEN)
 EV_CFLAGS := -std=c11 -Wall -Wextra -Wconversion -Wshadow -Werror -pedantic -O1 -g
 EV_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 EV_INC := -Ifirmware/include -I$(EV_GEN)
@@ -23,15 +23,11 @@ EV_FIELDS ?= 3000
 
 .PHONY: test-envelope test-envelope-unit
 
-$(EV_GEN)/.stamp: $(wildcard $(PAPER_KB)/*.xml) $(GEN_INPUTS) $(VENV)/.installed
-	@mkdir -p $(EV_GEN)
-	$(GEN_TOOL) build $(PAPER_KB) -o $(EV_GEN)
-	@touch $@
-$(EV_GEN)/robutt_robot.c $(EV_GEN)/robutt_kb.h: $(EV_GEN)/.stamp ;
-
 $(EV_BUILD)/test_envelope: $(EV_SRC) $(EV_HDRS) $(EV_GEN)/robutt_kb.h
+	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(CC) $(EV_CFLAGS) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
 $(EV_BUILD)/test_envelope_san: $(EV_SRC) $(EV_HDRS) $(EV_GEN)/robutt_kb.h
+	@mkdir -p $(@D)
 	$(call quiet,CCLD,$@)$(CC) $(EV_CFLAGS) $(EV_SAN) $(EV_INC) -o $@ $(EV_SRC) -lcmocka -lm
 
 test-envelope-unit: $(EV_BUILD)/test_envelope $(EV_BUILD)/test_envelope_san
