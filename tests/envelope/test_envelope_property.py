@@ -9,16 +9,17 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import fields
+from robutt_gen import robot
+from robutt_gen.diag import Diagnostics
 
 ROOT = Path(__file__).resolve().parents[2]
 # the default MARMOT's <envelope><margin> (robutt-sim here is built with it)
-MARGIN_MM = float(re.search(r"<margin>(\d+)</margin>", (ROOT / "knowledge" / "marmot" / "robot.xml").read_text())[1])
+MARGIN_MM = robot.load_robot(ROOT / "knowledge" / "marmot", Diagnostics()).envelope.margin
 PAPER = ROOT / "knowledge" / "marmot_paper"
 N_FIELDS = int(os.environ.get("EV_FIELDS", "3000"))
 FIRST_SEED = 150000       # fresh seeds: the family was tried on 0..3999 while writing it
