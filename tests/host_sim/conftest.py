@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from lxml import etree
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -45,6 +46,16 @@ def follower_sim() -> Path:
 def kb() -> Path:
     p = Path(os.environ.get("ROBUTT_KB", ROOT / "knowledge" / "marmot"))
     return p if p.is_absolute() else ROOT / p
+
+
+# a scenario's task (its <goal task=...>, reach without one) and the
+# outcome that means it was done
+DONE = {"reach": "reached", "follow": "in_band", "survive": "survived"}
+
+
+def task_of(scenario: Path) -> str:
+    goal = etree.parse(str(scenario)).find("goal")
+    return "reach" if goal is None else goal.get("task", "reach")
 
 
 def run(args, **kw) -> subprocess.CompletedProcess:

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from conftest import HERE, ROOT, gen, run
+from conftest import DONE, HERE, ROOT, gen, run, task_of
 
 SCENARIOS = sorted((ROOT / "host_sim" / "scenarios").glob("*.xml"))
 REPLAY = sorted((HERE / "replay").glob("*.xml"))
@@ -148,12 +148,6 @@ def test_folder_is_replayed_in_name_order(sim, tmp_path):
 # issue 22: a scenario's task is its <goal> (reach without one); the follow
 # scenario is for the follower knowledge (class person)
 KB_OF = {"follow-person": "follower"}
-DONE = {"reach": "reached", "follow": "in_band", "survive": "survived"}
-
-
-def task_of(scenario: Path) -> str:
-    goal = etree.parse(str(scenario)).find("goal")
-    return "reach" if goal is None else goal.get("task", "reach")
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)

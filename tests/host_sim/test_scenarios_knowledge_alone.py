@@ -13,13 +13,11 @@ from __future__ import annotations
 import json
 
 import pytest
-from lxml import etree
 
-from conftest import ROOT, run
+from conftest import DONE, ROOT, run, task_of
 
 # follow-person needs a base with a person class (knowledge/follower)
 SCENARIOS = sorted(p for p in (ROOT / "host_sim" / "scenarios").glob("*.xml") if p.stem != "follow-person")
-DONE = {"reach": "reached", "survive": "survived"}
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
@@ -29,9 +27,7 @@ def test_knowledge_alone_does_the_task_without_contact(sim, scenario, tmp_path):
     assert out.returncode == 0, out.stderr
     r = json.loads(res.read_text())
     assert r["kb"] == "marmot" and r["envelope"] is False
-    goal = etree.parse(str(scenario)).find("goal")
-    task = "reach" if goal is None else goal.get("task", "reach")
-    assert r["outcome"] == DONE[task], (r["outcome"], r["hit"], r["loops"])
+    assert r["outcome"] == DONE[task_of(scenario)], (r["outcome"], r["hit"], r["loops"])
     assert r["min_clearance_mm"] is None or r["min_clearance_mm"] >= 0.0
 
 
