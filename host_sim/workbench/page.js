@@ -321,7 +321,9 @@
       tr.appendChild(el("td", { "class": s.active[k] ? "on" : "off" }, s.active[k] ? "active" : "off"));
       tr.appendChild(el("td", { "class": "num" }, fmt(s.desirability[k], 4)));
       tr.appendChild(el("td", { "class": "num" }, fmt(b.weight, 2)));
-      tr.appendChild(el("td", { "class": "num" }, fmt(b.threshold, 2) + " \u2212" + fmt(b.hysteresis, 2)));
+      // "0.10 -0.05": on at 0.10, off again below 0.10 - 0.05; without hysteresis the threshold alone
+      tr.appendChild(el("td", { "class": "num" }, fmt(b.threshold, 2) +
+                        (b.hysteresis > 0 ? " \u2212" + fmt(b.hysteresis, 2) : "")));
       t.appendChild(tr);
     });
   }

@@ -281,3 +281,17 @@ def test_limit_field_rings_the_object(browser, demo, tmp_path):
     assert red_at_ring(tmp_path / "limit.html") > 10
     assert red_at_ring(demo["html"]) == 0
     assert console_errors(browser) == []
+
+
+def test_threshold_column_shows_hysteresis_only_where_there_is_some(browser, demo):
+    """The behaviours table's threshold cell: "0.10 -0.05" (on at the
+    threshold, off below it less the hysteresis) for a behaviour with
+    hysteresis, the threshold alone without (the default MARMOT's every
+    behaviour: it read "0.10 -0.00")."""
+    open_page(browser, demo["html"])
+    kb = page_json(demo["html"])["kb"]
+    rows = browser.find_elements(By.CSS_SELECTOR, "tr[data-behaviour]")
+    assert [r.get_attribute("data-behaviour") for r in rows] == [b["name"] for b in kb["behaviours"]]
+    for row, b in zip(rows, kb["behaviours"]):
+        want = f"{b['threshold']:.2f}" + (f" \u2212{b['hysteresis']:.2f}" if b["hysteresis"] > 0 else "")
+        assert row.find_elements(By.TAG_NAME, "td")[6].text == want, b["name"]
