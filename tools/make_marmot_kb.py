@@ -12,7 +12,7 @@ the files are this script's output).
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
 GO_ON_W, JOG, JOG_WIDE, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED,
 KEEP_SPIN, KEEP_TRIG, KEEP_SPEED, KEEP_FAST_AT, KEEP_FAST_SPEED, ASYM, FLEE,
-DODGE, DODGE_ALL, DODGE_JOG) hold the committed values; the others tried on
+DODGE, DODGE_ALL, DODGE_JOG, SLIDE, SLIDE_CONTACT) hold the committed values; the others tried on
 the tuning fields, and why they were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
@@ -104,6 +104,8 @@ FLEE = None  # a distance set: with the target t_close, an obstacle that near an
 DODGE = ("o_touch", "fast", 1.0)  # (distance set, speed, weight): at the target (t_close) an obstacle that near drives MARMOT away from it, None: no dodge
 DODGE_ALL = True  # every candidate yields to dodge, not only reach_target (the detours dither at the target)
 DODGE_JOG = True  # dodge holds the front (jog zero)
+SLIDE = "slow"  # a speed: squeezed between two obstacles about to touch on opposite sides, keep_clear slides along them on the target's side; None: never
+SLIDE_CONTACT = True  # no slide towards an obstacle in contact (o_contact) within 90 degrees of the way
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -394,7 +396,10 @@ def rules() -> str:
     L.append("       pushes MARMOT straight away from it, if " + ("that way is free" if KEEP_FREE == "free" else
              "no other obstacle is about to touch that way") + ": pushes")
     L.append("       from all sides would average to a direction that none of them")
-    L.append("       gives (then no rule fires, and MARMOT, unsure, stops) -->")
+    L.append("       gives (then no rule fires, and MARMOT, unsure, stops)" + (";" if SLIDE else " -->"))
+    if SLIDE:
+        L.append("       squeezed between two about opposite, it slides along them on the")
+        L.append("       target's side instead, its pushes kept still -->")
     L.append(f'  <behaviour name="keep_clear" weight="{KEEP_W:g}">')
     L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
     if KEEP_TRIG == "push":
@@ -411,7 +416,11 @@ def rules() -> str:
             push_away(L, j, KEEP_SPEED, KEEP_DIST, NOT(cell(KEEP_FAST_AT, j, 0)), way_out)
             push_away(L, j, KEEP_FAST_SPEED, KEEP_FAST_AT, way_out)
         else:
-            push_away(L, j, KEEP_SPEED, KEEP_DIST, way_out)
+            # squeezed, each push runs into the other obstacle: a weak one, its way out
+            # only partly blocked, would still pull the slide's direction off
+            push_away(L, j, KEEP_SPEED, KEEP_DIST, way_out, *([NOT(squeezed())] if SLIDE else []))
+    if SLIDE:
+        slide_rules(L)
     L.append("  </behaviour>")
     if DODGE:
         dist, speed, w = DODGE
@@ -426,6 +435,42 @@ def rules() -> str:
         L.append("  </behaviour>")
     L += ["</rules>", ""]
     return "\n".join(L)
+
+
+def slide_rules(L: list):
+    """keep_clear's slide (round 7, docs/navigation.md). Squeezed between an
+    obstacle about to touch and another about opposite (150 degrees apart or
+    more), both pushes run into the other obstacle and every direction within
+    90 degrees of either is blocked, so before round 7 no rule fired and
+    MARMOT, unsure, stopped for good. Sliding along the pair at right angles
+    brings it closer to neither: take the tangent on the target's side (an
+    obstacle straight away from the target names none; the one towards it
+    names its clockwise one), where no third obstacle is about to touch
+    (o_touch in the tangent's 60-degree cone) and none is in contact
+    within 90 degrees of it (the tangent of a 60-degree sector can be 30
+    degrees off). The obstacle's bearing is graded by the target's sectors,
+    6 triangles that sum to 1, so the centroid of two neighbouring
+    sectors' tangents follows it; the 12 cones overlap too much for that."""
+    n, q = TARGET_SECTORS, S // 4
+    for s in range(n):
+        j = s * S // n
+        pair = AND("<obstacle>o_touch</obstacle>", f"<obstacle>{target_sector(s)}</obstacle>",
+                   cell("o_touch", j + S // 2, 0))
+        for side in (1, -1):
+            k = j + side * q
+            # the target's sector 0, 60 or 120 degrees clockwise of the obstacle's: its
+            # clockwise tangent; 240 or 300: its anticlockwise one; 180 (the obstacle
+            # straight away from the target): neither, the one towards it decides
+            d = [(t * S // TARGET_SECTORS - j) % S for t in range(n)]
+            ts = [t for t in range(n) if d[t] != S // 2 and (d[t] < S // 2) == (side == 1)]
+            T = OR(*[f"<target>{target_sector(t)}</target>" for t in ts])
+            guard = [NOT(cell("o_touch", k, 1))] + ([NOT(cell("o_contact", k, 2))] if SLIDE_CONTACT else [])
+            rule(L, {"speed": SLIDE, "phy": NAMES[k % S], "jog": "zero"}, AND(pair, T, *guard))
+
+
+def squeezed() -> str:
+    """a pair about to touch in the narrow cones (X_40) of two opposite directions"""
+    return OR(*[AND(cell("o_touch", j, 0), cell("o_touch", j + S // 2, 0)) for j in range(S // 2)])
 
 
 def dodge_trigger() -> str:

@@ -769,58 +769,108 @@
   <!-- keep_clear: when nothing better is free, an obstacle about to touch
        pushes MARMOT straight away from it, if no other obstacle is about to touch that way: pushes
        from all sides would average to a direction that none of them
-       gives (then no rule fires, and MARMOT, unsure, stops) -->
+       gives (then no rule fires, and MARMOT, unsure, stops);
+       squeezed between two about opposite, it slides along them on the
+       target's side instead, its pushes kept still -->
   <behaviour name="keep_clear" weight="0.2">
     <trigger threshold="0.1" hysteresis="0">
       <obstacle>o_touch</obstacle>
     </trigger>
     <rule>
       <speed>slow</speed><phy>h180</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h240</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h300</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>N</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h060</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h120</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and><not><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and></not><not><or><and><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><and><and><obstacle>o_touch</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_40</obstacle></and></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h090</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N</obstacle><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><or><target>N</target><target>h060</target><target>h120</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h090_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h090_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h270</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N</obstacle><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><or><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h270_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h270_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h150</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060</obstacle><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><or><target>h060</target><target>h120</target><target>h180</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h150_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h150_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h330</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060</obstacle><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><or><target>N</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h330_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h330_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h210</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120</obstacle><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><or><target>h120</target><target>h180</target><target>h240</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h210_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h210_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h030</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120</obstacle><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><or><target>N</target><target>h060</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h030_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h030_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h270</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180</obstacle><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and></and><or><target>h180</target><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h270_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h270_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h090</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180</obstacle><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and></and><or><target>h060</target><target>h120</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h090_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h090_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h330</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240</obstacle><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and></and><or><target>N</target><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h330_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h330_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h150</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240</obstacle><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and></and><or><target>h120</target><target>h180</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h150_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h150_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h030</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300</obstacle><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and></and><or><target>N</target><target>h060</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h030_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h030_90</obstacle></and></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h210</phy><jog>zero</jog>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300</obstacle><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and></and><or><target>h180</target><target>h240</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h210_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
   </behaviour>
   <!-- dodge: at the target, nothing to steer round; an obstacle coming near

@@ -10,6 +10,7 @@ target's `stop` held it there until O3 ran into it (loop 685).
 """
 from __future__ import annotations
 
+import csv
 import json
 
 import pytest
@@ -42,3 +43,24 @@ def test_u_trap_is_a_local_minimum(sim, envelope, tmp_path):
     r = json.loads(res.read_text())
     assert (out.returncode, r["outcome"]) == (4, "timeout"), (r["outcome"], r["hit"], r["loops"])
     assert r["min_clearance_mm"] >= 0.0
+
+
+@pytest.mark.parametrize("envelope", ["on", "off"])
+def test_squeezed_between_two_posts_marmot_slides_through(sim, envelope, tmp_path):
+    """knowledge/marmot/squeeze.xml: two posts with a gap 77 mm wider than
+    MARMOT. In the gap both are about 27 mm from its rim, every direction
+    within 90 degrees of either is blocked and each push runs into the other
+    post: before keep_clear's slide (docs/navigation.md, *Round 7*) no rule
+    fired there and MARMOT stood, unsure, until the time-out (loop 490 on).
+    It slides along the pair and reaches the target, never nearer a post
+    than in the gap."""
+    res, trace = tmp_path / "result.json", tmp_path / "trace.csv"
+    out = run([sim, "run", ROOT / "knowledge" / "marmot" / "squeeze.xml", "--envelope", envelope,
+               "--result", res, "--trace", trace, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"]) == (0, "reached"), (r["outcome"], r["hit"], r["loops"])
+    assert r["min_clearance_mm"] >= 25.0
+    # it did get squeezed: keep_clear fully triggered (an obstacle about to touch) on the way
+    rows = list(csv.DictReader(trace.open()))
+    assert max(float(t["keep_clear"]) for t in rows) == 1.0
+    assert not any(t["status"] == "defaulted" for t in rows)
