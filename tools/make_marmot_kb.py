@@ -452,6 +452,8 @@ def slide_rules(L: list):
     6 triangles that sum to 1, so the centroid of two neighbouring
     sectors' tangents follows it; the 12 cones overlap too much for that."""
     n, q = TARGET_SECTORS, S // 4
+    # the 16-direction layout has no o_contact row (docs/navigation.md, *Two layouts*)
+    contact = SLIDE_CONTACT and any(b[0] == "o_contact" for b in BLOCK)
     for s in range(n):
         j = s * S // n
         pair = AND("<obstacle>o_touch</obstacle>", f"<obstacle>{target_sector(s)}</obstacle>",
@@ -464,7 +466,7 @@ def slide_rules(L: list):
             d = [(t * S // TARGET_SECTORS - j) % S for t in range(n)]
             ts = [t for t in range(n) if d[t] != S // 2 and (d[t] < S // 2) == (side == 1)]
             T = OR(*[f"<target>{target_sector(t)}</target>" for t in ts])
-            guard = [NOT(cell("o_touch", k, 1))] + ([NOT(cell("o_contact", k, 2))] if SLIDE_CONTACT else [])
+            guard = [NOT(cell("o_touch", k, 1))] + ([NOT(cell("o_contact", k, 2))] if contact else [])
             rule(L, {"speed": SLIDE, "phy": NAMES[k % S], "jog": "zero"}, AND(pair, T, *guard))
 
 
