@@ -410,15 +410,16 @@ def rules() -> str:
     if KEEP_SPIN and JOG:
         # turning the front changes what go_on sees: a way out it can take
         rule(L, {"jog": "cw"}, "<obstacle>o_touch</obstacle>")
+    # squeezed, each push runs into the other obstacle: a weak one, its way out
+    # only partly blocked, would still pull the slide's direction off
+    still = [NOT(squeezed())] if SLIDE else []
     for j in range(S):
         way_out = free(j + S // 2) if KEEP_FREE == "free" else touch_free(j + S // 2)
         if KEEP_FAST_AT:
-            push_away(L, j, KEEP_SPEED, KEEP_DIST, NOT(cell(KEEP_FAST_AT, j, 0)), way_out)
-            push_away(L, j, KEEP_FAST_SPEED, KEEP_FAST_AT, way_out)
+            push_away(L, j, KEEP_SPEED, KEEP_DIST, NOT(cell(KEEP_FAST_AT, j, 0)), way_out, *still)
+            push_away(L, j, KEEP_FAST_SPEED, KEEP_FAST_AT, way_out, *still)
         else:
-            # squeezed, each push runs into the other obstacle: a weak one, its way out
-            # only partly blocked, would still pull the slide's direction off
-            push_away(L, j, KEEP_SPEED, KEEP_DIST, way_out, *([NOT(squeezed())] if SLIDE else []))
+            push_away(L, j, KEEP_SPEED, KEEP_DIST, way_out, *still)
     if SLIDE:
         slide_rules(L)
     L.append("  </behaviour>")
@@ -458,12 +459,12 @@ def slide_rules(L: list):
         j = s * S // n
         pair = AND("<obstacle>o_touch</obstacle>", f"<obstacle>{target_sector(s)}</obstacle>",
                    cell("o_touch", j + S // 2, 0))
+        # the target's sector 0, 60 or 120 degrees clockwise of the obstacle's: its
+        # clockwise tangent; 240 or 300: its anticlockwise one; 180 (the obstacle
+        # straight away from the target): neither, the one towards it decides
+        d = [(t * S // n - j) % S for t in range(n)]
         for side in (1, -1):
             k = j + side * q
-            # the target's sector 0, 60 or 120 degrees clockwise of the obstacle's: its
-            # clockwise tangent; 240 or 300: its anticlockwise one; 180 (the obstacle
-            # straight away from the target): neither, the one towards it decides
-            d = [(t * S // TARGET_SECTORS - j) % S for t in range(n)]
             ts = [t for t in range(n) if d[t] != S // 2 and (d[t] < S // 2) == (side == 1)]
             T = OR(*[f"<target>{target_sector(t)}</target>" for t in ts])
             guard = [NOT(cell("o_touch", k, 1))] + ([NOT(cell("o_contact", k, 2))] if contact else [])

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from genlib import ROOT
+from genlib import ROOT, robutt_gen, variant
 
 NAV = ROOT / "knowledge" / "marmot"
 
@@ -24,7 +24,7 @@ def test_committed_files_are_the_scripts_output(tmp_path, name):
 
 
 def test_the_base_compiles():
-    res = subprocess.run([sys.executable, "-m", "robutt_gen", "check", str(NAV)], capture_output=True, text=True)
+    res = robutt_gen("check", NAV)
     assert res.returncode == 0, res.stdout + res.stderr
 
 
@@ -32,14 +32,11 @@ def test_the_16_direction_layout_compiles(tmp_path):
     """docs/navigation.md, *Two layouts*: `--directions 16` with
     min_activation 0.13 in kb.xml is a base robutt-gen accepts (it has no
     o_contact row, which round 7's slide guard first named regardless)."""
-    for f in NAV.glob("*.xml"):
-        (tmp_path / f.name).write_text(f.read_text())
-    kb = tmp_path / "kb.xml"
-    kb.write_text(kb.read_text().replace('min_activation="0.104"', 'min_activation="0.13"'))
-    res = subprocess.run([sys.executable, str(ROOT / "tools" / "make_marmot_kb.py"), "--directions", "16",
-                          str(tmp_path)], capture_output=True, text=True)
+    d = variant(tmp_path, "k16", NAV, subs=[("kb.xml", 'min_activation="0.104"', 'min_activation="0.13"')])
+    res = subprocess.run([sys.executable, str(ROOT / "tools" / "make_marmot_kb.py"), "--directions", "16", str(d)],
+                         capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    assert 'min_activation="0.13"' in kb.read_text()
-    res = subprocess.run([sys.executable, "-m", "robutt_gen", "check", str(tmp_path)], capture_output=True, text=True)
+    assert 'min_activation="0.13"' in (d / "kb.xml").read_text()
+    res = robutt_gen("check", d)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "16 behaviours" in res.stdout, res.stdout
