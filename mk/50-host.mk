@@ -25,7 +25,7 @@ endif
 
 # The engine's maxima (firmware/include/rb_config.h) for robutt-sim: every
 # base of the project fits (knowledge/marmot, the largest,
-# has 62 sets, 118 cells, 211 rules, 10 behaviours, 20 output sets, 22 sets
+# has 62 sets, 118 cells, 241 rules, 11 behaviours, 20 output sets, 22 sets
 # in a region, a stack of 10), with room. The step loops over the bound
 # base's own counts, but for the clearing of the output sets' activations,
 # which covers the maximum (0.5 KB a step here). The board keeps the

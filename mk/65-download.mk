@@ -35,9 +35,9 @@ test-download-fake: $(DL_BUILD)/test_download $(DL_BUILD)/test_download_san
 # variants of MARMOT packed by robutt-gen, one with every "fast" rule made
 # "slow" (another knowledge base, same robot), one with another centre
 # distance (another robot description).
-# Two more of another shape (issue 18 part 2): the first rule removed (210
+# Two more of another shape (issue 18 part 2): the first rule removed (240
 # rules: fits the board's maxima, rb_config.h, which are MARMOT's counts),
-# and repeated (212 rules: one above RB_CFG_MAX_RULES).
+# and repeated (242 rules: one above RB_CFG_MAX_RULES).
 DL_VARIANTS := $(DL_BUILD)/kb-slow.rbk $(DL_BUILD)/kb-robot2.rbk $(DL_BUILD)/kb-fewer.rbk $(DL_BUILD)/kb-more.rbk
 DL_FIRST_RULE := import re, sys; p = sys.argv[2]; s = open(p).read(); \
   r = re.search(r"<rule>.*?</rule>\s*", s, re.S); \

@@ -106,6 +106,8 @@ DODGE_ALL = True  # every candidate yields to dodge, not only reach_target (the 
 DODGE_JOG = True  # dodge holds the front (jog zero)
 SLIDE = "slow"  # a speed: squeezed between two obstacles about to touch on opposite sides, keep_clear slides along them on the target's side; None: never
 SLIDE_CONTACT = True  # no slide towards an obstacle in contact (o_contact) within 90 degrees of the way
+BACK_OFF = (0.15, "slow", "free")  # (weight, speed, way): every candidate's way blocked, back off away from the target where that way is "free" (or only "touch"-free); None: never
+SLIDE_TIE = False  # True: the target in the obstacle's own sector names its clockwise tangent too (round 7)
 
 TARGET_SETS = [  # the target's grades (name, type, points)
     ("touch", "trapeze", (0, 0, 20, 60)),
@@ -247,6 +249,17 @@ def NOT(x: str) -> str:
     return "<not>" + x + "</not>"
 
 
+def tree(op, xs: list) -> str:
+    """op (AND or OR) of xs, nested two by two: the same degree as op(*xs)
+    for min and max, on a stack of about log2(len(xs)) more than one term's"""
+    if len(xs) == 1:
+        return xs[0]
+    if len(xs) == 2:
+        return op(*xs)
+    h = (len(xs) + 1) // 2
+    return op(tree(op, xs[:h]), tree(op, xs[h:]))
+
+
 def cell(dist: str, k: int, row: int) -> str:
     """'one obstacle is within dist and in BLOCK[row]'s cone around k'"""
     return AND(f"<obstacle>{dist}</obstacle>", f"<obstacle>{cone(k, row)}</obstacle>")
@@ -325,8 +338,9 @@ def rules() -> str:
     L = HEAD + [
         "<!-- MARMOT behaviours (paper sections IV and V), in the paper's Table III",
         *block_text(),
-        "     Each behaviour but go_on and keep_clear is one candidate direction, an offset",
-        "     from the target's sector: its trigger is how free that direction is,",
+        "     Each behaviour but go_on, keep_clear, back_off and dodge is one",
+        "     candidate direction, an offset from the target's sector: its trigger",
+        "     is how free that direction is,",
         "     its weight how much MARMOT prefers it. Arbitration is competitive:",
         "     the candidate with the highest weight x freedom alone drives, so two",
         "     ways round an obstacle are never averaged into the way through it.",
@@ -423,6 +437,8 @@ def rules() -> str:
     if SLIDE:
         slide_rules(L)
     L.append("  </behaviour>")
+    if BACK_OFF:
+        back_off(L)
     if DODGE:
         dist, speed, w = DODGE
         L.append("  <!-- dodge: at the target, nothing to steer round; an obstacle coming near")
@@ -445,8 +461,8 @@ def slide_rules(L: list):
     90 degrees of either is blocked, so before round 7 no rule fired and
     MARMOT, unsure, stopped for good. Sliding along the pair at right angles
     brings it closer to neither: take the tangent on the target's side (an
-    obstacle straight away from the target names none; the one towards it
-    names its clockwise one), where no third obstacle is about to touch
+    obstacle straight away from the target names none, nor, since round 8,
+    one straight towards it: SLIDE_TIE), where no third obstacle is about to touch
     (o_touch in the tangent's 60-degree cone) and none is in contact
     within 90 degrees of it (the tangent of a 60-degree sector can be 30
     degrees off). The obstacle's bearing is graded by the target's sectors,
@@ -459,16 +475,53 @@ def slide_rules(L: list):
         j = s * S // n
         pair = AND("<obstacle>o_touch</obstacle>", f"<obstacle>{target_sector(s)}</obstacle>",
                    cell("o_touch", j + S // 2, 0))
-        # the target's sector 0, 60 or 120 degrees clockwise of the obstacle's: its
+        # the target's sector 60 or 120 degrees clockwise of the obstacle's: its
         # clockwise tangent; 240 or 300: its anticlockwise one; 180 (the obstacle
-        # straight away from the target): neither, the one towards it decides
+        # straight away from the target) and 0 (towards it): neither, the
+        # neighbouring sectors' memberships decide (0 named the clockwise one
+        # with SLIDE_TIE, also when the target was only partly in that sector)
         d = [(t * S // n - j) % S for t in range(n)]
         for side in (1, -1):
             k = j + side * q
-            ts = [t for t in range(n) if d[t] != S // 2 and (d[t] < S // 2) == (side == 1)]
+            ts = [t for t in range(n) if d[t] != S // 2 and (d[t] != 0 or SLIDE_TIE) and (d[t] < S // 2) == (side == 1)]
             T = OR(*[f"<target>{target_sector(t)}</target>" for t in ts])
             guard = [NOT(cell("o_touch", k, 1))] + ([NOT(cell("o_contact", k, 2))] if contact else [])
             rule(L, {"speed": SLIDE, "phy": NAMES[k % S], "jog": "zero"}, AND(pair, T, *guard))
+
+
+def back_off(L: list):
+    """back_off (round 8, docs/navigation.md). With every candidate's way
+    blocked (the target beyond a wall of obstacles, within 90 degrees
+    either side), no candidate is triggered; keep_clear, if an obstacle is
+    about to touch, weighs 0.2 x its degree, under min_activation for one
+    100 mm off, so before round 8 no rule fired and MARMOT, unsure, stood
+    there for good. back_off's trigger is how blocked the worst-off of the
+    candidates is (the min over the 7 of each one's blocked, in the
+    target's sector); it drives away from the target, 120-240 degrees off,
+    where that way is free, until a candidate is free again. Its weight is
+    low (0.15): above keep_clear's for an obstacle less than 75 % about to
+    touch, below every candidate's once that one is half free."""
+    w, speed, guard = BACK_OFF
+    ms = [m for m, _ in candidates()]
+    n = TARGET_SECTORS
+    L.append("  <!-- back_off: every candidate's way blocked, drive away from the target")
+    L.append("       where that way is free, until a candidate is free again -->")
+    L.append(f'  <behaviour name="back_off" weight="{w:g}">')
+    L.append(f'    <trigger threshold="{THRESHOLD:g}" hysteresis="0">')
+    # nested two by two: a flat AND of 7 (16 directions: 13) ORs of cells
+    # needs a stack of 6 + 4, and the OR of the sectors 5 more; nested, the
+    # program keeps within 11 (the host's maximum is 16, mk/50-host.mk)
+    L.append("      " + tree(OR, [tree(AND, [*[blocked(t * S // n + m) for m in ms], f"<target>{target_sector(t)}</target>"])
+                                  for t in range(n)]))
+    L.append("    </trigger>")
+    back = range(MAX_OFFSET + 1, S - MAX_OFFSET)
+    for t in range(n):
+        for m in back:
+            k = t * S // n + m
+            T = f"<target>{target_sector(t)}</target>"
+            ok = free(k) if guard == "free" else touch_free(k)
+            rule(L, {"speed": speed, "phy": NAMES[k % S], "jog": "zero"}, AND(T, ok))
+    L.append("  </behaviour>")
 
 
 def squeezed() -> str:
@@ -489,6 +542,7 @@ def main(argv) -> int:
         use(int(argv[2]))
         del argv[1:3]
     out = Path(argv[1]) if len(argv) > 1 else ROOT / "knowledge" / "marmot"
+    out.mkdir(parents=True, exist_ok=True)
     (out / "robot_input.xml").write_text(robot_input())
     (out / "robot_output.xml").write_text(robot_output())
     (out / "rules.xml").write_text(rules())

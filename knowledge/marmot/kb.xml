@@ -7,11 +7,12 @@
      output is defuzzified. The sets and rules stay in the paper's own form. -->
 <knowledge name="marmot">
   <operators tnorm="min" tconorm="max"/>
-  <!-- min_activation 0.104 (default 0.0625): the fixed-point error bound
-       of a centroid grows with the longest program (each candidate's
-       trigger ORs six target sectors, and yields to dodge at the target)
-       over min_activation; 0.104 keeps every output's bound under 0.5 % of
-       its range (jog's is the tightest: 0.495 %; docs/navigation.md) -->
+  <!-- min_activation 0.104 (default 0.0625): below it an output is unsure
+       and MARMOT stops. Chosen in round 6 to keep every output's error
+       bound under 0.5 % of its range, when the bound grew with the longest
+       program; since round 8 it follows the operators (min and max are
+       exact): 0.069 / 0.060 / 0.099 %. 0.07 and 0.0625 reached no more on
+       the tuning fields, so it stays (docs/navigation.md, *Round 8*) -->
   <!-- max_objects 56, not 64: 8 objects fewer free 456 B of RAM, which the
        board lacks beside the knowledge download (docs/navigation.md, *Cost*);
        the agreement test's environments hold up to 51 objects -->

@@ -5,8 +5,9 @@
      in k's 40-degree cone, within o_close and in k's 60-degree cone, within
      o_touch and in k's 90-degree cone, or within o_contact and in k's
      110-degree cone; *free* is NOT blocked.
-     Each behaviour but go_on and keep_clear is one candidate direction, an offset
-     from the target's sector: its trigger is how free that direction is,
+     Each behaviour but go_on, keep_clear, back_off and dodge is one
+     candidate direction, an offset from the target's sector: its trigger
+     is how free that direction is,
      its weight how much MARMOT prefers it. Arbitration is competitive:
      the candidate with the highest weight x freedom alone drives, so two
      ways round an obstacle are never averaged into the way through it.
@@ -826,7 +827,7 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>N</obstacle><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><or><target>N</target><target>h060</target><target>h120</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h090_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h090_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>N</obstacle><and><obstacle>o_touch</obstacle><obstacle>h180_40</obstacle></and></and><or><target>h060</target><target>h120</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h090_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h090_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
@@ -834,7 +835,7 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h060</obstacle><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><or><target>h060</target><target>h120</target><target>h180</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h150_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h150_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h060</obstacle><and><obstacle>o_touch</obstacle><obstacle>h240_40</obstacle></and></and><or><target>h120</target><target>h180</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h150_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h150_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
@@ -842,7 +843,7 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h120</obstacle><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><or><target>h120</target><target>h180</target><target>h240</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h210_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h210_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h120</obstacle><and><obstacle>o_touch</obstacle><obstacle>h300_40</obstacle></and></and><or><target>h180</target><target>h240</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h210_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h210_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
@@ -850,7 +851,7 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h270</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h180</obstacle><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and></and><or><target>h180</target><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h270_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h270_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h180</obstacle><and><obstacle>o_touch</obstacle><obstacle>N_40</obstacle></and></and><or><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h270_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h270_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h090</phy><jog>zero</jog>
@@ -858,7 +859,7 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h330</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h240</obstacle><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and></and><or><target>N</target><target>h240</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h330_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h330_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h240</obstacle><and><obstacle>o_touch</obstacle><obstacle>h060_40</obstacle></and></and><or><target>N</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h330_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h330_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h150</phy><jog>zero</jog>
@@ -866,11 +867,138 @@
     </rule>
     <rule>
       <speed>slow</speed><phy>h030</phy><jog>zero</jog>
-      <and><and><obstacle>o_touch</obstacle><obstacle>h300</obstacle><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and></and><or><target>N</target><target>h060</target><target>h300</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h030_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h030_90</obstacle></and></not></and>
+      <and><and><obstacle>o_touch</obstacle><obstacle>h300</obstacle><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and></and><or><target>N</target><target>h060</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h030_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h030_90</obstacle></and></not></and>
     </rule>
     <rule>
       <speed>slow</speed><phy>h210</phy><jog>zero</jog>
       <and><and><obstacle>o_touch</obstacle><obstacle>h300</obstacle><and><obstacle>o_touch</obstacle><obstacle>h120_40</obstacle></and></and><or><target>h180</target><target>h240</target></or><not><and><obstacle>o_touch</obstacle><obstacle>h210_60</obstacle></and></not><not><and><obstacle>o_contact</obstacle><obstacle>h210_90</obstacle></and></not></and>
+    </rule>
+  </behaviour>
+  <!-- back_off: every candidate's way blocked, drive away from the target
+       where that way is free, until a candidate is free again -->
+  <behaviour name="back_off" weight="0.15">
+    <trigger threshold="0.1" hysteresis="0">
+      <or><or><or><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or><target>N</target></and></and></and><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or><target>h060</target></and></and></and></or><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or><target>h120</target></and></and></and></or><or><or><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or><target>h180</target></and></and></and><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or><target>h240</target></and></and></and></or><and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or></and></and><and><and><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or></and><and><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or><target>h300</target></and></and></and></or></or>
+    </trigger>
+    <rule>
+      <speed>slow</speed><phy>h120</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h150</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h180</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h210</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h240</phy><jog>zero</jog>
+      <and><target>N</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h180</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h210</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h210_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h210_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h210_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h210_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h240</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h270</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h300</phy><jog>zero</jog>
+      <and><target>h060</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h240</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h240_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h240_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h240_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h240_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h270</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h270_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h270_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h270_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h270_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h300</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h330</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <and><target>h120</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h300</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h300_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h300_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h300_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h300_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h330</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h330_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h330_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h330_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h330_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h030</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h060</phy><jog>zero</jog>
+      <and><target>h180</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>N</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>N_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>N_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>N_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>N_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h030</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h030_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h030_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h030_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h030_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h060</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h090</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h120</phy><jog>zero</jog>
+      <and><target>h240</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h060</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h060_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h060_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h060_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h060_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h090</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h090_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h090_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h090_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h090_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h120</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h120_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h120_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h120_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h120_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h150</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h150_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h150_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h150_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h150_110</obstacle></and></or></not></and>
+    </rule>
+    <rule>
+      <speed>slow</speed><phy>h180</phy><jog>zero</jog>
+      <and><target>h300</target><not><or><and><obstacle>o_near</obstacle><obstacle>h180_40</obstacle></and><and><obstacle>o_close</obstacle><obstacle>h180_60</obstacle></and><and><obstacle>o_touch</obstacle><obstacle>h180_90</obstacle></and><and><obstacle>o_contact</obstacle><obstacle>h180_110</obstacle></and></or></not></and>
     </rule>
   </behaviour>
   <!-- dodge: at the target, nothing to steer round; an obstacle coming near

@@ -7,9 +7,9 @@
  *   argv[2]  kb-robot2.rbk  MARMOT with centre_distance 210 mm, not 200:
  *                           another robot description
  *   argv[3]  kb-fewer.rbk   MARMOT without its first rule: another shape
- *                           (210 rules), within the board's maxima
- *   argv[4]  kb-more.rbk    MARMOT with its first rule twice: 212 rules, one
- *                           above RB_CFG_MAX_RULES (the board's: MARMOT's 211)
+ *                           (240 rules), within the board's maxima
+ *   argv[4]  kb-more.rbk    MARMOT with its first rule twice: 242 rules, one
+ *                           above RB_CFG_MAX_RULES (the board's: MARMOT's 241)
  * The default knowledge is the compiled-in build/gen tables.
  */
 #include <setjmp.h>

@@ -4,6 +4,7 @@ the script is where they are edited, so the committed files must be exactly
 what it writes (a hand edit of the XML would be lost on the next run)."""
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -29,14 +30,18 @@ def test_the_base_compiles():
 
 
 def test_the_16_direction_layout_compiles(tmp_path):
-    """docs/navigation.md, *Two layouts*: `--directions 16` with
-    min_activation 0.13 in kb.xml is a base robutt-gen accepts (it has no
-    o_contact row, which round 7's slide guard first named regardless)."""
-    d = variant(tmp_path, "k16", NAV, subs=[("kb.xml", 'min_activation="0.104"', 'min_activation="0.13"')])
+    """docs/navigation.md, *Two layouts*: `--directions 16` writes a base
+    robutt-gen accepts (it has no o_contact row, which round 7's slide
+    guard first named regardless), with a program stack within the host's
+    16 (back_off's trigger, written flat, needed 23)."""
+    d = variant(tmp_path, "k16", NAV)
     res = subprocess.run([sys.executable, str(ROOT / "tools" / "make_marmot_kb.py"), "--directions", "16", str(d)],
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    assert 'min_activation="0.13"' in (d / "kb.xml").read_text()
     res = robutt_gen("check", d)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert "16 behaviours" in res.stdout, res.stdout
+    assert "17 behaviours" in res.stdout, res.stdout
+    res = robutt_gen("build", d, "-o", tmp_path / "gen")
+    assert res.returncode == 0, res.stdout + res.stderr
+    m = re.search(r"#define RB_KB_MAX_STACK (\d+)", (tmp_path / "gen" / "robutt_kb.h").read_text())
+    assert m and int(m.group(1)) <= 16, m and m.group(0)

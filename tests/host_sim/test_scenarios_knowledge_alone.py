@@ -45,6 +45,19 @@ def test_u_trap_is_a_local_minimum(sim, envelope, tmp_path):
     assert r["min_clearance_mm"] >= 0.0
 
 
+def reached_traced(sim, scenario, envelope, tmp_path):
+    """Run knowledge/marmot/SCENARIO: it reaches its target with no unsure
+    (defaulted) step; its result JSON and its trace rows."""
+    res, trace = tmp_path / "result.json", tmp_path / "trace.csv"
+    out = run([sim, "run", ROOT / "knowledge" / "marmot" / scenario, "--envelope", envelope,
+               "--result", res, "--trace", trace, "--quiet"])
+    r = json.loads(res.read_text())
+    assert (out.returncode, r["outcome"]) == (0, "reached"), (r["outcome"], r["hit"], r["loops"])
+    rows = list(csv.DictReader(trace.open()))
+    assert not any(t["status"] == "defaulted" for t in rows)
+    return r, rows
+
+
 @pytest.mark.parametrize("envelope", ["on", "off"])
 def test_squeezed_between_two_posts_marmot_slides_through(sim, envelope, tmp_path):
     """knowledge/marmot/squeeze.xml: two posts with a gap 77 mm wider than
@@ -54,13 +67,22 @@ def test_squeezed_between_two_posts_marmot_slides_through(sim, envelope, tmp_pat
     fired there and MARMOT stood, unsure, until the time-out (loop 490 on).
     It slides along the pair and reaches the target, never nearer a post
     than in the gap."""
-    res, trace = tmp_path / "result.json", tmp_path / "trace.csv"
-    out = run([sim, "run", ROOT / "knowledge" / "marmot" / "squeeze.xml", "--envelope", envelope,
-               "--result", res, "--trace", trace, "--quiet"])
-    r = json.loads(res.read_text())
-    assert (out.returncode, r["outcome"]) == (0, "reached"), (r["outcome"], r["hit"], r["loops"])
+    r, rows = reached_traced(sim, "squeeze.xml", envelope, tmp_path)
     assert r["min_clearance_mm"] >= 25.0
     # it did get squeezed: keep_clear fully triggered (an obstacle about to touch) on the way
-    rows = list(csv.DictReader(trace.open()))
     assert max(float(t["keep_clear"]) for t in rows) == 1.0
-    assert not any(t["status"] == "defaulted" for t in rows)
+
+
+@pytest.mark.parametrize("envelope", ["on", "off"])
+def test_every_way_blocked_marmot_backs_off_and_gets_round(sim, envelope, tmp_path):
+    """knowledge/marmot/blocked-ahead.xml: a post in line with the target,
+    two more 600 mm off either side. About 110 mm from the middle post's rim
+    every candidate's way is blocked, and keep_clear weighs under
+    min_activation: before back_off (docs/navigation.md, *Round 8*) every
+    step from loop 527 on defaulted and MARMOT stood there until the
+    time-out (3,000 loops). It backs off, gets round and reaches the target,
+    and no step is unsure."""
+    r, rows = reached_traced(sim, "blocked-ahead.xml", envelope, tmp_path)
+    assert r["min_clearance_mm"] >= 20.0
+    # it did get there: every candidate blocked (back_off over half triggered) on the way
+    assert max(float(t["back_off"]) for t in rows) > 0.5
