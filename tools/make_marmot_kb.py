@@ -5,19 +5,20 @@ robot_output.xml, rules.xml), from the few geometric ideas below.
 The knowledge is plain XML in the paper's Table II / III form; this script
 only saves writing the same rule for each target sector by hand. Every rule
 is written once in the *target's frame* (offsets from the sector the target
-lies in) and turned to each of the 8 target sectors. Edit this script, run
+lies in) and turned to each of the target sectors (6; 8 with 16 directions). Edit this script, run
 it, commit its output (tests/generator/test_gen_marmot_script.py checks that
 the files are this script's output).
 
 The knobs below the layouts (HYST, KEEP_W, NEAR_T, CLOSE_IN_W, FAST, FLOOR,
 GO_ON_W, JOG, JOG_WIDE, KEEP_FREE, OFFSETS, WEIGHTS, KEEP_DIST, CLOSE_SPEED,
 KEEP_SPIN, KEEP_TRIG, KEEP_SPEED, KEEP_FAST_AT, KEEP_FAST_SPEED, ASYM, FLEE,
-DODGE, DODGE_ALL, DODGE_JOG, SLIDE, SLIDE_CONTACT) hold the committed values; the others tried on
-the tuning fields, and why they were left, are in docs/navigation.md.
+DODGE, DODGE_ALL, DODGE_JOG, SLIDE, SLIDE_CONTACT, BACK_OFF, SLIDE_TIE) hold
+the committed values; the others tried on the tuning fields, and why they
+were left, are in docs/navigation.md.
 
 Usage: tools/make_marmot_kb.py [--directions 12|16] [OUT_DIR]   (default 12,
-knowledge/marmot; the 16-direction layout needs
-limits@min_activation 0.13 in OUT_DIR/kb.xml, docs/navigation.md)
+knowledge/marmot; OUT_DIR is created if missing; the two layouts:
+docs/navigation.md, *Two layouts*)
 """
 from __future__ import annotations
 
@@ -516,9 +517,9 @@ def back_off(L: list):
     L.append("    </trigger>")
     back = range(MAX_OFFSET + 1, S - MAX_OFFSET)
     for t in range(n):
+        T = f"<target>{target_sector(t)}</target>"
         for m in back:
             k = t * S // n + m
-            T = f"<target>{target_sector(t)}</target>"
             ok = free(k) if guard == "free" else touch_free(k)
             rule(L, {"speed": speed, "phy": NAMES[k % S], "jog": "zero"}, AND(T, ok))
     L.append("  </behaviour>")

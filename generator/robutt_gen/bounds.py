@@ -14,8 +14,10 @@ A cell's error is taken as its table's (the worst table, plus 1.5 LSB of
 rounding and interpolation): exact for a base of min and max, which is
 every shipped one; with product or a sum across a cell's sets and
 objects, the cell's own operators could add more, which this bound does
-not count (docs/navigation.md, *Round 8*). A program (trigger or antecedent) carries it through
-its operators, walked as the runtime runs the postfix code: NOT (1 - x),
+not count (docs/navigation.md, *Round 8*).
+
+A program (trigger or antecedent) carries that error through its
+operators, walked as the runtime runs the postfix code: NOT (1 - x),
 min and max are exact on Q15 integers and move a result by no more than the
 worst of their operands' errors, so a min/max program of any length is as
 far off as its worst cell; any other T-norm or T-conorm (product,

@@ -60,8 +60,9 @@ def report(kb, tables, fp, elapsed, robot=None) -> str:
     lines.append("")
     lines.append(f"degree error bound: {bounds.degree_error(tables):.3e}")
     lines.append("output error bound (fixed point vs. float reference):")
+    per_output = bounds.output_bounds(kb, tables)  # walks every program: once, not per output
     for v in kb.outputs:
-        b = bounds.output_bounds(kb, tables)[v.name]
+        b = per_output[v.name]
         span = v.hi - v.lo
         lines.append(f"  {v.name:<10} {b:.4f} {v.unit}  ({100 * b / span:.3f} % of range)")
     if robot is not None:
