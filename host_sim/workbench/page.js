@@ -21,7 +21,9 @@
   var FAULT = ["none", "boot timeout", "SDO abort", "SDO timeout", "enable timeout", "heartbeat lost",
     "NMT state", "EMCY", "drive", "reboot", "PDO timeout", "bus off", "transmit", "snapshot stale", "application"];
   var CLASS_COLORS = ["#1b9e3a", "#5a5a5a", "#7b3fb5", "#c2571a", "#1f77b4", "#b5179e"];
-  var SERIES_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"];
+  // 12 colours: the default MARMOT has 11 behaviours in one chart
+  var SERIES_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
+                       "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#393b79", "#637939"];
 
   function $(id) { return document.getElementById(id); }
   function el(tag, attrs, text) {
@@ -418,6 +420,13 @@
       lo: 0, hi: null, series: [function (s) { return s._clearance; }], names: ["clearance"] });
     specs.forEach(function (sp) {
       var c = makeCanvas(box, 620, 64, sp.name);
+      // the series' names after the title, in as many rows as they need
+      // (at a fixed pitch from the right, 11 names ran off the canvas)
+      sp.legend = legendLayout(c.getContext("2d"), sp.name, sp.names.length > 1 ? sp.names : [], 42, 616);
+      if (sp.legend.rows > 1) {
+        c.height = 64 + CHART_ROW * (sp.legend.rows - 1);
+        c.style.height = c.height + "px";
+      }
       c.className = "chart";
       c.addEventListener("click", function (ev) {
         var r = c.getBoundingClientRect();
@@ -428,9 +437,23 @@
       charts.push(sp);
     });
   }
+  var CHART_ROW = 12; // px a line of a chart's title and legend takes
+  // where each name goes: x and its row (0 is the title's), and the rows taken
+  function legendLayout(ctx, title, names, left, right) {
+    ctx.font = "10px sans-serif";
+    var x = left + ctx.measureText(title).width + 14, row = 0, at = [];
+    names.forEach(function (n) {
+      var w = ctx.measureText(n).width + 10;
+      if (x + w > right) { row += 1; x = left; }
+      at.push({ x: x, row: row });
+      x += w;
+    });
+    return { at: at, rows: row + 1 };
+  }
   function drawCharts() {
     charts.forEach(function (sp) {
-      var c = sp.canvas, ctx = c.getContext("2d"), W = c.width, H = c.height, L = 40, R = W - 4, T = 12, B = H - 4;
+      var c = sp.canvas, ctx = c.getContext("2d"), W = c.width, H = c.height, L = 40, R = W - 4,
+          T = CHART_ROW * sp.legend.rows, B = H - 4;
       ctx.clearRect(0, 0, W, H);
       var lo = sp.lo, hi = sp.hi;
       if (hi === null) {
@@ -445,7 +468,7 @@
       ctx.strokeStyle = "#ddd"; ctx.strokeRect(L, T, R - L, B - T);
       if (lo < 0 && hi > 0) { ctx.beginPath(); ctx.moveTo(L, py(0)); ctx.lineTo(R, py(0)); ctx.stroke(); }
       ctx.font = "10px sans-serif"; ctx.fillStyle = "#555";
-      ctx.fillText(sp.name, L + 2, T - 2);
+      ctx.fillText(sp.name, L + 2, CHART_ROW - 2);
       ctx.fillText(String(Math.round(hi * 100) / 100), 2, T + 8);
       ctx.fillText(String(Math.round(lo * 100) / 100), 2, B);
       sp.series.forEach(function (f, k) {
@@ -457,7 +480,11 @@
           if (!started) { ctx.moveTo(px(i), py(v)); ctx.lineTo(px(i) + 0.5, py(v)); started = true; } else ctx.lineTo(px(i), py(v));
         });
         ctx.strokeStyle = SERIES_COLORS[k % SERIES_COLORS.length]; ctx.lineWidth = 1.2; ctx.stroke();
-        if (sp.names.length > 1) { ctx.fillStyle = SERIES_COLORS[k]; ctx.fillText(sp.names[k], R - 110 * (sp.names.length - k), T - 2); }
+        if (sp.names.length > 1) {
+          var at = sp.legend.at[k];
+          ctx.fillStyle = SERIES_COLORS[k % SERIES_COLORS.length];
+          ctx.fillText(sp.names[k], at.x, CHART_ROW * (at.row + 1) - 2);
+        }
       });
       ctx.strokeStyle = "#c00"; ctx.lineWidth = 1;
       ctx.beginPath(); ctx.moveTo(px(state.i), T); ctx.lineTo(px(state.i), B); ctx.stroke();
