@@ -7,12 +7,18 @@ from __future__ import annotations
 
 from .diag import Diagnostics
 from .fixed import q4
-from .model import ROLES, KnowledgeBase, Op, Pred
+from .model import ROLES, KnowledgeBase, Op, Pred, stack_depth
 
 MAX_RULES = 4095
 MAX_OUT_SETS = 64
 MAX_OUT_MAGNITUDE = 65536  # RB_KB_MAX_OUT_Q4 / 16 (firmware/include/rb_kb_format.h)
 MAX_KNOTS = 255  # rb_invar_t.n_knots is 8 bits
+# The antecedent programs' stack of robutt-sim and of the download runtime
+# (RB_CFG_MAX_STACK, mk/50-host.mk HOST_MAXIMA). A board build alone sizes
+# its stack from the base, but a base that robutt-sim cannot load cannot be
+# simulated, replayed or downloaded, so the generator says so at the rule
+# rather than leave it to a static assertion in the host build.
+MAX_STACK = 16
 
 
 def _support(fs, var):
@@ -134,11 +140,19 @@ def check(kb: KnowledgeBase, d: Diagnostics) -> None:
                     else:
                         seen[key] = c.set
 
+    def deep(node, what):
+        n = stack_depth(node)
+        if n > MAX_STACK:
+            d.error(node.loc.file, node.loc.line, f"{what} needs a program stack of {n} entries; the limit is {MAX_STACK} "
+                    "(RB_CFG_MAX_STACK of robutt-sim): nest a long <and> or <or> in smaller ones")
+
     for b in kb.behaviours:
         if b.trigger is not None:
             _walk(b.trigger, visit)
+            deep(b.trigger, f"behaviour '{b.name}': the trigger")
         for r in b.rules:
             _walk(r.ante, visit)
+            deep(r.ante, "antecedent")
             for (o, s, _loc) in r.cons:
                 used_out.add((o, s))
         # a behaviour without <rule> never gets here: rules.xsd requires one

@@ -14,7 +14,7 @@ from lxml import etree
 
 from . import FORMAT_VERSION, mapsteps
 from .fixed import Q15_ONE, interp, q4, q15
-from .model import KnowledgeBase, Op, Pred, operands
+from .model import KnowledgeBase, Op, Pred, operands, stack_depth
 
 TNORM = {"min": 0, "product": 1, "lukasiewicz": 2}
 TCONORM = {"max": 0, "probsum": 1, "bounded": 2}
@@ -22,7 +22,6 @@ SOURCE = {"clearance": 0, "distance": 1, "heading": 2, "radius": 3}
 OP_CELL, OP_AND, OP_OR, OP_NOT, OP_CONST = 0, 1, 2, 3, 4
 GUARD_NONE = 0xFFFF  # RB_NO_GUARD
 GUARDED_PROGRAM = 0xFFFF  # RB_GUARDED_PROGRAM
-MAX_STACK = 16
 MAX_SHIFT = 12
 
 
@@ -415,35 +414,30 @@ def lower(kb: KnowledgeBase, fp: str) -> Tables:
 
     # ---- emit postfix programs -------------------------------------------
     def emit(node, out):
-        """Returns the stack depth the node needs."""
         if isinstance(node, Pred):
             out.append((OP_CELL << 12) | cell_id[cell_key(node.cls, [node])])
-            return 1
+            return
         if node.kind == "not":
-            depth = emit(node.children[0], out)
+            emit(node.children[0], out)
             out.append(OP_NOT << 12)
-            return depth
-        items, depth = 0, 0
+            return
+        items = 0
         for op in operands(node):
             if op[0] == "cell":
                 out.append((OP_CELL << 12) | cell_id[cell_key(op[1], op[2])])
-                need = 1
             else:
-                need = emit(op[1], out)
-            depth = max(depth, items + need)
+                emit(op[1], out)
             items += 1
         if items >= 2:
             out.append(((OP_AND if node.kind == "and" else OP_OR) << 12) | items)
-        return depth
 
     def program(node):
         out = []
         if node is None:
             out.append((OP_CONST << 12) | 1)
-            depth = 1
         else:
-            depth = emit(node, out)
-        t.max_stack = max(t.max_stack, depth)
+            emit(node, out)
+        t.max_stack = max(t.max_stack, stack_depth(node))
         first = len(t.code)
         t.code.extend(out)
         return dict(code=first, len=len(out))

@@ -115,6 +115,19 @@ def operands(node):
     return [("cell", x, groups[x]) if isinstance(x, str) else ("node", x) for x in order]
 
 
+def stack_depth(node) -> int:
+    """How many entries the runtime's program stack holds at most while it
+    runs this antecedent (or trigger) as the generator emits it: a cell
+    pushes one, a NOT works in place, an <and> / <or> pushes its operands
+    in order and folds them at the end, so operand i needs i entries below
+    its own depth. None (no trigger) is the constant 1: one entry."""
+    if node is None or isinstance(node, Pred):
+        return 1
+    if node.kind == "not":
+        return stack_depth(node.children[0])
+    return max(i + (1 if op[0] == "cell" else stack_depth(op[1])) for i, op in enumerate(operands(node)))
+
+
 @dataclass
 class Rule:
     ante: object

@@ -119,6 +119,11 @@ CASES = {
         "rules.xml:8: error: <and> names target distance twice ('far' and 'close'): "
         "one map cell holds one set of each variable of the same object"],
     "nesting_too_deep": ["rules.xml:20: error: antecedent nests deeper than 16 levels"],
+    "stack_too_deep": [
+        "rules.xml:22: error: antecedent needs a program stack of 17 entries; the limit is 16 "
+        "(RB_CFG_MAX_STACK of robutt-sim): nest a long <and> or <or> in smaller ones",
+        "rules.xml:26: error: behaviour 'avoid': the trigger needs a program stack of 18 entries; the limit is 16 "
+        "(RB_CFG_MAX_STACK of robutt-sim): nest a long <and> or <or> in smaller ones"],
     # -- outputs ------------------------------------------------------------
     "untrapeze_linear_output": [
         "kb.xml:19: warning: variable 'speed': no set is above 0 in [100, 200]",
@@ -244,6 +249,18 @@ def test_depth_16_is_accepted(tmp_path):
     kb = variant(tmp_path, "deep16", subs=[("rules.xml", "<target>close</target></rule>", deep + "</rule>")])
     res = robutt_gen("check", kb)
     assert res.returncode == 0, res.stderr
+
+
+def test_stack_16_is_accepted_and_sized(tmp_path):
+    """A flat <or> of 16 predicates needs 16 stack entries, the most
+    robutt-sim holds: accepted, and the generated RB_KB_MAX_STACK is 16
+    (one more predicate is stack_too_deep)."""
+    wide = "<or>" + "<target>close</target>" * 16 + "</or>"
+    kb = variant(tmp_path, "wide16", subs=[("rules.xml", "<target>close</target></rule>", wide + "</rule>")])
+    out = tmp_path / "gen"
+    res = robutt_gen("build", kb, "-o", out)
+    assert res.returncode == 0, res.stderr
+    assert "#define RB_KB_MAX_STACK 16\n" in (out / "robutt_kb.h").read_text()
 
 
 def test_consequent_and_of_outputs_is_accepted(tmp_path):

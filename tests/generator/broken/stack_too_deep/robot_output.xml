@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<robot_output>
+  <speed>
+    <stop><type>triangle</type><a>-100</a><b>0</b><c>100</c></stop>
+    <slow><type>triangle</type><a>0</a><b>100</b><c>200</c></slow>
+    <fast><type>triangle</type><a>200</a><b>300</b><c>400</c></fast>
+  </speed>
+  <phy>
+    <N><type>untrapeze</type><a>0</a><b>45</b><c>315</c><d>360</d></N>
+    <NE><type>triangle</type><a>0</a><b>45</b><c>90</c></NE>
+    <E><type>triangle</type><a>45</a><b>90</b><c>135</c></E>
+    <S><type>triangle</type><a>135</a><b>180</b><c>225</c></S>
+    <W><type>triangle</type><a>225</a><b>270</b><c>315</c></W>
+    <NW><type>triangle</type><a>270</a><b>315</b><c>360</c></NW>
+  </phy>
+  <jog>
+    <left><type>triangle</type><a>-30</a><b>-15</b><c>0</c></left>
+    <zero><type>triangle</type><a>-15</a><b>0</b><c>15</c></zero>
+    <right><type>triangle</type><a>0</a><b>15</b><c>30</c></right>
+  </jog>
+</robot_output>
