@@ -237,13 +237,36 @@
     parent.appendChild(c);
     return c;
   }
+  // More sets than this on one variable (MARMOT's heading: 6 target sectors
+  // and 4 rows of 12 cones) and the curves and names are a tangle: the sets
+  // no marker is in are drawn faint, the names of the sets a marker is in
+  // are placed first, and a name that fits none of the three label rows is
+  // left out (the canvas's tooltip names every set at the pointer).
+  var CROWDED = 12;
+  function labelRows(ctx, names, order, px0, L, R) {
+    // first-fit into 3 rows: [[name index, x], ...] of the names drawn
+    var out = [];
+    order.forEach(function (k) {
+      var w = ctx.measureText(names[k]).width;
+      var lx = Math.min(Math.max(px0[k] - w / 2, L), R - w);
+      for (var row = 0; row < 3; row++) {
+        var clear = out.every(function (o) { return o[2] !== row || lx + w + 2 < o[1] || lx > o[1] + o[3] + 2; });
+        if (clear) { out.push([k, lx, row, w]); return; }
+      }
+    });
+    return out;
+  }
   function plotSets(c, v, heights, markers, value, note) {
     var ctx = c.getContext("2d"), W = c.width, H = c.height, L = 4, R = W - 4, T = 14, B = H - 14;
     ctx.clearRect(0, 0, W, H);
     function px(x) { return L + (x - v.min) / (v.max - v.min) * (R - L); }
     function py(m) { return B - m * (B - T); }
     ctx.font = "10px sans-serif";
-    var lastEnd = -1e9, lastRow = 0;
+    var crowded = v.sets.length > CROWDED;
+    var lit = v.sets.map(function (set) {
+      return !crowded || (heights ? true : (markers || []).some(function (m) { return mu(set, m[0]) > 0; }));
+    });
+    if (!lit.some(Boolean)) lit = lit.map(function () { return true; }); // no marker in any set: none is fainter
     v.sets.forEach(function (set, k) {
       var col = SERIES_COLORS[k % SERIES_COLORS.length];
       var N = 240, i, x;
@@ -258,14 +281,26 @@
       }
       ctx.beginPath();
       for (i = 0; i <= N; i++) { x = v.min + (v.max - v.min) * i / N; var yy = py(mu(set, x)); if (i === 0) ctx.moveTo(px(x), yy); else ctx.lineTo(px(x), yy); }
-      ctx.strokeStyle = col; ctx.lineWidth = 1; ctx.globalAlpha = heights ? 0.5 : 0.9; ctx.stroke(); ctx.globalAlpha = 1;
-      var p = set.points, cx = set.type === "untrapeze" ? (p[0] + p[1]) / 2 : (p[1] + p[2]) / 2;
-      var lx = Math.min(Math.max(px(cx) - ctx.measureText(set.name).width / 2, L), R - ctx.measureText(set.name).width);
-      // labels that would overlap the previous one go a row lower
-      var row = (k > 0 && lx < lastEnd + 2) ? (lastRow + 1) % 3 : 0;
-      lastEnd = lx + ctx.measureText(set.name).width; lastRow = row;
-      ctx.fillStyle = col; ctx.fillText(set.name, lx, T - 3 + row * 10);
+      ctx.strokeStyle = col; ctx.lineWidth = 1; ctx.globalAlpha = !lit[k] ? 0.12 : heights ? 0.5 : 0.9; ctx.stroke(); ctx.globalAlpha = 1;
     });
+    var names = v.sets.map(function (set) { return set.name; });
+    var centres = v.sets.map(function (set) {
+      var p = set.points;
+      return px(set.type === "untrapeze" ? (p[0] + p[1]) / 2 : (p[1] + p[2]) / 2);
+    });
+    var order = v.sets.map(function (set, k) { return k; }).filter(function (k) { return lit[k]; });
+    var placed = labelRows(ctx, names, order, centres, L, R);
+    placed.forEach(function (o) {
+      // a white halo: the names stand over the curves
+      ctx.strokeStyle = "#fff"; ctx.lineWidth = 3; ctx.lineJoin = "round";
+      ctx.strokeText(names[o[0]], o[1], T - 3 + o[2] * 10);
+      ctx.lineWidth = 1;
+      ctx.fillStyle = SERIES_COLORS[o[0] % SERIES_COLORS.length];
+      ctx.fillText(names[o[0]], o[1], T - 3 + o[2] * 10);
+    });
+    // name@x,row of each name drawn (the tests check that none overlap)
+    c.setAttribute("data-labels", placed.map(function (o) { return names[o[0]] + "@" + o[1].toFixed(1) + "," + o[2]; }).join(" "));
+    c.setAttribute("data-lit", names.filter(function (n, k) { return lit[k]; }).join(" "));
     ctx.strokeStyle = "#999"; ctx.beginPath(); ctx.moveTo(L, B); ctx.lineTo(R, B); ctx.stroke();
     ctx.fillStyle = "#555"; ctx.fillText(String(v.min), L, H - 2);
     var mx = String(v.max); ctx.fillText(mx, R - ctx.measureText(mx).width, H - 2);
@@ -285,18 +320,35 @@
 
   // ---- panels ------------------------------------------------------------------
   var outCanvases = [], inCanvases = [];
+  // the canvas's tooltip: the sets above 0 at the pointer, strongest first
+  function setsAt(v, x) {
+    var on = v.sets.map(function (set) { return [set.name, mu(set, x)]; })
+      .filter(function (e) { return e[1] > 0; })
+      .sort(function (a, b) { return b[1] - a[1] || (a[0] < b[0] ? -1 : 1); });
+    return v.name + " " + x.toFixed(1) + (v.unit ? " " + v.unit : "") + ": " +
+      (on.length ? on.slice(0, 12).map(function (e) { return e[0] + " " + e[1].toFixed(2); }).join(", ") +
+        (on.length > 12 ? ", +" + (on.length - 12) + " more" : "") : "no set");
+  }
+  function hoverSets(c, v) {
+    c.addEventListener("mousemove", function (ev) {
+      var L = 4, R = c.width - 4, f = Math.min(Math.max((ev.offsetX - L) / (R - L), 0), 1);
+      c.title = setsAt(v, v.min + f * (v.max - v.min));
+    });
+  }
   function buildPanels() {
     var oc = $("outputs");
     KB.outputs.forEach(function (v, k) {
       var d = el("div", { "data-output": v.name });
       d.appendChild(el("div", { "class": "olabel", id: "out-label-" + k }));
       outCanvases.push(makeCanvas(d, 440, 78, v.name));
+      hoverSets(outCanvases[k], v);
       oc.appendChild(d);
     });
     var ic = $("inputs");
     KB.inputs.forEach(function (v) {
       ic.appendChild(el("div", null, v.name + " (" + v.source + ", " + v.unit + ")"));
       inCanvases.push(makeCanvas(ic, 440, 78, v.name));
+      hoverSets(inCanvases[inCanvases.length - 1], v);
     });
     var leg = el("div", { "class": "legend" });
     KB.classes.forEach(function (c, k) {

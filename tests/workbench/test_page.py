@@ -295,3 +295,57 @@ def test_threshold_column_shows_hysteresis_only_where_there_is_some(browser, dem
     for row, b in zip(rows, kb["behaviours"]):
         want = f"{b['threshold']:.2f}" + (f" \u2212{b['hysteresis']:.2f}" if b["hysteresis"] > 0 else "")
         assert row.find_elements(By.TAG_NAME, "td")[6].text == want, b["name"]
+
+
+def _mu(s, x):
+    """a set's degree at x, from its four points (a triangle's are a, b, b, c)"""
+    a, b, c, d = s["points"]
+    if s["type"] == "singleton":
+        return 1.0 if x == a else 0.0
+    t = 0.0 if x < a or x > d else 1.0 if b <= x <= c else (x - a) / (b - a) if x < b else (d - x) / (d - c)
+    return 1 - t if s["type"] == "untrapeze" else t
+
+
+def test_crowded_input_names_only_what_fits_and_the_tooltip_names_the_rest(browser, sim, tmp_path):
+    """The default MARMOT's heading has 54 sets: drawn three rows deep, their
+    names lay on top of each other. The sets an object's heading is in are
+    drawn strong and named first, the rest faint, no two names overlap, and
+    the tooltip at the pointer lists every set above 0 there. The page of
+    blocked-ahead.xml (a target and three posts: not every set lit)."""
+    page = tmp_path / "blocked.html"
+    r = run([sim, "run", ROOT / "knowledge" / "marmot" / "blocked-ahead.xml", "--html", page, "--quiet"])
+    assert r.returncode == 0, r.stderr
+    open_page(browser, page)
+    data = page_json(page)
+    k, v = next((k, v) for k, v in enumerate(data["kb"]["inputs"]) if v["source"] == "heading")
+    assert len(v["sets"]) > 12, "this check needs a crowded variable (the default MARMOT's heading)"
+    canvas = browser.find_elements(By.CSS_SELECTOR, "#inputs canvas")[k]
+    heads = [((o[2] / 16) % 360) for o in data["steps"][0]["objects"]]
+    want_lit = [s["name"] for s in v["sets"] if any(_mu(s, h) > 0 for h in heads)]
+    assert 0 < len(want_lit) < len(v["sets"])
+    assert canvas.get_attribute("data-lit").split() == want_lit
+    placed = []
+    for item in canvas.get_attribute("data-labels").split():
+        name, at = item.split("@")
+        x, row = at.split(",")
+        width = browser.execute_script(
+            "var c = arguments[0].getContext('2d'); c.font = '10px sans-serif'; return c.measureText(arguments[1]).width;",
+            canvas, name)
+        placed.append((name, float(x), int(row), width))
+    assert placed and all(p[0] in want_lit for p in placed), "a faint set was named"
+    for i, a in enumerate(placed):
+        assert 0 <= a[2] < 3 and 0 <= a[1] and a[1] + a[3] <= canvas.size["width"]
+        for b in placed[:i]:
+            assert a[2] != b[2] or a[1] + a[3] <= b[1] or b[1] + b[3] <= a[1], f"{a} overlaps {b}"
+    # the tooltip at the pixel of the first object's heading (4 px margins)
+    w = canvas.size["width"]
+    px = round(4 + heads[0] / 360 * (w - 8))
+    browser.execute_script(
+        "var c = arguments[0]; c.dispatchEvent(new MouseEvent('mousemove', {clientX: c.getBoundingClientRect().left + arguments[1],"
+        " clientY: c.getBoundingClientRect().top + 30}));", canvas, px)
+    title = canvas.get_attribute("title")
+    x = (px - 4) / (w - 8) * 360
+    on = sorted(((s["name"], _mu(s, x)) for s in v["sets"] if _mu(s, x) > 0), key=lambda e: (-e[1], e[0]))
+    assert title.startswith(f"heading {x:.1f} deg: ")
+    assert title.split(": ", 1)[1].split(", ")[:len(on[:12])] == [f"{n} {m:.2f}" for n, m in on[:12]]
+    assert console_errors(browser) == []
