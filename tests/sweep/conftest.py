@@ -83,3 +83,16 @@ def dask_cluster(tmp: Path, workers: int = 2, nanny: bool = False):
     finally:
         _stop(list(reversed(procs)))
         log.close()
+
+
+N_FIELDS = 22
+
+
+@pytest.fixture(scope="session")
+def reference(tmp_path_factory, sim):
+    """One worker, the simulator built from KB_DIR by `make host` (the default path)."""
+    out = tmp_path_factory.mktemp("ref")
+    r = sweep("run", ROOT / "knowledge" / "marmot", *PLAN, "--workers", 1, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(f"sweep: {N_FIELDS} fields in ")
+    return out

@@ -16,25 +16,14 @@ from pathlib import Path
 
 import pytest
 
-from conftest import PLAN, ROOT, dask_cluster, sweep, wrapper
+from conftest import N_FIELDS, PLAN, ROOT, dask_cluster, sweep, wrapper
 from robutt_sweep.cli import main
 
-N_FIELDS = 22
 
 
 def rows(folder):
     with open(folder / "results.csv", newline="") as f:
         return list(csv.DictReader(f))
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory, sim):
-    """One worker, the simulator built from KB_DIR by `make host` (the default path)."""
-    out = tmp_path_factory.mktemp("ref")
-    r = sweep("run", ROOT / "knowledge" / "marmot", *PLAN, "--workers", 1, "--out", out, "--quiet")
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.startswith(f"sweep: {N_FIELDS} fields in ")
-    return out
 
 
 def test_reference_is_complete_and_ordered(reference):

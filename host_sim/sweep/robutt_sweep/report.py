@@ -4,7 +4,8 @@ Per family and planner: reach, collision and time-out rates with 95 % Wilson
 intervals, path efficiency (path length over the straight line, reached
 fields), minimum clearance; a clearance histogram; the knowledge base's worst
 fields (deepest collisions, then time-outs), re-run here with a trace and
-drawn by host_sim/tools/plot_trajectory.py.
+drawn by host_sim/tools/plot_trajectory.py; why each field was not reached
+(diagnose.py).
 """
 from __future__ import annotations
 
@@ -159,6 +160,16 @@ def write_report(out_dir: Path, sim: Path | None = None) -> Path:
                      "efficiency", "clearance"], table_rows(by_planner, families, folders))]
     clearance_histogram(by_planner, out_dir / "clearance.png")
     b += [("h", 2, "Minimum clearance"), ("img", "clearance.png", "minimum clearance per field, both planners")]
+    if sim is not None and Path(sim).exists():
+        from .diagnose import WINDOW_S, diagnose, table
+        diag = diagnose(out_dir, sim, by_planner["kb"], Path(meta["kb"]))
+        b += [("h", 2, "Why not reached"),
+              ("p", f"Every time-out and collision of the knowledge base, run again with a trace and sorted by "
+                    f"what the last {WINDOW_S:g} s of it show (docs/sweep.md); leading: the behaviour of the "
+                    "highest desirability in most of those steps, whose rules to read first. One row per field "
+                    "in diagnosis.csv."),
+              ("table", ["outcome", "kind", "fields", "of all", "what the trace shows", "leading", "for example"],
+               table(diag, len(by_planner["kb"])))]
     worst = worst_fields(by_planner["kb"])
     b += [("h", 2, "Worst fields of the knowledge base"),
           ("p", "Collisions with the deepest contact first, then time-outs. Each is saved in fields/: "
