@@ -13,10 +13,11 @@ MAX_RULES = 4095
 MAX_OUT_SETS = 64
 MAX_OUT_MAGNITUDE = 65536  # RB_KB_MAX_OUT_Q4 / 16 (firmware/include/rb_kb_format.h)
 MAX_KNOTS = 255  # rb_invar_t.n_knots is 8 bits
-# The antecedent programs' stack of robutt-sim and of the download runtime
-# (RB_CFG_MAX_STACK, mk/50-host.mk HOST_MAXIMA). A board build alone sizes
-# its stack from the base, but a base that robutt-sim cannot load cannot be
-# simulated, replayed or downloaded, so the generator says so at the rule
+# The antecedent programs' stack of robutt-sim (RB_CFG_MAX_STACK,
+# mk/50-host.mk HOST_MAXIMA), which runs, replays and downloads every base.
+# A board build sizes its stack from its compiled-in base (and a base it
+# takes by download must fit that), but a base robutt-sim cannot hold
+# cannot be simulated or replayed, so the generator says so at the rule
 # rather than leave it to a static assertion in the host build.
 MAX_STACK = 16
 

@@ -239,12 +239,12 @@
   }
   // More sets than this on one variable (MARMOT's heading: 6 target sectors
   // and 4 rows of 12 cones) and the curves and names are a tangle: the sets
-  // no marker is in are drawn faint, the names of the sets a marker is in
-  // are placed first, and a name that fits none of the three label rows is
-  // left out (the canvas's tooltip names every set at the pointer).
+  // no marker is in are drawn faint and not named, and a name that fits
+  // none of the three label rows is left out (the canvas's tooltip names
+  // every set at the pointer).
   var CROWDED = 12;
   function labelRows(ctx, names, order, px0, L, R) {
-    // first-fit into 3 rows: [[name index, x], ...] of the names drawn
+    // first-fit into 3 rows: [[set index, x, row, width], ...] of the names drawn
     var out = [];
     order.forEach(function (k) {
       var w = ctx.measureText(names[k]).width;
