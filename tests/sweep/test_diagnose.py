@@ -103,3 +103,41 @@ def test_reference_sweep_is_diagnosed(reference, sim, tmp_path):
     beh = head[head.index("envelope_cut") + 1:head.index("canopen")]
     again = classify(rows, d["outcome"], beh, weights(ROOT / "knowledge" / "marmot"))
     assert (again["kind"], again["leading"], again["net_mm"]) == (d["kind"], d["leading"], d["net_mm"])
+
+
+def _folder(path, outcomes, kinds):
+    """a sweep folder of clutter fields 0.. with these outcomes, and a
+    diagnosis.csv of these kinds (None: none written)"""
+    from robutt_sweep.results import csv_text
+    from robutt_sweep.sim import COLUMNS
+    path.mkdir()
+    rows = [{**dict.fromkeys(COLUMNS, ""), "family": "clutter", "seed": "3", "index": str(i), "outcome": o,
+             "limited_steps": "0"} for i, o in enumerate(outcomes)]
+    (path / "results.csv").write_text(csv_text(rows))
+    if kinds is not None:
+        (path / "diagnosis.csv").write_text("field,outcome,kind,leading,net_mm,path_mm,unsure_share,limited_share\n" +
+                                            "".join(f"clutter-3-{i},{outcomes[i]},{k},x,0,0,0,0\n"
+                                                    for i, k in kinds.items()))
+    return path
+
+
+def test_compare_says_what_became_of_each_failure(tmp_path):
+    """A: 0 reached, 1-2 unsure time-outs, 3 dithering, 4 a moving collision;
+    B: 0 dithering (new), 1 reached, 2 still unsure, 3 on its way (other),
+    4 reached. By hand: unsure 2 -> 1 reached, 1 the same; dithering 1 ->
+    1 other; moving 1 -> 1 reached; new in B: one dithering time-out."""
+    from robutt_sweep.compare import compare
+    a = _folder(tmp_path / "a", ["reached", "timeout", "timeout", "timeout", "collision"],
+                {1: "unsure", 2: "unsure", 3: "dithering", 4: "moving"})
+    b = _folder(tmp_path / "b", ["timeout", "reached", "timeout", "timeout", "reached"],
+                {0: "dithering", 2: "unsure", 3: "on its way"})
+    text = compare(a, b, tmp_path / "out")
+    table = [l for l in text.splitlines() if l.startswith("| A ") or l.startswith("| new in B")]
+    assert table == ["| A timeout: unsure | 2 | 1 | 1 | 0 |",
+                     "| A timeout: dithering | 1 | 0 | 0 | 1 |",
+                     "| A collision: moving | 1 | 1 | 0 | 0 |",
+                     "| new in B timeout: dithering | 1 |  |  |  |"]
+    # without diagnosis.csv on either side there is no such section
+    c = _folder(tmp_path / "c", ["reached"] * 5, None)
+    d = _folder(tmp_path / "d", ["reached"] * 5, None)
+    assert "What became" not in compare(c, d, tmp_path / "out2")
