@@ -51,7 +51,7 @@ def add_run_parsers(sub) -> None:
     p.set_defaults(func=cmd_compare)
     p = sub.add_parser("report", help="write DIR/report.md and report.html again")
     p.add_argument("out", type=Path, metavar="DIR")
-    p.add_argument("--sim", type=Path, help="robutt-sim for the worst fields' trajectory plots")
+    p.add_argument("--sim", type=Path, help="robutt-sim to run again the fields not reached: the worst fields' plots and pages, and the diagnosis")
     p.set_defaults(func=cmd_report)
 
 
