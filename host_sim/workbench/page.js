@@ -243,6 +243,7 @@
   // none of the three label rows is left out (the canvas's tooltip names
   // every set at the pointer).
   var CROWDED = 12;
+  var SET_PAD = 4; // px left and right of a set panel's domain (plotSets, and the tooltip's inverse)
   function labelRows(ctx, names, order, px0, L, R) {
     // first-fit into 3 rows: [[set index, x, row, width], ...] of the names drawn
     var out = [];
@@ -257,7 +258,7 @@
     return out;
   }
   function plotSets(c, v, heights, markers, value, note) {
-    var ctx = c.getContext("2d"), W = c.width, H = c.height, L = 4, R = W - 4, T = 14, B = H - 14;
+    var ctx = c.getContext("2d"), W = c.width, H = c.height, L = SET_PAD, R = W - SET_PAD, T = 14, B = H - 14;
     ctx.clearRect(0, 0, W, H);
     function px(x) { return L + (x - v.min) / (v.max - v.min) * (R - L); }
     function py(m) { return B - m * (B - T); }
@@ -331,7 +332,7 @@
   }
   function hoverSets(c, v) {
     c.addEventListener("mousemove", function (ev) {
-      var L = 4, R = c.width - 4, f = Math.min(Math.max((ev.offsetX - L) / (R - L), 0), 1);
+      var L = SET_PAD, R = c.width - SET_PAD, f = Math.min(Math.max((ev.offsetX - L) / (R - L), 0), 1);
       c.title = setsAt(v, v.min + f * (v.max - v.min));
     });
   }

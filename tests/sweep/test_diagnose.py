@@ -73,10 +73,17 @@ def test_table_counts_and_shares():
 
 
 def test_weights_from_the_base(tmp_path):
-    (tmp_path / "rules.xml").write_text('<rules><behaviour name="a" weight="0.25"/><behaviour name="b"/></rules>')
-    (tmp_path / "bad.xml").write_text("<rules")
-    assert weights(tmp_path) == {"a": 0.25, "b": 1.0}
+    """the weights of knowledge/marmot/rules.xml, read by the generator's
+    model; a folder that is no valid base gives none"""
+    from conftest import ROOT
+    w = weights(ROOT / "knowledge" / "marmot")
+    assert w == {"reach_target": 1.0, "detour_cw_30": 0.75, "detour_ccw_30": 0.74, "detour_cw_60": 0.5,
+                 "detour_ccw_60": 0.49, "detour_cw_90": 0.25, "detour_ccw_90": 0.24, "go_on": 0.7,
+                 "keep_clear": 0.2, "back_off": 0.15, "dodge": 1.0}
+    (tmp_path / "kb.xml").write_text("<knowledge")
+    assert weights(tmp_path) == {}
     assert weights(tmp_path / "missing") == {}
+    assert weights(ROOT / "tests" / "generator" / "broken" / "undefined_set") == {}
 
 
 def test_reference_sweep_is_diagnosed(reference, sim, tmp_path):

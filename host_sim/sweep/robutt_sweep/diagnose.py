@@ -55,24 +55,21 @@ EXPLAIN = {
 
 
 def weights(kb_dir: Path | None) -> dict[str, float]:
-    """behaviour name -> weight, from every XML file of the base (1 where
-    not given, docs/knowledge-format.md); {} if the folder is not there"""
-    from lxml import etree
-    out: dict[str, float] = {}
-    if kb_dir is None or not Path(kb_dir).is_dir():
-        return out
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
-    for f in sorted(Path(kb_dir).glob("*.xml")):
-        try:
-            root = etree.parse(str(f), parser).getroot()
-        except (OSError, etree.XMLSyntaxError):
-            continue
-        for b in root.iter("behaviour"):
-            try:
-                out[b.get("name")] = float(b.get("weight", "1"))
-            except ValueError:
-                continue
-    return out
+    """behaviour name -> weight, as the generator reads the base (its model,
+    robutt_gen.model: the rules files kb.xml names, weight 1 where not
+    given); {} for a folder that is not a valid base"""
+    from robutt_gen.diag import Diagnostics, KbError
+    from robutt_gen.model import build
+    if kb_dir is None or not (Path(kb_dir) / "kb.xml").is_file():
+        return {}
+    diags = Diagnostics()
+    try:
+        kb = build(Path(kb_dir), diags)
+    except KbError:
+        return {}
+    if kb is None or any(d.severity == "error" for d in diags.items):
+        return {}
+    return {beh.name: beh.weight for beh in kb.behaviours}
 
 
 def classify(trace: list[dict], outcome: str, behaviours: list[str], w: dict[str, float]) -> dict:
